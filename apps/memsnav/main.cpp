@@ -1,0 +1,50 @@
+// memsnav: one executable, thin subcommands (see command.hpp). This file only parses and maps errors
+// to exit codes.
+#include <algorithm>
+#include <exception>
+#include <iostream>
+#include <utility>
+#include <vector>
+
+#include "command.hpp"
+#include "memsnav/core/error.hpp"
+
+namespace memsnav::cli {
+namespace {
+std::vector<std::pair<std::string, CommandSetup>>& registry() {
+  static std::vector<std::pair<std::string, CommandSetup>> r;
+  return r;
+}
+int g_exit_code = kExitOk;
+}  // namespace
+
+Registrar::Registrar(std::string name, CommandSetup setup) { registry().emplace_back(std::move(name), std::move(setup)); }
+void set_exit_code(int code) { g_exit_code = code; }
+int exit_code() { return g_exit_code; }
+
+}  // namespace memsnav::cli
+
+int main(int argc, char** argv) {
+  using namespace memsnav::cli;
+  CLI::App app{"memsnav: MEMS accelerometer/gyroscope test bed, sensor characterization and dead reckoning.\n"
+               "The 2007 WPI firefighter-locator test bed (ADXL203 + ADXRS150 + 10-bit ADC) in software."};
+  app.set_version_flag("--version", std::string("memsnav ") + MEMSNAV_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  auto& reg = registry();
+  std::sort(reg.begin(), reg.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [name, setup] : reg) setup(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitUsage;
+  } catch (const memsnav::InputError& e) {
+    std::cerr << "memsnav: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "memsnav: error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return exit_code();
+}

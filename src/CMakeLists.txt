@@ -1,0 +1,22 @@
+# memsnav::core — pure physics and estimators on value types. No file, device or console I/O.
+file(GLOB_RECURSE MEMSNAV_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_library(memsnav_core STATIC ${MEMSNAV_CORE_SOURCES})
+add_library(memsnav::core ALIAS memsnav_core)
+target_include_directories(memsnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_compile_features(memsnav_core PUBLIC cxx_std_20)
+target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen PkgConfig::FFTW3
+  PRIVATE memsnav::warnings PUBLIC memsnav::sanitize)
+
+# memsnav::sim — seeded sensor simulator (truth trajectories, error models). No I/O.
+file(GLOB_RECURSE MEMSNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+add_library(memsnav_sim STATIC ${MEMSNAV_SIM_SOURCES})
+add_library(memsnav::sim ALIAS memsnav_sim)
+target_link_libraries(memsnav_sim PUBLIC memsnav::core PRIVATE memsnav::warnings)
+
+# memsnav::io — files, formats, profiles, plots: every adapter to the outside world.
+file(GLOB_RECURSE MEMSNAV_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
+add_library(memsnav::io ALIAS memsnav_io)
+target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim yaml-cpp nlohmann_json::nlohmann_json
+  fmt::fmt LibLZMA::LibLZMA PRIVATE memsnav::warnings)
+target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
