@@ -1,0 +1,42 @@
+#pragma once
+// Streaming line reader for plain and xz-compressed text (".xz" suffix -> liblzma). Constant memory:
+// reads in 1 MiB chunks; the returned view is valid until the next call.
+#include <cstddef>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace memsnav::io {
+
+class LineReader {
+ public:
+  /// Opens `path` (throws InputError naming the file if it cannot be opened).
+  explicit LineReader(const std::filesystem::path& path);
+  ~LineReader();
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  /// Next line without its end-of-line ("\n" or "\r\n"); false at end of file.
+  bool next(std::string_view& line);
+  /// 1-based number of the line last returned by next().
+  std::size_t line_number() const { return line_no_; }
+  /// The path as given, for error messages.
+  const std::string& name() const { return name_; }
+
+ private:
+  bool fill();  // read more bytes into buf_; false at EOF
+  std::string name_;
+  std::FILE* file_ = nullptr;
+  struct Xz;
+  std::unique_ptr<Xz> xz_;
+  std::vector<char> buf_;
+  std::size_t begin_ = 0;  // start of unread data in buf_
+  std::size_t end_ = 0;    // end of valid data in buf_
+  bool eof_ = false;
+  std::size_t line_no_ = 0;
+};
+
+}  // namespace memsnav::io

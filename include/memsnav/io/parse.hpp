@@ -1,0 +1,27 @@
+#pragma once
+// Strict number parsing for every reader: the whole token must be a finite number, or an InputError
+// names the file, line and field. Fast (std::from_chars), no locale.
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace memsnav::io {
+
+/// Parse a finite double from the whole of `tok` (surrounding spaces allowed). Throws InputError
+/// (file, line, field) for empty/garbage/NaN/inf tokens.
+double parse_double(std::string_view tok, const std::string& file, std::size_t line, std::string_view field);
+/// As parse_double but NaN/inf are returned instead of rejected (for callers that check themselves).
+double parse_double_allow_nonfinite(std::string_view tok, const std::string& file, std::size_t line,
+                                    std::string_view field);
+/// Parse an integer from the whole of `tok`; a decimal like "512.0" with zero fraction is accepted.
+long long parse_integer(std::string_view tok, const std::string& file, std::size_t line, std::string_view field);
+
+/// Split a line into fields. delimiter ',' / ';' / '\t' splits on that character (fields trimmed);
+/// delimiter ' ' splits on runs of whitespace. Views point into `line`.
+void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& out);
+
+/// Trim spaces and tabs.
+std::string_view trim(std::string_view s);
+
+}  // namespace memsnav::io

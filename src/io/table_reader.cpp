@@ -1,0 +1,126 @@
+#include "memsnav/io/table_reader.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/parse.hpp"
+
+namespace memsnav::io {
+
+namespace {
+char detect_delimiter(std::string_view line) {
+  for (char c : {',', ';', '\t'})
+    if (line.find(c) != std::string_view::npos) return c;
+  return ' ';
+}
+bool is_number(std::string_view tok) {
+  tok = trim(tok);
+  if (tok.empty()) return false;
+  const char* first = tok.data();
+  if (*first == '+') ++first;
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(first, tok.data() + tok.size(), v);
+  return ec == std::errc() && ptr == tok.data() + tok.size();
+}
+}  // namespace
+
+TableReader::TableReader(const std::filesystem::path& path, TableOptions options)
+    : reader_(path), opt_(options) {
+  std::string_view line;
+  for (std::size_t i = 0; i < opt_.skip_lines; ++i)
+    if (!reader_.next(line)) break;
+  while (reader_.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.empty()) continue;
+    if (t.front() == '#') {
+      std::string_view body = trim(t.substr(1));
+      const auto colon = body.find(':');
+      if (colon != std::string_view::npos)
+        metadata_.emplace_back(std::string(trim(body.substr(0, colon))), std::string(trim(body.substr(colon + 1))));
+      else if (!body.empty())
+        metadata_.emplace_back(std::string(body), std::string());
+      continue;
+    }
+    delim_ = opt_.delimiter ? opt_.delimiter : detect_delimiter(t);
+    split_fields(t, delim_, fields_);
+    bool header = false;
+    if (opt_.header) {
+      header = *opt_.header;
+    } else {
+      for (auto f : fields_)
+        if (!is_number(f) && f != "nan" && f != "NaN") header = true;
+    }
+    if (header) {
+      has_header_ = true;
+      for (auto f : fields_) {
+        std::string name(trim(f));
+        if (name.size() >= 2 && name.front() == '"' && name.back() == '"') name = name.substr(1, name.size() - 2);
+        columns_.push_back(name);
+      }
+    } else {
+      for (std::size_t i = 0; i < fields_.size(); ++i) columns_.push_back("c" + std::to_string(i));
+      pending_ = std::string(t);
+      has_pending_ = true;
+      pending_line_ = reader_.line_number();
+    }
+    return;
+  }
+  throw InputError(reader_.name(), 0, "", "empty file: no header and no data rows");
+}
+
+std::optional<std::string> TableReader::meta(std::string_view key) const {
+  for (const auto& [k, v] : metadata_)
+    if (k == key) return v;
+  return std::nullopt;
+}
+
+std::optional<std::size_t> TableReader::column_index(std::string_view name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    if (columns_[i] == name) return i;
+  return std::nullopt;
+}
+
+std::size_t TableReader::require_column(std::string_view name) const {
+  if (auto i = column_index(name)) return *i;
+  std::string avail;
+  for (const auto& c : columns_) avail += (avail.empty() ? "" : ", ") + c;
+  throw InputError(reader_.name(), 0, std::string(name), "no such column; available: " + avail);
+}
+
+void TableReader::parse_row(std::string_view line, std::vector<double>& row) {
+  split_fields(line, delim_, fields_);
+  const std::size_t n = columns_.size();
+  const std::size_t line_no = has_pending_ ? pending_line_ : reader_.line_number();
+  if (fields_.size() > n || (fields_.size() < n && !opt_.allow_short_rows)) {
+    throw InputError(reader_.name(), line_no, "",
+                     "expected " + std::to_string(n) + " fields, found " + std::to_string(fields_.size()));
+  }
+  row.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i >= fields_.size()) {
+      row[i] = std::nan("");
+      continue;
+    }
+    row[i] = opt_.allow_nonfinite ? parse_double_allow_nonfinite(fields_[i], reader_.name(), line_no, columns_[i])
+                                  : parse_double(fields_[i], reader_.name(), line_no, columns_[i]);
+  }
+}
+
+bool TableReader::next(std::vector<double>& row) {
+  if (has_pending_) {
+    parse_row(pending_, row);
+    has_pending_ = false;
+    return true;
+  }
+  std::string_view line;
+  while (reader_.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    parse_row(t, row);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace memsnav::io
