@@ -20,3 +20,4 @@ add_library(memsnav::io ALIAS memsnav_io)
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim yaml-cpp nlohmann_json::nlohmann_json
   fmt::fmt LibLZMA::LibLZMA PRIVATE memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(memsnav_io PRIVATE MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

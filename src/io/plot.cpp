@@ -23,9 +23,14 @@ std::string quote(const std::string& s) {
 
 void write_panel(std::ostream& gp, const std::filesystem::path& dir, const PlotSpec& spec, int panel) {
   gp << "reset\nset grid\nset key " << spec.key << " opaque box\n";
-  std::string title = spec.title;
-  if (!spec.subtitle.empty()) title += "\\n{/*0.8 " + spec.subtitle + "}";
-  gp << "set title " << quote(title) << " enhanced\n";
+  // The "\\n" line break must stay unescaped (quote() would turn it into a literal backslash).
+  std::string title = quote(spec.title);
+  if (!spec.subtitle.empty()) {
+    const std::string sub = quote(spec.subtitle);
+    title.pop_back();
+    title += "\\n{/*0.8 " + sub.substr(1, sub.size() - 2) + "}\"";
+  }
+  gp << "set title " << title << " enhanced\n";
   gp << "set xlabel " << quote(spec.xlabel) << " noenhanced\nset ylabel " << quote(spec.ylabel) << " noenhanced\n";
   if (spec.logx) gp << "set logscale x\nset format x '10^{%L}'\n";
   if (spec.logy) gp << "set logscale y\nset format y '10^{%L}'\n";

@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace memsnav::sensor {
@@ -37,6 +38,8 @@ enum class SensorKind { accelerometer, gyroscope };
 struct SelfTest {
   std::string pin;      ///< "ST", "ST1", "ST2"
   MinTypMax response_V; ///< output change, V (signed: ST1 of the ADXRS150 is negative)
+  double logic_high_min_V = kNaN; ///< lowest voltage read as logic 1, V
+  double logic_low_max_V = kNaN;  ///< highest voltage read as logic 0, V
 };
 
 /// On-chip temperature sensor (ADXRS150 TEMP pin): V = V_at_ref + scale * (T - T_ref).
@@ -96,6 +99,22 @@ struct AnalogSensorProfile {
   double turn_on_time_s = kNaN;
   double resonant_frequency_hz = kNaN;
 
+  // Additional datasheet figures (added by the analog-chain loader; NaN/empty when not given).
+  MinTypMax sensitivity_over_temp_V_per_si;  ///< guaranteed sensitivity limits over temperature, V/(si)
+  MinTypMax sensitivity_per_supply_V_per_V_per_si; ///< ratiometric sensitivity per volt of supply, (V/V)/(si)
+  MinTypMax zero_deviation_si;      ///< initial zero deviation from ideal, in measurand units (+- limits)
+  double output_noise_bandwidth_hz = kNaN; ///< bandwidth over which output_noise_V_rms is stated, Hz
+  MinTypMax swing_low_range_V;      ///< output swing low as tabulated (min/typ/max), V
+  MinTypMax swing_high_range_V;     ///< output swing high as tabulated, V, at supply_nominal_V
+  bool swing_high_tracks_supply = false; ///< swing high is "Vs - const" (ADXRS150) rather than fixed
+  MinTypMax supply_current_A;       ///< quiescent supply current, A
+  MinTypMax reference_V;            ///< on-chip reference output (ADXRS150 2.5 V pin), V
+  MinTypMax bandwidth_range_hz;     ///< user-selectable bandwidth range from the datasheet, Hz
+  /// Where figures come from, key -> text (e.g. "sensitivity_mV_per_dps" -> "report 5.1.2"); lets a
+  /// profile mark figures assumed from a related part.
+  std::vector<std::pair<std::string, std::string>> provenance;
+  std::string source_file;          ///< file the profile was loaded from (empty when built in code)
+
   /// Bandwidth (Hz) set by capacitor C (F) with the typical R.
   double bandwidth_hz(double C_F) const;
   /// Capacitor (F) for a wanted bandwidth f (Hz): C = 1 / (2 pi R f) (report 6.2).
@@ -122,6 +141,14 @@ struct TestBedConfig {
   AdcConfig adc;
   double sample_interval_s = 0.165; ///< nominal sampling interval, s (report 6.6)
   int calibration_points = 50;      ///< samples averaged per channel for the bias (report 5.2.1)
+
+  // Added by the analog-chain loader.
+  std::string accelerometer_profile; ///< profile name the accelerometer was loaded from ("adxl203")
+  std::string gyroscope_profile;     ///< profile name the gyroscope was loaded from ("adxrs150")
+  double sample_interval_max_s = kNaN; ///< worst observed interval, s (report 6.6: 0.26 s)
+  /// Channel names the test bed records (acc_x_counts, acc_y_counts, gyro_z_counts, ...).
+  std::vector<std::string> channels;
+  std::string source_file;           ///< file the configuration was loaded from
 };
 
 }  // namespace memsnav::sensor

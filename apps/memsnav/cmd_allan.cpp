@@ -1,0 +1,142 @@
+// `memsnav allan FILE --channel NAME`: Allan-family deviations, confidence intervals, noise fits,
+// imu.yaml and figure. Thin: everything is in memsnav::io::run_allan and memsnav::allan.
+#include <chrono>
+#include <fmt/format.h>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "command.hpp"
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/allan_io.hpp"
+
+namespace {
+
+struct AllanArgs {
+  std::string file;
+  std::vector<std::string> channels;
+  std::string kind = "oadev";
+  std::string taus = "octave";
+  int per_decade = 0;
+  double rate_hz = 0.0;
+  bool integrated = false;
+  bool json = false;
+  std::string plot;
+  std::string imu_yaml;
+  double max_gap_s = 0.0;
+  std::string time_col;
+  std::string unit;
+  std::size_t max_exact_m = 8192;
+  bool quiet = false;
+};
+
+std::vector<double> parse_tau_list(const std::string& s) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    std::size_t pos = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(tok, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (pos != tok.size() || !(v > 0.0) || !std::isfinite(v))
+      throw memsnav::InputError("<command line>", 0, "--taus", "'" + tok + "' is not a positive number of seconds");
+    out.push_back(v);
+  }
+  return out;
+}
+
+void run(const AllanArgs& a) {
+  using namespace memsnav;
+  io::AllanRunOptions o;
+  o.channels = a.channels;
+  const auto kind = allan::parse_kind(a.kind);
+  if (!kind) throw InputError("<command line>", 0, "--kind", "unknown kind '" + a.kind + "' (oadev adev mdev hdev ohdev tdev)");
+  o.kind = *kind;
+  if (a.per_decade > 0) {
+    o.mode = io::TauMode::per_decade;
+    o.per_decade = a.per_decade;
+  } else if (a.taus == "octave") {
+    o.mode = io::TauMode::octave;
+  } else if (a.taus == "all") {
+    o.mode = io::TauMode::all;
+  } else {
+    o.mode = io::TauMode::list;
+    o.taus_s = parse_tau_list(a.taus);
+  }
+  if (a.rate_hz != 0.0) o.rate_hz = a.rate_hz;
+  if (a.max_gap_s > 0.0) o.max_gap_s = a.max_gap_s;
+  o.integrated = a.integrated;
+  o.time_column = a.time_col;
+  o.unit_override = a.unit;
+  o.max_exact_m = a.max_exact_m;
+  const auto t_start = std::chrono::steady_clock::now();
+  if (!a.quiet)
+    o.progress = [t_start](std::uint64_t rows) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      std::cerr << fmt::format("\rallan: {:.1f} M rows read ({:.1f} s)", static_cast<double>(rows) * 1e-6, s)
+                << std::flush;
+    };
+  const io::AllanRun r = io::run_allan(a.file, o);
+  if (!a.quiet && r.rows >= (std::uint64_t{1} << 20)) std::cerr << "\n";
+  for (const auto& n : r.notes) std::cerr << "allan: note: " << n << "\n";
+  for (const auto& g : r.gaps)
+    std::cerr << fmt::format("allan: gap: {:.6g} s without samples before t = {:.6f} s (line {})\n", g.dt_s, g.t_s, g.line);
+  if (a.json) {
+    for (const auto& ch : r.channels) std::cout << io::allan_json(r, ch) << "\n";
+  } else {
+    std::cout << fmt::format("{}: {} rows, {:.6g} Hz ({}), {} segment(s), kind {}\n", r.file, r.rows, r.rate_hz,
+                             r.rate_source, r.segments, allan::kind_name(r.kind));
+    for (const auto& ch : r.channels) {
+      const std::string unit = r.kind == allan::Kind::tdev ? ch.unit.label + "*s" : ch.unit.label;
+      std::cout << fmt::format("\nchannel {} ({})\n{:>12} {:>12} {:>12} {:>12} {:>10} {:>6} {:>9}\n", ch.name, unit,
+                               "tau (s)", "dev", "lo 68%", "hi 68%", "terms", "alpha", "edf");
+      for (const auto& p : ch.points)
+        std::cout << fmt::format("{:12.5g} {:12.5e} {:12.5e} {:12.5e} {:10} {:6} {:9.4g}{}\n", p.tau_s, p.dev, p.lo, p.hi,
+                                 p.n_terms, p.alpha, p.edf, p.exact ? "" : " s");
+      std::cout << "(dev, lo, hi in " << unit << "; alpha: S_y ~ f^alpha; 's' = strided subset of the overlapping terms)\n";
+      std::cout << io::allan_fit_table(ch);
+    }
+  }
+  if (!a.imu_yaml.empty()) {
+    io::write_imu_yaml(a.imu_yaml, r);
+    std::cerr << "allan: wrote " << a.imu_yaml << "\n";
+  }
+  if (!a.plot.empty()) {
+    io::write_allan_plot(a.plot, r);
+    std::cerr << "allan: wrote " << a.plot << "\n";
+  }
+}
+
+const memsnav::cli::Registrar reg{"allan", [](CLI::App& root) {
+  auto args = std::make_shared<AllanArgs>();
+  auto* cmd = root.add_subcommand("allan",
+      "Allan deviation (and family) of a rate or angle channel: confidence intervals, noise type, noise-term "
+      "fits (Q, N, B, K), Kalibr imu.yaml, log-log figure. Streams the file (memory independent of its length).");
+  cmd->add_option("file", args->file, "input: CSV/whitespace table, optionally .xz; one number per line; recording")
+      ->required();
+  cmd->add_option("--channel", args->channels,
+                  "column name (repeat for several; unit from the suffix: _dps, _radps, _g, _mg, _mps2, _counts)");
+  cmd->add_option("--kind", args->kind, "oadev|adev|mdev|hdev|ohdev|tdev (default oadev)");
+  cmd->add_option("--taus", args->taus,
+                  "octave (default) | all (every m, in memory) | comma list of averaging times in seconds");
+  cmd->add_option("--per-decade", args->per_decade, "K averaging times per decade instead of octaves");
+  cmd->add_option("--rate", args->rate_hz, "sample rate in Hz when the file has no time column (overrides it)");
+  cmd->add_option("--time", args->time_col, "time column name (default: t_s, sec, time, timestamp, t_ns; _ns = ns)");
+  cmd->add_flag("--integrated", args->integrated, "samples are integrated (angle/phase), not rate");
+  cmd->add_flag("--json", args->json, "print one JSON object per channel on stdout");
+  cmd->add_option("--plot", args->plot, "write the log-log figure (.png or .svg)");
+  cmd->add_option("--imu-yaml", args->imu_yaml, "write a Kalibr imu.yaml from the gyro/accelerometer channels");
+  cmd->add_option("--max-gap-s", args->max_gap_s,
+                  "time step (s) above which the record is split (default 3 x median dt; 20 x mean dt for bursty clocks)");
+  cmd->add_option("--unit", args->unit, "channel unit when the name has no suffix: dps radps g mg mps2 counts V mV");
+  cmd->add_option("--max-exact-m", args->max_exact_m,
+                  "largest averaging factor computed with every overlapping term (default 8192; larger use a stride)");
+  cmd->add_flag("--quiet", args->quiet, "no progress on stderr");
+  cmd->callback([args] { run(*args); });
+}};
+
+}  // namespace

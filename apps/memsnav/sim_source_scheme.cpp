@@ -1,0 +1,152 @@
+// The "sim:" source scheme: `memsnav run --source sim:SCENARIO[,key=value...]` runs the test-bed flow
+// on the digital twin instead of a recording. Keys: errors=all|none|report, enable=a+b, disable=a+b,
+// unit=N, preroll_s=T, duration_s=T, testbed=NAME. The seed is run's --seed. Also the helpers shared
+// with `memsnav simulate` (sim_cli.hpp).
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/parse.hpp"
+#include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/scenario_yaml.hpp"
+#include "memsnav/io/source_factory.hpp"
+#include "memsnav/sim/testbed_sim.hpp"
+#include "sim_cli.hpp"
+
+namespace memsnav::cli::simcli {
+
+std::shared_ptr<const sim::Trajectory> make_scenario(const std::string& name_or_yaml, double preroll_s,
+                                                     double duration_s) {
+  const auto ends_with = [&](const std::string& suf) {
+    return name_or_yaml.size() >= suf.size() && name_or_yaml.compare(name_or_yaml.size() - suf.size(), suf.size(), suf) == 0;
+  };
+  if (ends_with(".yaml") || ends_with(".yml") || name_or_yaml.find('/') != std::string::npos) {
+    io::ScenarioSpec spec = io::load_scenario(name_or_yaml);
+    if (preroll_s >= 0.0) spec.common.preroll_s = preroll_s;
+    return spec.make();
+  }
+  try {
+    return sim::make_named(name_or_yaml, preroll_s, duration_s);
+  } catch (const std::invalid_argument& e) {
+    std::string names;
+    for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("<command line>", 0, "scenario",
+                     std::string(e.what()) + " (built-in: " + names + "; or a scenario .yaml file)");
+  }
+}
+
+sim::ErrorSwitches preset(const std::string& name) {
+  if (name == "all") return sim::ErrorSwitches::all_on();
+  if (name == "none") return sim::ErrorSwitches::none();
+  if (name == "report") return sim::ErrorSwitches::report_2007();
+  throw InputError("<command line>", 0, "errors", "unknown preset '" + name + "' (all, none, report, list)");
+}
+
+void apply_switches(sim::ErrorSwitches& sw, const std::string& comma_list, bool on) {
+  std::size_t start = 0;
+  while (start <= comma_list.size()) {
+    std::size_t end = comma_list.find_first_of(",+", start);
+    if (end == std::string::npos) end = comma_list.size();
+    const std::string name = comma_list.substr(start, end - start);
+    if (!name.empty() && !sw.set(name, on)) {
+      std::string names;
+      for (const auto& n : sim::ErrorSwitches::names()) names += (names.empty() ? "" : ", ") + n;
+      throw InputError("<command line>", 0, on ? "enable" : "disable",
+                       "unknown error source '" + name + "' (known: " + names + ")");
+    }
+    start = end + 1;
+  }
+}
+
+sensor::TestBedConfig load_config(const std::string& testbed, const std::vector<std::string>& profiles) {
+  sensor::TestBedConfig cfg = io::load_testbed(testbed);
+  for (const std::string& p : profiles) {
+    const std::string type = io::profile_type(p);
+    if (type == "testbed") {
+      cfg = io::load_testbed(p);
+    } else if (type == "accelerometer") {
+      cfg.accelerometer = io::load_profile(p);
+    } else if (type == "gyroscope") {
+      cfg.gyroscope = io::load_profile(p);
+    } else {
+      throw InputError(p, 0, "type", "not a sensor or test-bed profile");
+    }
+  }
+  return cfg;
+}
+
+}  // namespace memsnav::cli::simcli
+
+namespace {
+
+using namespace memsnav;
+
+std::unique_ptr<Source> make_sim_source(const std::string& rest, const io::SourceOptions& opt) {
+  const std::string spec = "sim:" + rest;
+  std::string scenario = rest;
+  std::string params;
+  if (const auto comma = rest.find(','); comma != std::string::npos) {
+    scenario = rest.substr(0, comma);
+    params = rest.substr(comma + 1);
+  }
+  if (scenario.empty()) throw InputError(spec, 0, "scenario", "missing scenario (e.g. sim:stationary)");
+  std::string errors = "report", enable, disable, testbed = opt.testbed;
+  double preroll_s = -1.0, duration_s = -1.0;
+  std::uint64_t unit = 0;
+  std::size_t start = 0;
+  while (start < params.size()) {
+    std::size_t end = params.find(',', start);
+    if (end == std::string::npos) end = params.size();
+    const std::string kv = params.substr(start, end - start);
+    start = end + 1;
+    if (kv.empty()) continue;
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) throw InputError(spec, 0, kv, "expected key=value");
+    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    if (k == "errors") errors = v;
+    else if (k == "enable") enable = v;
+    else if (k == "disable") disable = v;
+    else if (k == "testbed") testbed = v;
+    else if (k == "preroll_s") preroll_s = io::parse_double(v, spec, 0, k);
+    else if (k == "duration_s") duration_s = io::parse_double(v, spec, 0, k);
+    else if (k == "unit") {
+      const long long u = io::parse_integer(v, spec, 0, k);
+      if (u < 0) throw InputError(spec, 0, k, "must be >= 0");
+      unit = static_cast<std::uint64_t>(u);
+    } else {
+      throw InputError(spec, 0, k, "unknown key (allowed: errors, enable, disable, testbed, preroll_s, duration_s, unit)");
+    }
+  }
+  sim::SimConfig sc;
+  sc.switches = cli::simcli::preset(errors);
+  cli::simcli::apply_switches(sc.switches, enable, true);
+  cli::simcli::apply_switches(sc.switches, disable, false);
+  sc.seed = opt.seed;
+  sc.unit_index = unit;
+  const double stationary_len = duration_s >= 0.0 ? duration_s : 120.0;
+  auto traj = cli::simcli::make_scenario(scenario, preroll_s, stationary_len);
+  if (duration_s >= 0.0) sc.duration_s = duration_s;
+  if (opt.frames_hint > 0 && duration_s < 0.0) {
+    // The caller knows how many frames it needs: deliver exactly those, resting after the scenario.
+    sc.max_frames = static_cast<std::int64_t>(opt.frames_hint);
+    const double need_s = static_cast<double>(opt.frames_hint) * sc.timing.gap_interval_s;
+    sc.duration_s = std::max(traj->duration_s(), need_s);
+  }
+  if (opt.rate_hz > 0.0) sc.timing.mean_interval_s = 1.0 / opt.rate_hz;
+  const sensor::TestBedConfig cfg = io::load_testbed(testbed);
+  RecordingInfo info;
+  info.profile = cfg.name;
+  info.device = "sim:" + scenario + " seed=" + std::to_string(opt.seed);
+  try {
+    return std::make_unique<sim::TestBedSimulator>(cfg, std::move(traj), sc, info);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(spec, 0, "", e.what());
+  }
+}
+
+const io::SourceSchemeRegistrar reg{"sim", make_sim_source};
+
+}  // namespace

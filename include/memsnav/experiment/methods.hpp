@@ -1,0 +1,36 @@
+#pragma once
+// Processing methods of the experiments (see Method in monte_carlo.hpp), on one in-memory recording of
+// raw counts. Pure and allocation-light: the Monte Carlo calls these once per run.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "memsnav/experiment/monte_carlo.hpp"
+#include "memsnav/legacy/pipeline.hpp"
+
+namespace memsnav::experiment {
+
+/// One recording: every frame after Start (calibration frames first), raw counts.
+struct Recording {
+  std::vector<std::int64_t> t_ns;
+  std::vector<double> acc_x_counts, acc_y_counts, gyro_counts;
+  std::size_t size() const { return t_ns.size(); }
+};
+
+/// Estimated track at every data sample (index 0 = first data sample, position 0), n frame.
+struct Track {
+  std::vector<double> x_m, y_m, heading_deg;
+  double bias_acc_x_V = 0.0, bias_acc_y_V = 0.0, bias_gyro_V = 0.0;  ///< first bias used, V
+};
+
+/// Process `rec`: frames [0, M) calibrate the gyro, [M, 2M) the accelerometers (report 5.3), frames
+/// [2M, end) are integrated. `threshold_mps2` applies to the legacy methods only (forced on/off by
+/// legacy_threshold / legacy_nothreshold, 0.15 m/s^2 when forced on). Throws std::invalid_argument
+/// when the recording is shorter than 2M + 2 frames.
+Track process(const Recording& rec, Method method, const legacy::Params& params, std::size_t cal_points,
+              double threshold_mps2);
+
+/// The report's threshold, m/s^2 (5.2.4).
+inline constexpr double kReportThreshold_mps2 = 0.15;
+
+}  // namespace memsnav::experiment

@@ -1,0 +1,87 @@
+#pragma once
+// File side of `memsnav allan`: streams a table (plain/xz CSV, whitespace text, one number per line,
+// project recordings) through the streaming Allan estimator, detects gaps, and writes the JSON result,
+// the Kalibr-style imu.yaml and the log-log figure.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "memsnav/allan/allan.hpp"
+
+namespace memsnav::io {
+
+/// Channel unit read from the column-name suffix (_dps, _radps, _g, _mg, _mps2, _counts, ...).
+struct AllanUnit {
+  std::string label = "units";   ///< e.g. "deg/s"
+  std::string quantity = "other";  ///< "gyro" (angular rate), "accel" (acceleration) or "other"
+  double to_si = 0.0;            ///< factor to rad/s or m/s^2; 0 when there is no SI meaning (counts)
+};
+/// unit_override: one of dps, radps, g, mg, mps2, counts (else the suffix of `column` decides).
+AllanUnit allan_unit(const std::string& column, const std::string& unit_override = "");
+
+enum class TauMode { octave, per_decade, all, list };
+
+struct AllanRunOptions {
+  std::vector<std::string> channels;    ///< column names; empty = the only/first non-time column
+  std::string time_column;              ///< empty = auto (t_s, sec, time, time_s, timestamp, t; t_ns in ns)
+  std::optional<double> rate_hz;        ///< sample rate when there is no time column (overrides it)
+  bool integrated = false;              ///< samples are phase/angle (integrated) rather than rate
+  allan::Kind kind = allan::Kind::oadev;
+  TauMode mode = TauMode::octave;
+  int per_decade = 10;
+  std::vector<double> taus_s;           ///< TauMode::list, seconds
+  std::optional<double> max_gap_s;      ///< a time step above this is a gap (default: see docs)
+  double gap_factor = 3.0;              ///< regular clocks: gap when dt > gap_factor * median dt
+  std::size_t max_exact_m = 8192;
+  std::string unit_override;
+  double confidence = 0.683;
+  std::function<void(std::uint64_t rows)> progress;  ///< called every 2^20 rows
+};
+
+struct AllanGap {
+  double t_s = 0.0;   ///< time of the sample after the gap
+  double dt_s = 0.0;  ///< length of the time step
+  std::size_t line = 0;
+};
+
+struct AllanChannelResult {
+  std::string name;
+  AllanUnit unit;
+  std::vector<allan::TauPoint> points;
+  std::vector<double> skipped_tau_s;  ///< requested taus without a single term (record too short)
+  allan::NoiseFit fit;
+  std::uint64_t n = 0;  ///< samples used
+};
+
+struct AllanRun {
+  std::string file;
+  allan::Kind kind = allan::Kind::oadev;
+  bool integrated = false;
+  double rate_hz = 0.0;
+  std::string rate_source;  ///< how the rate was obtained
+  bool bursty_time = false; ///< timestamps come in bursts (median dt < half the mean dt)
+  std::uint64_t rows = 0;
+  std::size_t segments = 1;
+  std::vector<AllanGap> gaps;
+  std::vector<std::string> notes;  ///< messages for the user (skipped taus, rounding, ...)
+  std::vector<AllanChannelResult> channels;
+};
+
+/// Reads `path` once (plus a short look at the first rows for the clock) and computes the deviations.
+/// Throws InputError for bad input (missing column, non-monotonic/duplicated time, non-finite values).
+AllanRun run_allan(const std::filesystem::path& path, const AllanRunOptions& opt);
+
+/// {"channel", "unit", "kind", "rate_hz", "n", "tau_s", "adev", "adev_lo", "adev_hi", "n_terms",
+///  "alpha", "edf", "exact", "fit", "gaps", "skipped_tau_s"} as one JSON text.
+std::string allan_json(const AllanRun& run, const AllanChannelResult& ch);
+/// Human-readable fit table (each parameter with units, tau range and method).
+std::string allan_fit_table(const AllanChannelResult& ch);
+/// Kalibr imu.yaml from the gyro and accelerometer channels of the run (largest axis value per type).
+void write_imu_yaml(const std::filesystem::path& out, const AllanRun& run);
+/// Log-log figure with error bars and the fitted lines.
+void write_allan_plot(const std::filesystem::path& out, const AllanRun& run);
+
+}  // namespace memsnav::io

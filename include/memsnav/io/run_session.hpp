@@ -1,0 +1,69 @@
+#pragma once
+// The I/O side of `memsnav run`: drives a run::RunFlow from a Source, stores everything in a run
+// folder and processes it (docs/run.md). Layout of a finished run folder:
+//   raw.csv                  every frame used after Start (calibration + gathering), CSV recording format
+//   timing.txt accelx.txt accely.txt gyro.txt   the gathered samples in the report's legacy layout
+//   cal.txt                  biases of the first calibration, V (report 5.2.1)
+//   accelxcal.txt ... yposition.txt   the pipeline's intermediate files (process_legacy_folder)
+//   segment-K/               only when Recalibrate happened: each segment as its own legacy folder
+//   run.json                 manifest (source, test bed, points, samples, state/LED log, calibrations,
+//                            result, memsnav version)
+// The folder is built under "<name>.partial" and renamed when everything succeeded; on any failure
+// the partial folder is removed and the error rethrown, so a folder without ".partial" is complete.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "memsnav/core/source.hpp"
+#include "memsnav/run/run_flow.hpp"
+
+namespace memsnav::io {
+
+struct RunSessionOptions {
+  run::RunConfig config;                     ///< N, M, pipeline constants
+  std::string source_spec;                   ///< recorded in run.json
+  std::string testbed;                       ///< test-bed profile name, recorded in run.json
+  std::filesystem::path runs_dir = "runs";   ///< parent of runs/<UTC timestamp>/ when out is unset
+  std::optional<std::filesystem::path> out;  ///< exact run folder (must not exist or be empty)
+  std::string mode = "tethered";             ///< "tethered" or "standalone" (recorded; printing is the hooks')
+  std::size_t progress_every = 10;           ///< call hooks.progress every K gathered samples (0 = never)
+  double start_delay_s = 0.0;                ///< Start when data time reaches first frame + this, s (0 = at once)
+  std::size_t recalibrate_every = 0;         ///< scripted Recalibrate every K gathered samples (0 = never)
+  std::uint64_t seed = 1;                    ///< recorded in run.json (the source already used it)
+  std::string version;                       ///< memsnav version string for run.json
+};
+
+struct RunSessionHooks {
+  std::function<void(const run::Transition&)> transition;  ///< every state change (LEDs, tethered log)
+  std::function<void(const run::GatheredSample&)> progress;  ///< every progress_every gathered samples
+  /// Number of interrupts (SIGINT) so far; 1 acts as Stop, 2 or more aborts the run.
+  std::function<int()> interrupts;
+};
+
+struct RunOutcome {
+  run::Position position;          ///< final position (n frame), heading clockwise positive
+  std::filesystem::path folder;    ///< the finished run folder
+  nlohmann::json manifest;         ///< what run.json contains
+};
+
+/// Thrown when the run was aborted by a second interrupt (the partial folder is already removed).
+class RunAborted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Run the whole flow (Start is issued by the session: replay sources have no button). Throws
+/// InputError for bad data or a source too short to calibrate (partial folder removed), RunAborted on
+/// a second interrupt, std::runtime_error for file-system failures.
+RunOutcome execute_run(Source& source, const RunSessionOptions& options, const RunSessionHooks& hooks = {});
+
+/// "YYYYmmddTHHMMSSZ" for now (UTC), the run folder name.
+std::string utc_timestamp_compact();
+
+}  // namespace memsnav::io

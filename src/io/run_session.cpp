@@ -1,0 +1,324 @@
+#include "memsnav/io/run_session.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <memory>
+#include <system_error>
+#include <vector>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/core/time.hpp"
+#include "memsnav/io/atomic_file.hpp"
+#include "memsnav/io/csv_recording.hpp"
+#include "memsnav/io/legacy_folder.hpp"
+
+namespace memsnav::io {
+
+namespace fs = std::filesystem;
+
+std::string utc_timestamp_compact() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+namespace {
+
+std::string utc_iso_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::json led_json(run::State s) {
+  const auto p = run::led_pattern(s);
+  return {{"red", run::led_mode_name(p.red)}, {"blue", run::led_mode_name(p.blue)},
+          {"yellow", run::led_mode_name(p.yellow)}};
+}
+
+nlohmann::json bias_json(const legacy::Bias& b) {
+  return {{"acc_x_bias_V", b.acc_x_V}, {"acc_y_bias_V", b.acc_y_V}, {"gyro_bias_V", b.gyro_V}};
+}
+
+nlohmann::json position_json(const run::Position& p) {
+  return {{"x_m", p.x_m}, {"y_m", p.y_m}, {"heading_deg", p.heading_deg}, {"samples", p.samples}};
+}
+
+// Removes the partial folder unless released (every failure path, including exceptions).
+struct PartialGuard {
+  fs::path dir;
+  bool armed = true;
+  ~PartialGuard() {
+    if (!armed || dir.empty()) return;
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+struct Folders {
+  fs::path final_dir;
+  fs::path partial;
+};
+
+Folders make_folders(const RunSessionOptions& o) {
+  Folders f;
+  std::error_code ec;
+  if (o.out) {
+    f.final_dir = *o.out;
+    if (fs::exists(f.final_dir, ec) && !(fs::is_directory(f.final_dir, ec) && fs::is_empty(f.final_dir, ec)))
+      throw InputError(f.final_dir.string(), 0, "--out", "exists and is not an empty folder; choose another --out");
+    f.partial = f.final_dir;
+    f.partial += ".partial";
+    fs::remove_all(f.partial, ec);  // leftover of a crashed run with the same --out
+    if (f.final_dir.has_parent_path()) fs::create_directories(f.final_dir.parent_path());
+    if (!fs::create_directory(f.partial, ec))
+      throw std::runtime_error("cannot create run folder " + f.partial.string() + ": " + ec.message());
+    return f;
+  }
+  fs::create_directories(o.runs_dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + o.runs_dir.string() + ": " + ec.message());
+  const std::string stamp = utc_timestamp_compact();
+  for (int k = 1; k < 1000; ++k) {
+    const std::string name = k == 1 ? stamp : stamp + "_" + std::to_string(k);
+    f.final_dir = o.runs_dir / name;
+    f.partial = o.runs_dir / (name + ".partial");
+    if (fs::exists(f.final_dir, ec)) continue;
+    if (fs::create_directory(f.partial, ec)) return f;
+  }
+  throw std::runtime_error("cannot create a run folder under " + o.runs_dir.string());
+}
+
+std::int64_t to_count(double v) { return static_cast<std::int64_t>(std::llround(v)); }
+
+class Recorder : public run::RunObserver {
+ public:
+  Recorder(const fs::path& dir, const Source& src, const RunSessionOptions& o, const RunSessionHooks& h)
+      : dir_(dir), opt_(o), hooks_(h), t0_(std::chrono::steady_clock::now()) {
+    RecordingInfo info = src.info();
+    info.extra.emplace_back("run_calibration_points", std::to_string(o.config.calibration_points));
+    if (info.profile.empty()) info.profile = o.testbed;
+    raw_.emplace(dir / "raw.csv", src.layout(), info, o.config.params.adc_bits);
+    legacy_.emplace(dir, o.config.params.adc_bits);
+  }
+
+  void on_transition(const run::Transition& t) override {
+    nlohmann::json e = {{"from", run::state_name(t.from)}, {"to", run::state_name(t.to)},
+                        {"event", run::event_name(t.event)}, {"frames", t.frames},
+                        {"elapsed_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()},
+                        {"led", led_json(t.to)}, {"led_description", run::led_description(t.to)}};
+    e["t_s"] = t.t_ns ? nlohmann::json(ns_to_seconds(*t.t_ns)) : nlohmann::json(nullptr);
+    if (!t.reason.empty()) e["reason"] = t.reason;
+    log_.push_back(std::move(e));
+    if (hooks_.transition) hooks_.transition(t);
+  }
+  void on_frame(const Frame& f, run::State) override { raw_->write(f); }
+  void on_calibrated(const run::Calibration& c) override {
+    if (calibrations_ == 0) legacy_->set_bias(c.bias);
+    ++calibrations_;
+    // Segment folders are cheap and only kept when a recalibration happened.
+    auto w = std::make_unique<LegacyFolderWriter>(dir_ / ("segment-" + std::to_string(calibrations_)),
+                                                  opt_.config.params.adc_bits);
+    w->set_bias(c.bias);
+    segments_.push_back(std::move(w));
+  }
+  void on_sample(const run::GatheredSample& s) override {
+    exact_ = exact_ && s.acc_x_counts == std::floor(s.acc_x_counts) && s.acc_y_counts == std::floor(s.acc_y_counts) &&
+             s.gyro_counts == std::floor(s.gyro_counts);
+    const auto ax = to_count(s.acc_x_counts), ay = to_count(s.acc_y_counts), gz = to_count(s.gyro_counts);
+    legacy_->push(s.t_ns, ax, ay, gz);
+    segments_.at(s.segment)->push(s.t_ns, ax, ay, gz);
+    if (hooks_.progress && opt_.progress_every > 0 && (s.index + 1) % opt_.progress_every == 0) hooks_.progress(s);
+  }
+
+  CsvRecordingWriter& raw() { return *raw_; }
+  LegacyFolderWriter& legacy_writer() { return *legacy_; }
+  std::vector<std::unique_ptr<LegacyFolderWriter>>& segment_writers() { return segments_; }
+  nlohmann::json& log() { return log_; }
+  bool exact_counts() const { return exact_; }
+
+ private:
+  fs::path dir_;
+  const RunSessionOptions& opt_;
+  const RunSessionHooks& hooks_;
+  std::chrono::steady_clock::time_point t0_;
+  std::optional<CsvRecordingWriter> raw_;
+  std::optional<LegacyFolderWriter> legacy_;
+  std::vector<std::unique_ptr<LegacyFolderWriter>> segments_;
+  nlohmann::json log_ = nlohmann::json::array();
+  std::size_t calibrations_ = 0;
+  bool exact_ = true;
+};
+
+bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 + std::fabs(a) + std::fabs(b)); }
+
+}  // namespace
+
+RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
+  const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
+  const run::ChannelMap map = run::map_channels(source.layout(), o.config.params, where);
+  const Folders folders = make_folders(o);
+  PartialGuard guard{folders.partial};
+
+  Recorder rec(folders.partial, source, o, hooks);
+  run::RunFlow flow(o.config, map, &rec);
+  flow.source_ready();
+  const bool delayed = o.start_delay_s > 0.0;
+  if (!delayed) flow.start();  // replay: no button, the app presses Start (docs/run.md)
+  std::optional<std::int64_t> first_t;
+  const std::int64_t delay_ns = delayed ? seconds_to_ns(o.start_delay_s) : 0;
+  std::size_t next_recal = o.recalibrate_every;
+  int seen_interrupts = 0;
+
+  Frame f;
+  while (flow.wants_frames()) {
+    if (hooks.interrupts) {
+      const int n = hooks.interrupts();
+      if (n >= 2) {
+        flow.fail("aborted by a second interrupt");
+        throw RunAborted("run aborted by a second interrupt; nothing stored");
+      }
+      if (n == 1 && seen_interrupts == 0) {
+        seen_interrupts = 1;
+        flow.stop();
+        if (!flow.wants_frames()) break;
+      }
+    }
+    if (!source.next(f)) {
+      flow.source_exhausted();
+      break;
+    }
+    if (!first_t) first_t = f.t_ns;
+    if (flow.state() == run::State::Communicating && f.t_ns - *first_t >= delay_ns) flow.start();
+    try {
+      flow.sample(f);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(where, 0, "t_s", e.what());
+    }
+    if (o.recalibrate_every > 0 && flow.state() == run::State::Gathering && flow.samples_gathered() >= next_recal) {
+      next_recal = flow.samples_gathered() + o.recalibrate_every;
+      flow.recalibrate();
+    }
+  }
+  if (flow.state() == run::State::Failed) throw InputError(where, 0, "", "run failed: " + flow.failure());
+  if (flow.state() != run::State::Processing) throw std::logic_error("run ended in state " + std::string(run::state_name(flow.state())));
+  if (flow.samples_gathered() < 2) {
+    flow.fail("fewer than 2 samples gathered");
+    throw InputError(where, 0, "", "run failed: fewer than 2 samples gathered, no interval to integrate");
+  }
+
+  // Processing: close the raw files, run the pipeline on the stored legacy folder(s).
+  rec.raw().close();
+  rec.legacy_writer().close();
+  const run::Position pos = flow.position();
+  const auto& segs = flow.segments();
+  nlohmann::json legacy_json;
+  LegacyProcessOptions po;
+  po.params = o.config.params;
+  bool matches = true;
+  if (segs.size() == 1) {
+    po.bias = segs[0].calibration.bias;
+    const legacy::Result r = process_legacy_folder(folders.partial, folders.partial, po);
+    matches = close_enough(r.x_m, pos.x_m) && close_enough(r.y_m, pos.y_m) && close_enough(r.heading_deg, pos.heading_deg);
+    legacy_json = {{"folder", "."}, {"x_m", r.x_m}, {"y_m", r.y_m}, {"heading_deg", r.heading_deg}, {"samples", r.samples}};
+    rec.segment_writers().clear();
+    std::error_code ec;
+    fs::remove_all(folders.partial / "segment-1", ec);
+  } else {
+    legacy_json = nlohmann::json::array();
+    auto& writers = rec.segment_writers();
+    for (std::size_t k = 0; k < segs.size(); ++k) {
+      const fs::path sd = folders.partial / ("segment-" + std::to_string(k + 1));
+      nlohmann::json sj = {{"folder", sd.filename().string()}, {"samples", segs[k].samples}};
+      if (segs[k].samples >= 2) {
+        writers[k]->close();
+        po.bias = segs[k].calibration.bias;
+        const legacy::Result r = process_legacy_folder(sd, sd, po);
+        matches = matches && close_enough(r.x_m, segs[k].local.x_m) && close_enough(r.y_m, segs[k].local.y_m) &&
+                  close_enough(r.heading_deg, segs[k].local.heading_deg);
+        sj["x_m"] = r.x_m;
+        sj["y_m"] = r.y_m;
+        sj["heading_deg"] = r.heading_deg;
+      } else {
+        writers[k].reset();  // too short for the pipeline: no folder
+        std::error_code ec;
+        fs::remove_all(sd, ec);
+        sj["folder"] = nullptr;
+      }
+      legacy_json.push_back(sj);
+    }
+    // Top-level intermediates would apply one bias to all segments: not written for recalibrated runs.
+  }
+  if (rec.exact_counts() && !matches)
+    throw std::runtime_error("internal: the stored legacy folder does not reproduce the streaming result");
+  flow.processing_done();
+
+  nlohmann::json m;
+  m["format"] = "memsnav-run";
+  m["format_version"] = 1;
+  m["memsnav_version"] = o.version;
+  m["created_utc"] = utc_iso_now();
+  m["source"] = {{"spec", o.source_spec}, {"device", source.info().device}, {"profile", source.info().profile},
+                 {"rate_hz", source.info().rate_hz}};
+  nlohmann::json chans = nlohmann::json::array();
+  for (const auto& c : source.layout().channels) chans.push_back(c.name);
+  m["source"]["channels"] = chans;
+  m["testbed"] = o.testbed;
+  m["mode"] = o.mode;
+  m["seed"] = o.seed;
+  m["points"] = o.config.calibration_points;
+  m["samples_requested"] = o.config.samples;
+  m["samples_gathered"] = flow.samples_gathered();
+  m["frames"] = {{"received", flow.frames_received()}, {"before_start", flow.frames_before_start()},
+                 {"stored_raw_csv", rec.raw().rows()}};
+  const auto& p = o.config.params;
+  m["params"] = {{"adc_bits", p.adc_bits}, {"vref_V", p.vref_V}, {"acc_x_sf_V_per_g", p.acc_x_sf_V_per_g},
+                 {"acc_y_sf_V_per_g", p.acc_y_sf_V_per_g}, {"gyro_sf_V_per_dps", p.gyro_sf_V_per_dps},
+                 {"threshold_mps2", p.threshold_mps2}};
+  m["start_delay_s"] = o.start_delay_s;
+  m["recalibrate_every"] = o.recalibrate_every;
+  m["state_log"] = rec.log();
+  nlohmann::json cals = nlohmann::json::array();
+  for (const auto& c : flow.calibrations()) {
+    nlohmann::json cj = bias_json(c.bias);
+    cj["points"] = c.points;
+    cj["first_frame"] = c.first_frame;
+    cj["gyro_t_s"] = {ns_to_seconds(c.gyro_t0_ns), ns_to_seconds(c.gyro_t1_ns)};
+    cj["accel_t_s"] = {ns_to_seconds(c.accel_t0_ns), ns_to_seconds(c.accel_t1_ns)};
+    cj["saturated_points"] = c.saturated_points;
+    cals.push_back(cj);
+  }
+  m["calibrations"] = cals;
+  nlohmann::json sj = nlohmann::json::array();
+  for (const auto& s : segs)
+    sj.push_back({{"first_sample", s.first_sample}, {"samples", s.samples}, {"start", position_json(s.start)},
+                  {"local", {{"x_m", s.local.x_m}, {"y_m", s.local.y_m}, {"heading_deg", s.local.heading_deg}}}});
+  m["segments"] = sj;
+  m["result"] = position_json(pos);
+  m["legacy_processing"] = {{"results", legacy_json}, {"matches_streaming", matches},
+                            {"exact_counts", rec.exact_counts()}};
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(folders.partial)) files.push_back(e.path().filename().string());
+  files.push_back("run.json");
+  std::sort(files.begin(), files.end());
+  m["files"] = files;
+  write_file_atomic(folders.partial / "run.json", m.dump(2) + "\n");
+
+  std::error_code ec;
+  if (fs::exists(folders.final_dir, ec)) fs::remove(folders.final_dir, ec);  // an empty --out folder
+  fs::rename(folders.partial, folders.final_dir, ec);
+  if (ec)
+    throw std::runtime_error("cannot rename " + folders.partial.string() + " to " + folders.final_dir.string() + ": " +
+                             ec.message());
+  guard.armed = false;
+  return RunOutcome{pos, folders.final_dir, std::move(m)};
+}
+
+}  // namespace memsnav::io
