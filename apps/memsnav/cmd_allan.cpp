@@ -131,7 +131,7 @@ const memsnav::cli::Registrar reg{"allan", [](CLI::App& root) {
   cmd->add_option("--plot", args->plot, "write the log-log figure (.png or .svg)");
   cmd->add_option("--imu-yaml", args->imu_yaml, "write a Kalibr imu.yaml from the gyro/accelerometer channels");
   cmd->add_option("--max-gap-s", args->max_gap_s,
-                  "time step (s) above which the record is split (default 3 x median dt; 20 x mean dt for bursty clocks)");
+                  "time step (s) above which the record is split (default 3 x median dt; 100 x mean dt when timestamps come in bursts)");
   cmd->add_option("--unit", args->unit, "channel unit when the name has no suffix: dps radps g mg mps2 counts V mV");
   cmd->add_option("--max-exact-m", args->max_exact_m,
                   "largest averaging factor computed with every overlapping term (default 8192; larger use a stride)");

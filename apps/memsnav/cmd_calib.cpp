@@ -91,6 +91,7 @@ struct MpArgs {
   bool no_gyro = false, actual_dt = false, uniform_dt = false, json = false;
   std::string plot_dir, store, serial, profile, write_calib, cmp_acc, cmp_gyro;
   std::size_t min_poses = 12;
+  std::vector<std::string> more;
 };
 
 void run_multi_position(const MpArgs& a) {
@@ -126,8 +127,36 @@ void run_multi_position(const MpArgs& a) {
     o.gyro_init_scale = Eigen::Vector3d(-deg_to_rad(1.0), deg_to_rad(1.0), deg_to_rad(1.0));
   o.fit_gyro = !a.no_gyro && !rec.gyro.empty();
   std::cerr << "calib multi-position: " << rec.t_s.size() << " samples from " << rec.name << "\n";
-  const calib::MultiPositionResult r =
-      calib::calibrate_multi_position(rec.t_s, rec.acc, o.fit_gyro ? rec.gyro : std::vector<Eigen::Vector3d>{}, o);
+  calib::MultiPositionResult r;
+  if (a.more.empty()) {
+    r = calib::calibrate_multi_position(rec.t_s, rec.acc, o.fit_gyro ? rec.gyro : std::vector<Eigen::Vector3d>{}, o);
+  } else {
+    // Several recordings: static poses detected per file (each with its own initial interval and
+    // threshold), pooled for the accelerometer fit; no gyro fit (rotations between files are unknown).
+    o.fit_gyro = false;
+    r.detection = calib::detect_static_intervals(rec.t_s, rec.acc, o.detect);
+    for (const auto& extra : a.more) {
+      RecordingArgs ra = a.rec;
+      ra.file = extra;
+      ra.gyro_file.clear();
+      io::ImuRecording e = ra.read();
+      if (uniform) io::make_uniform_time(e);
+      calib::StaticDetectOptions d = o.detect;
+      d.source_name = e.name;
+      const calib::StaticDetection de = calib::detect_static_intervals(e.t_s, e.acc, d);
+      const std::size_t off = rec.t_s.size();
+      const double toff = rec.t_s.back() + 1.0 - e.t_s.front();
+      for (std::size_t i = 0; i < e.t_s.size(); ++i) {
+        rec.t_s.push_back(e.t_s[i] + toff);
+        rec.acc.push_back(e.acc[i]);
+      }
+      for (auto iv : de.intervals) r.detection.intervals.push_back({iv.begin + off, iv.end + off});
+      r.detection.variance_measure.insert(r.detection.variance_measure.end(), de.variance_measure.begin(),
+                                          de.variance_measure.end());
+      std::cerr << "  + " << de.intervals.size() << " static poses from " << e.name << "\n";
+    }
+    r.acc = calib::fit_accelerometer(rec.t_s, rec.acc, r.detection.intervals, o);
+  }
   nlohmann::json j = io::multi_position_json(r, o);
   j["source"] = rec.name;
   j["format"] = fmt_name;
@@ -222,6 +251,7 @@ void add_multi_position(CLI::App& parent) {
   c->add_option("--window-s", a->window_s, "Variance window, s (default 1)");
   c->add_option("--min-static-s", a->min_static_s, "Shortest static pose kept, s (default 1)");
   c->add_option("--trim-s", a->trim_s, "Trim from both ends of each static pose, s (default 0)");
+  c->add_option("--more", a->more, "More recordings (same format) whose static poses are pooled for the accelerometer fit (disables the gyro fit)");
   c->add_option("--min-poses", a->min_poses, "Fewer static poses is an error (default 12, never below 9)");
   c->add_option("--acc-init-bias", a->acc_bias, "Initial accelerometer bias, raw units (1 or 3 values; default imu_tk 32768, else mid-range of the poses)")->delimiter(',');
   c->add_option("--acc-init-scale", a->acc_scale, "Initial accelerometer scale, m/s^2 per raw unit (default g / mean |raw - b0|)")->delimiter(',');
@@ -314,6 +344,71 @@ void add_apply(CLI::App& parent) {
   c->add_flag("--integrate", a->integrate, "Print the integrated rotation of the calibrated gyro, deg");
   c->add_option("--gyro-bias-from-first-s", a->bias_s, "Re-estimate the gyro bias from the first N s of this recording, s");
   c->callback([a] { run_apply(*a); });
+}
+
+// ------------------------------------------------------------------------------------------- still-bias
+// When the poses cannot determine the 9/12-parameter model (e.g. the MPU6050 set: three orientations),
+// the defensible calibration is the gyro bias from a still recording with nominal scales.
+struct StillArgs {
+  RecordingArgs rec;
+  std::vector<double> acc_scale, gyro_scale;
+  std::string store, serial, profile;
+};
+
+void run_still_bias(const StillArgs& a) {
+  const io::ImuRecording rec = a.rec.read();
+  const std::string f = a.rec.resolved_format();
+  calib::TriadModel am, gm;
+  am.K = !a.acc_scale.empty() ? vec3(a.acc_scale, "--acc-scale")
+                              : Eigen::Vector3d::Constant(f == "mpu6050" ? units::kStandardGravity : 1.0);
+  am.b.setZero();
+  gm.K = !a.gyro_scale.empty() ? vec3(a.gyro_scale, "--gyro-scale")
+         : f == "mpu6050"      ? Eigen::Vector3d(-deg_to_rad(1.0), deg_to_rad(1.0), deg_to_rad(1.0))
+                               : Eigen::Vector3d::Ones();
+  if (rec.gyro.empty()) throw InputError(rec.name, 0, "", "recording has no gyro columns");
+  gm.b = calib::interval_mean(rec.gyro, {0, rec.gyro.size()});
+  Eigen::Vector3d sd = Eigen::Vector3d::Zero();
+  for (const auto& g : rec.gyro) sd += (g - gm.b).cwiseAbs2();
+  sd = (sd / static_cast<double>(std::max<std::size_t>(rec.gyro.size() - 1, 1))).cwiseSqrt();
+  const Eigen::Vector3d am_mean = calib::interval_mean(rec.acc, {0, rec.acc.size()});
+  std::cout << fmt::format("{} samples, {:.1f} s\n", rec.t_s.size(), rec.t_s.back() - rec.t_s.front());
+  std::cout << fmt::format("gyro bias (raw units): {:.4f} {:.4f} {:.4f}  = {:.4f} {:.4f} {:.4f} deg/s after scale; sample std {:.3f} {:.3f} {:.3f} raw\n",
+                           gm.b(0), gm.b(1), gm.b(2), rad_to_deg(gm.K(0) * gm.b(0)), rad_to_deg(gm.K(1) * gm.b(1)),
+                           rad_to_deg(gm.K(2) * gm.b(2)), sd(0), sd(1), sd(2));
+  std::cout << fmt::format("accelerometer mean (raw): {:.5f} {:.5f} {:.5f}, |mean| {:.5f} raw = {:.4f} m/s^2 with the nominal scale\n",
+                           am_mean(0), am_mean(1), am_mean(2), am_mean.norm(), am.apply(am_mean).norm());
+  if (!a.store.empty()) {
+    if (a.serial.empty()) throw InputError("<command line>", 0, "--serial", "--store needs --serial");
+    io::CalibrationRecord cr;
+    cr.sensor_serial = a.serial;
+    cr.profile = a.profile;
+    cr.method = "still-bias";
+    cr.sources.push_back(io::describe_source(a.rec.file, "still"));
+    const char* ax[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) cr.parameters.emplace_back(std::string("gyro_bias_") + ax[k] + "_counts", gm.b(k));
+    for (int k = 0; k < 3; ++k) cr.parameters.emplace_back(std::string("gyro_scale_") + ax[k] + "_radps_per_count", gm.K(k));
+    cr.matrices["acc_T"] = am.T;
+    cr.matrices["acc_K"] = am.K;
+    cr.matrices["acc_b"] = am.b;
+    cr.matrices["gyro_T"] = gm.T;
+    cr.matrices["gyro_K"] = gm.K;
+    cr.matrices["gyro_b"] = gm.b;
+    cr.notes.push_back("gyro bias = mean of a still recording; scales nominal (not fitted); model y = T K (raw - b)");
+    const std::string id = io::CalibrationStore(a.store).save(cr);
+    std::cout << "calibration id: " << id << "\n";
+  }
+}
+
+void add_still_bias(CLI::App& parent) {
+  auto a = std::make_shared<StillArgs>();
+  auto* c = parent.add_subcommand("still-bias", "Gyro bias from a still recording with nominal scales (store it for `calib apply`)");
+  a->rec.add(c);
+  c->add_option("--acc-scale", a->acc_scale, "Nominal accelerometer scale, m/s^2 per raw unit (default mpu6050 9.80665, else 1)")->delimiter(',');
+  c->add_option("--gyro-scale", a->gyro_scale, "Nominal gyro scale, rad/s per raw unit (default mpu6050 -pi/180,pi/180,pi/180, else 1)")->delimiter(',');
+  c->add_option("--store", a->store, "Calibration store root");
+  c->add_option("--serial", a->serial, "Sensor serial for --store");
+  c->add_option("--profile", a->profile, "Profile name recorded with the calibration");
+  c->callback([a] { run_still_bias(*a); });
 }
 
 // ----------------------------------------------------------------------------------------------- tumble
@@ -429,7 +524,7 @@ void run_rate_table(const RateArgs& a) {
     y.push_back(a.volts_per_count > 0 ? row[iy] * a.volts_per_count : row[iy]);
     if (ia) acc.push_back(row[*ia]);
   }
-  const std::string unit = a.volts_per_count > 0 ? "V" : "raw";
+  const std::string unit = a.volts_per_count > 0 ? "V" : a.col + " units";
   calib::PlateauOptions po;
   po.window_s = a.window_s;
   po.threshold_multiplier = a.thr;
@@ -496,9 +591,9 @@ void run_rate_table(const RateArgs& a) {
       lin.x.push_back(rad_to_deg(rates[i]));
       lin.y.push_back(res.linearity_pct_fs[i]);
     }
-    io::PlotSpec p1{fmt::format("Rate table: SF {:.4g} {}/(deg/s), asymmetry {:.3g} %", res.sf_per_radps * k, unit, res.asymmetry_pct),
-                    a.file, "commanded rate (deg/s)", "output (" + unit + ")", false, false, false, "top left", {pts, fit}};
-    io::PlotSpec p2{"Linearity residual", a.file, "commanded rate (deg/s)", "residual (% FS)", false, false, false, "top left", {lin}};
+    io::PlotSpec p1{io::plot_text(fmt::format("Rate table: SF {:.4g} {}/(deg/s), asymmetry {:.3g} %", res.sf_per_radps * k, unit, res.asymmetry_pct)),
+                    io::plot_text(a.file), "commanded rate (deg/s)", "output (" + unit + ")", false, false, false, "top left", {pts, fit}};
+    io::PlotSpec p2{"Linearity residual", io::plot_text(a.file), "commanded rate (deg/s)", "residual (% FS)", false, false, false, "top left", {lin}};
     const auto f = fs::path(a.plot_dir) / "rate_table.png";
     io::write_plot_grid(f, {p1, p2}, 2, 1, 1100, 900);
     j["figures"].push_back(f.string());
@@ -626,9 +721,9 @@ void run_thermal(const ThermalArgs& a) {
       fit.x.push_back(units::K_to_degC(Tk));
       fit.y.push_back(f.bias_at(Tk));
     }
-    io::PlotSpec p1{fmt::format("Bias vs temperature (order {})", f.bias_order), a.file, "temperature (degC)",
+    io::PlotSpec p1{fmt::format("Bias vs temperature (order {})", f.bias_order), io::plot_text(a.file), "temperature (degC)",
                     "output (" + a.col + ")", false, false, false, "top left", {pts, fit}};
-    io::PlotSpec p2{fmt::format("Residual: RMS before {:.3g}, after {:.3g}", f.rms_before, f.rms_after), a.file,
+    io::PlotSpec p2{fmt::format("Residual: RMS before {:.3g}, after {:.3g}", f.rms_before, f.rms_after), io::plot_text(a.file),
                     "temperature (degC)", "residual (" + a.col + ")", false, false, false, "top left", {rb, ra}};
     const auto fp = fs::path(a.plot_dir) / "thermal.png";
     io::write_plot_grid(fp, {p1, p2}, 2, 1, 1100, 900);
@@ -765,6 +860,7 @@ const memsnav::cli::Registrar reg{"calib", [](CLI::App& root) {
   add_rate_table(*cmd);
   add_thermal(*cmd);
   add_apply(*cmd);
+  add_still_bias(*cmd);
   add_simulate(*cmd);
 }};
 

@@ -3,6 +3,7 @@
 // docs/calibration-basic.md.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -116,6 +117,20 @@ calib::ChannelBias channel_mean(const Recording& rec, const std::string& channel
   auto b = calib::average_channel(rec.frames, rec.layout, channel, {0, n}, adc);
   if (std::isnan(b.mean_V)) throw InputError(rec.file, 1, channel, "channel is not a voltage (_counts, _V or _mV)");
   return b;
+}
+
+/// Mean of the measured supply (channel supply_V) over the first `points` frames, NaN without one.
+double mean_supply_V(const Recording& rec, int points) {
+  const auto idx = rec.layout.find("supply_V");
+  if (!idx) return sensor::kNaN;
+  const std::size_t n = points > 0 ? std::min<std::size_t>(static_cast<std::size_t>(points), rec.frames.size()) : rec.frames.size();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = rec.frames[i].value[*idx];
+    if (!(v > 0.0)) throw InputError(rec.file, 0, "supply_V", "supply voltage must be > 0");
+    sum += v;
+  }
+  return sum / static_cast<double>(n);
 }
 
 std::string axis_of(const std::string& channel) {
@@ -237,12 +252,26 @@ void cmd_tumble(CLI::App& parent) {
   a->add(c);
   c->callback([a] {
     const auto tb = io::load_testbed(a->testbed);
-    const auto p = channel_mean(read_recording(a->plus, tb, a->channel), a->channel, a->points, tb.adc);
-    const auto m = channel_mean(read_recording(a->minus, tb, a->channel), a->channel, a->points, tb.adc);
-    const auto r = calib::tumble_1g(p.mean_V, m.mean_V);
+    const Recording rp = read_recording(a->plus, tb, a->channel);
+    const Recording rm = read_recording(a->minus, tb, a->channel);
+    const auto p = channel_mean(rp, a->channel, a->points, tb.adc);
+    const auto m = channel_mean(rm, a->channel, a->points, tb.adc);
+    auto r = calib::tumble_1g(p.mean_V, m.mean_V);
+    // Ratiometric part with a measured supply: refer SF and B to the profile's nominal supply so they
+    // compare with the data sheet and apply at any later supply (analog.hpp correct_for_supply).
+    const double vs_p = mean_supply_V(rp, a->points), vs_m = mean_supply_V(rm, a->points);
+    const double vs = 0.5 * (vs_p + vs_m);
+    const bool corrected = !std::isnan(vs);
+    if (corrected) {
+      const double g0 = memsnav::units::kStandardGravity;
+      const sensor::Transfer at_vs{r.bias_V, r.sf_V_per_g / g0};
+      const auto nom = sensor::correct_for_supply(tb.accelerometer, at_vs, vs, tb.accelerometer.supply_nominal_V);
+      r.bias_V = nom.zero_V;
+      r.sf_V_per_g = nom.sensitivity_V_per_si * g0;
+    }
     const auto& s = tb.accelerometer.sensitivity_V_per_si;
     const double g = memsnav::units::kStandardGravity;
-    const bool sf_ok = s.within(r.sf_V_per_g / g);
+    const bool sf_ok = s.within(std::fabs(r.sf_V_per_g) / g);  // a reversed mounting gives a negative SF
     const bool b_ok = tb.accelerometer.zero_V.within(r.bias_V);
     const std::string ax = axis_of(a->channel);
     io::CalibrationRecord cr;
@@ -251,16 +280,23 @@ void cmd_tumble(CLI::App& parent) {
     cr.sources = {io::describe_source(a->plus, "plus_1g"), io::describe_source(a->minus, "minus_1g")};
     cr.parameters = {{ax + "_sf_V_per_g", r.sf_V_per_g}, {ax + "_bias_V", r.bias_V},
                      {ax + "_v_plus_g_V", p.mean_V}, {ax + "_v_minus_g_V", m.mean_V}};
+    if (corrected) {
+      cr.parameters.emplace_back("supply_measured_V", vs);
+      cr.parameters.emplace_back("supply_reference_V", tb.accelerometer.supply_nominal_V);
+      cr.notes.push_back("SF and bias referred to the nominal supply from the measured supply_V channel");
+    }
     const std::string id = a->store.save(cr);
     const std::string text = fmt::format(
         "V+g = {:.6f} V, V-g = {:.6f} V\nSF = {:.6f} V/g ({:.2f} mV/g, datasheet {:.0f}..{:.0f}: {})\n"
-        "B  = {:.6f} V (datasheet {:.3g}..{:.3g} V: {})\n",
+        "B  = {:.6f} V (datasheet {:.3g}..{:.3g} V: {}){}\n",
         p.mean_V, m.mean_V, r.sf_V_per_g, r.sf_V_per_g * 1e3, s.min * g * 1e3, s.max * g * 1e3, sf_ok ? "within" : "OUTSIDE",
-        r.bias_V, tb.accelerometer.zero_V.min, tb.accelerometer.zero_V.max, b_ok ? "within" : "OUTSIDE");
+        r.bias_V, tb.accelerometer.zero_V.min, tb.accelerometer.zero_V.max, b_ok ? "within" : "OUTSIDE",
+        corrected ? fmt::format("\n(referred from the measured supply {:.4f} V to {:.4g} V)", vs, tb.accelerometer.supply_nominal_V) : "");
     print_json_or(a->as_json,
                   json{{"channel", a->channel}, {"v_plus_g_V", p.mean_V}, {"v_minus_g_V", m.mean_V},
                        {"sf_V_per_g", r.sf_V_per_g}, {"sf_V_per_mps2", r.sf_V_per_mps2()}, {"bias_V", r.bias_V},
-                       {"sf_within_datasheet", sf_ok}, {"bias_within_datasheet", b_ok}},
+                       {"sf_within_datasheet", sf_ok}, {"bias_within_datasheet", b_ok},
+                       {"supply_measured_V", corrected ? json(vs) : json(nullptr)}},
                   text, id);
   });
 }

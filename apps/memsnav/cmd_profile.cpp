@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/sensor/analog.hpp"
@@ -211,13 +212,21 @@ const memsnav::cli::Registrar reg{"profile", [](CLI::App& root) {
   cmd->require_subcommand(1);
   auto* list = cmd->add_subcommand("list", "List bundled profiles: name, type, description");
   list->callback([] {
+    bool bad = false;
     for (const auto& n : memsnav::io::list_profiles()) {
-      const std::string t = memsnav::io::profile_type(n);
-      std::string desc;
-      if (t == "testbed") desc = memsnav::io::load_testbed(n).description;
-      else desc = memsnav::io::load_profile(n).description;
-      fmt::print("{:<24} {:<14} {}\n", n, t, desc);
+      // One broken file must not hide the others: report it and fail at the end.
+      try {
+        const std::string t = memsnav::io::profile_type(n);
+        std::string desc;
+        if (t == "testbed") desc = memsnav::io::load_testbed(n).description;
+        else desc = memsnav::io::load_profile(n).description;
+        fmt::print("{:<24} {:<14} {}\n", n, t, desc);
+      } catch (const memsnav::InputError& e) {
+        std::cerr << "memsnav: error: " << e.what() << "\n";
+        bad = true;
+      }
     }
+    if (bad) memsnav::cli::set_exit_code(memsnav::cli::kExitBadInput);
   });
   auto name = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);

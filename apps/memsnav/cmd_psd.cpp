@@ -117,7 +117,7 @@ void run(const Opts& o) {
   const double ds = sensor && si ? sensor->noise_density_si_per_sqrt_hz : sensor::kNaN;
   double qfloor = sensor::kNaN;
   if (adc && si && s.unit_suffix == "counts") {
-    const double q_si = adc->volts_per_count() * *k;
+    const double q_si = *k;  // SI per count
     qfloor = q_si / std::sqrt(6.0 * s.rate_hz);
   }
   const double var_psd = spectral::band_power(psd, 0.0, 0.5 * s.rate_hz);
@@ -216,7 +216,7 @@ void run(const Opts& o) {
     p.series.push_back(meas);
     const double f_lo = psd.freq_hz[1], f_hi = psd.freq_hz.back();
     if (!std::isnan(ds)) {
-      p.series.push_back({fmt::format("datasheet typ {:.4g} {}", ds * dk, du), {f_lo, f_hi}, {ds * dk, ds * dk}, "lines", {}, {},
+      p.series.push_back({fmt::format("{} datasheet typ {:.4g} {}", sensor->name, ds * dk, du), {f_lo, f_hi}, {ds * dk, ds * dk}, "lines", {}, {},
                           "lw 2 dt 2 lc rgb '#d62728'"});
       ymin = std::min(ymin, ds * dk);
       ymax = std::max(ymax, ds * dk);

@@ -172,7 +172,8 @@ void simulate(const SimArgs& a) {
   const double dur = ns_to_seconds(f.t_ns);
   std::cout << fmt::format("simulated {} frames of {} channels over {:.3f} s (scenario {}, seed {}, unit {})\n", n,
                            simr->layout().size(), dur, traj->name(), a.seed, a.unit);
-  std::cout << "errors: " << simr->info().extra[1].second << "\n";
+  for (const auto& [k, v] : simr->info().extra)
+    if (k == "sim_errors") std::cout << "errors: " << v << "\n";
   if (cw) std::cout << "wrote " << (dir / "recording.csv").string() << "\n";
   if (lw) std::cout << "wrote legacy folder " << dir.string() << " (timing.txt, accelx.txt, accely.txt, gyro.txt, cal.txt)\n";
   std::cout << "wrote " << (dir / "truth.csv").string() << "\n";

@@ -1,7 +1,11 @@
 // `memsnav spec-check`: datasheet compliance table (docs/spec-check.md). Either a measurements YAML
 // of already-measured voltages (--measurements, e.g. data/report-2007/spec-measurements.yaml) or test-bed
 // recordings (--testbed with --zero-g, --plus-g, --minus-g, --still, --rate-table, --self-test, --temp-sweep).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -9,6 +13,7 @@
 #include "command.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/atomic_file.hpp"
+#include "memsnav/io/plot.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
 #include "memsnav/io/speccheck_recordings.hpp"
@@ -23,7 +28,51 @@ struct Opts {
   std::string band;
   bool json = false;
   std::string out;
+  std::string plot;
 };
+
+// Each check with both limits on one scale: u = (measured - typ) / (limit - typ) on the side it lies,
+// so the limits sit at -1 and +1 whatever the unit. x = the line number of the table.
+void write_figure(const std::string& path, const std::vector<memsnav::speccheck::CheckLine>& lines, const std::string& what) {
+  using namespace memsnav;
+  io::PlotSpec p;
+  p.title = "spec-check: each measurement between its datasheet limits (" + what + ")";
+  p.xlabel = "check number (as in the table)";
+  p.ylabel = "position in the limits: -1 = min, 0 = typ, +1 = max (1)";
+  p.key = "bottom left";
+  io::PlotSeries pass{"PASS", {}, {}, "yerrorbars", {}, {}, "pt 7 ps 1.2 lc rgb '#2ca02c'"};
+  io::PlotSeries fail{"FAIL", {}, {}, "yerrorbars", {}, {}, "pt 5 ps 1.4 lc rgb '#d62728'"};
+  double xmax = 1.0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& l = lines[i];
+    if (!l.limits.has_min() || !l.limits.has_max() || l.verdict == speccheck::Verdict::info) continue;
+    double lo = std::min(l.limits.min, l.limits.max), hi = std::max(l.limits.min, l.limits.max);
+    const double typ = l.limits.has_typ() ? l.limits.typ : 0.5 * (lo + hi);
+    auto u = [&](double v) { return v >= typ ? (v - typ) / (hi - typ) : (v - typ) / (typ - lo); };
+    const double c = std::isnan(l.confidence) ? 0.0 : l.confidence;
+    auto& s = l.verdict == speccheck::Verdict::fail ? fail : pass;
+    s.x.push_back(static_cast<double>(i + 1));
+    s.y.push_back(u(l.measured));
+    s.ylo.push_back(u(l.measured - c));
+    s.yhi.push_back(u(l.measured + c));
+    xmax = static_cast<double>(i + 1);
+    if (l.verdict == speccheck::Verdict::fail) fail.title += " #" + std::to_string(i + 1);
+  }
+  double ymin = -1.0, ymax = 1.0;
+  for (const auto* s : {&pass, &fail})
+    for (std::size_t i = 0; i < s->y.size(); ++i) {
+      ymin = std::min(ymin, s->ylo[i]);
+      ymax = std::max(ymax, s->yhi[i]);
+    }
+  // Invisible points widen the y range so nothing sits on the frame and the key has room below.
+  p.series.push_back({"", {0.0, 0.0}, {ymin - 0.3 * (ymax - ymin), ymax + 0.1 * (ymax - ymin)}, "points", {}, {}, "ps 0"});
+  p.series.push_back({"datasheet min / max", {0.0, xmax + 1.0}, {-1.0, -1.0}, "lines", {}, {}, "lw 2 dt 2 lc rgb '#555555'"});
+  p.series.push_back({"", {0.0, xmax + 1.0}, {1.0, 1.0}, "lines", {}, {}, "lw 2 dt 2 lc rgb '#555555'"});
+  p.series.push_back({"typ", {0.0, xmax + 1.0}, {0.0, 0.0}, "lines", {}, {}, "lw 1 lc rgb '#aaaaaa'"});
+  if (!pass.x.empty()) p.series.push_back(pass);
+  if (!fail.x.empty()) p.series.push_back(fail);
+  io::write_plot(path, p);
+}
 
 void run(const Opts& o) {
   using namespace memsnav;
@@ -66,6 +115,10 @@ void run(const Opts& o) {
     throw InputError(o.measurements.empty() ? "<recordings>" : o.measurements, 0, "", e.what());
   }
   const std::string text = o.json ? io::spec_to_json(lines).dump(2) + "\n" : io::format_spec_table(lines);
+  if (!o.plot.empty()) {
+    write_figure(o.plot, lines, o.measurements.empty() ? "recordings" : std::filesystem::path(o.measurements).filename().string());
+    std::cerr << "spec-check: wrote " << o.plot << "\n";
+  }
   if (!o.out.empty()) io::write_file_atomic(o.out, text);
   else std::cout << text;
   const auto s = speccheck::summarize(lines);
@@ -95,9 +148,10 @@ const memsnav::cli::Registrar reg{"spec-check", [](CLI::App& root) {
                                                    "(gyro) low and high; repeatable");
   cmd->add_option("--temp-sweep", o->rec.temp_sweep,
                   "Still recording over a temperature change with gyro_temp_counts: tempcos of every channel");
-  cmd->add_option("--noise-band", o->band, "Noise-density band F1,F2 in Hz (default 0.05..0.25 x sample rate)");
+  cmd->add_option("--noise-band", o->band, "Noise-density band F1,F2 in Hz (default 0.01..0.1 x sample rate)");
   cmd->add_option("--supply", o->rec.supply_V, "Supply voltage during the recordings, V (default: the test bed's)");
   cmd->add_flag("--json", o->json, "Write JSON instead of the table");
+  cmd->add_option("--plot", o->plot, "Figure (.png/.svg): every check with both limits, scaled so min/typ/max = -1/0/+1");
   cmd->add_option("--out", o->out, "Write the table/JSON to this file (atomically) instead of stdout");
   cmd->callback([o] {
     if (!o->band.empty()) o->rec.noise_band = memsnav::io::parse_band(o->band, "--noise-band");

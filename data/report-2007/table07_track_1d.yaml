@@ -2,7 +2,9 @@
 # 227 cm Pasco track, ~10 s moves of ~1 m along +-X and +-Y, 50 points per run, threshold on.
 # Test 7 is printed with expected -1.145071 and actual +1.26142: a sign slip, since the text's largest X
 # error is 44 % (with +1.26142 it would be 210 %); `typo` gives the reading used for statistics.
-# The text's "44 % during test 3" matches test 2 (44.6 %); test 3 is 46.4 % as printed.
+# Test 11 likewise prints actual Y -1.00174 for expected +0.958753 (204 %), but the text's largest Y error
+# is 141 % (test 13), so it is read as +1.00174. The text's "44 % during test 3" matches test 2 (44.6 %);
+# test 3 is 46.4 % as printed.
 format_version: 1
 type: report-table
 name: table07_track_1d
@@ -28,6 +30,7 @@ rows:
   - [14, 0, 1.46459, -1.206811, -2.17393]
 typo:
   test7_actual_x_m: -1.26142
+  test11_actual_y_m: 1.00174
 quoted:
   max_pct_error_x: 44      # test 3
   max_pct_error_y: 141     # test 13

@@ -100,7 +100,10 @@ Clock probe_clock(const std::filesystem::path& path, std::size_t ti, double tsca
   c.use_time = true;
   c.bursty = median < 0.5 * mean;
   c.tau0 = c.bursty ? mean : median;
-  c.gap_s = opt.max_gap_s ? *opt.max_gap_s : (c.bursty ? 20.0 * mean : opt.gap_factor * median);
+  // Bursty clocks (buffered reads): a long step followed by a catch-up is delivery jitter, not lost
+  // samples (mpu6050-set2: steps up to 0.5 s, then 104-110 Hz for the next 500 samples), so only
+  // steps above 100 mean intervals count as gaps there.
+  c.gap_s = opt.max_gap_s ? *opt.max_gap_s : (c.bursty ? 100.0 * mean : opt.gap_factor * median);
   return c;
 }
 

@@ -19,6 +19,18 @@ nlohmann::json mat(const Eigen::MatrixXd& m) {
   for (Eigen::Index i = 0; i < m.rows(); ++i) j.push_back(vec(m.row(i).transpose()));
   return j;
 }
+}  // namespace
+
+std::string plot_text(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&' || c == '~') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+namespace {
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 }  // namespace
 
@@ -94,8 +106,9 @@ nlohmann::json multi_position_json(const calib::MultiPositionResult& r, const ca
 std::vector<std::filesystem::path> multi_position_plots(const std::filesystem::path& dir,
                                                         const calib::MultiPositionResult& r,
                                                         const std::vector<double>& t_s, double g,
-                                                        const std::string& subtitle) {
+                                                        const std::string& subtitle_raw) {
   std::filesystem::create_directories(dir);
+  const std::string subtitle = plot_text(subtitle_raw);
   std::vector<std::filesystem::path> out;
   const auto& a = r.acc;
   {
@@ -109,7 +122,8 @@ std::vector<std::filesystem::path> multi_position_plots(const std::filesystem::p
     }
     PlotSpec p1{"Gravity-norm error per static pose, before calibration", subtitle, "static pose index",
                 "|a| - g (m/s^2)", false, false, false, "top right", {before}};
-    PlotSpec p2{"after calibration (RMS " + std::to_string(units::mps2_to_mg(a.after.rms)) + " mg)", subtitle,
+    PlotSpec p2{"after calibration (RMS " + std::to_string(units::mps2_to_mg(a.after.rms)).substr(0, 5) + " mg = " +
+                    std::to_string(a.after.rms).substr(0, 7) + " m/s^2)", subtitle,
                 "static pose index", "|a| - g (mg)", false, false, false, "top right", {after}};
     const auto f = dir / "mp_pose_norms.png";
     write_plot_grid(f, {p1, p2}, 2, 1, 1100, 900);
@@ -133,7 +147,8 @@ std::vector<std::filesystem::path> multi_position_plots(const std::filesystem::p
         }
       }
       PlotSpec s{hemi == 0 ? "Gravity directions in sensor frame, +z hemisphere" : "-z hemisphere",
-                 subtitle + "; coverage eigenvalue ratio " + std::to_string(a.coverage.ratio), "u_x", "u_y",
+                 subtitle + "; coverage eigenvalue ratio " + std::to_string(a.coverage.ratio).substr(0, 5) + ", " +
+                     std::to_string(a.poses.size()) + " poses", "u_x (gravity direction, x)", "u_y",
                  false, false, true, "bottom right", {circle, pts}};
       panels.push_back(s);
     }

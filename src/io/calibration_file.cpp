@@ -101,7 +101,8 @@ SourceRecording describe_source(const fs::path& path, const std::string& role) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "", "source recording not found");
   SourceRecording s;
-  s.path = path.string();
+  s.path = fs::absolute(path, ec).string();
+  if (ec) s.path = path.string();
   s.size_bytes = fs::file_size(path, ec);
   const auto ft = fs::last_write_time(path, ec);
   if (!ec) {

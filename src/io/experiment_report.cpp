@@ -218,8 +218,9 @@ std::vector<std::pair<std::string, double>> report_summary(const std::string& ex
       for (const auto& r : t->rows) {
         const double ex = r[t->column("expected_x_m")], ey = r[t->column("expected_y_m")];
         double axv = r[t->column("actual_x_m")];
-        const double ayv = r[t->column("actual_y_m")];
+        double ayv = r[t->column("actual_y_m")];
         if (r[0] == 7.0) axv = typo_or(*t, "test7_actual_x_m", axv);
+        if (r[0] == 11.0) ayv = typo_or(*t, "test11_actual_y_m", ayv);
         const bool x_test = std::abs(ex) > 0.0;
         const double e = x_test ? axv - ex : ayv - ey;
         along.push_back(std::abs(e));
@@ -272,25 +273,25 @@ std::vector<std::pair<std::string, double>> report_summary(const std::string& ex
 // JSON.
 
 namespace {
-nlohmann::json number_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::ordered_json number_json(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
-nlohmann::json summary_json(const Result& r) {
-  nlohmann::json s = nlohmann::json::object();
+nlohmann::ordered_json summary_json(const Result& r) {
+  nlohmann::ordered_json s = nlohmann::ordered_json::object();
   for (const auto& [k, v] : r.summary) s[k] = number_json(v);
   s["method"] = r.method;
   s["profile"] = r.profile;
   return s;
 }
 
-nlohmann::json report_json(const std::string& exp, const std::map<std::string, ReportTable>& tables) {
-  nlohmann::json s = nlohmann::json::object();
+nlohmann::ordered_json report_json(const std::string& exp, const std::map<std::string, ReportTable>& tables) {
+  nlohmann::ordered_json s = nlohmann::ordered_json::object();
   for (const auto& [k, v] : report_summary(exp, tables)) s[k] = number_json(v);
   return s;
 }
 }  // namespace
 
-nlohmann::json experiment_json(const Result& r, const std::map<std::string, ReportTable>& tables) {
-  nlohmann::json j = nlohmann::json::object();
+nlohmann::ordered_json experiment_json(const Result& r, const std::map<std::string, ReportTable>& tables) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
   j["experiment"] = r.experiment;
   j["runs"] = r.runs;
   j["seed"] = r.seed;
@@ -299,13 +300,13 @@ nlohmann::json experiment_json(const Result& r, const std::map<std::string, Repo
   return j;
 }
 
-nlohmann::json all_json(const std::vector<Result>& rs, std::size_t runs, std::uint64_t seed,
+nlohmann::ordered_json all_json(const std::vector<Result>& rs, std::size_t runs, std::uint64_t seed,
                         const std::map<std::string, ReportTable>& tables) {
-  nlohmann::json j = nlohmann::json::object();
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
   j["experiment"] = "all";
   j["runs"] = runs;
   j["seed"] = seed;
-  nlohmann::json s = nlohmann::json::object(), rep = nlohmann::json::object();
+  nlohmann::ordered_json s = nlohmann::ordered_json::object(), rep = nlohmann::ordered_json::object();
   for (const auto& r : rs) {
     s[r.experiment] = summary_json(r);
     rep[r.experiment] = report_json(r.experiment, tables);
@@ -438,10 +439,15 @@ PlotSeries histogram(const std::vector<double>& v, const std::string& title, con
     auto b = static_cast<std::size_t>((x - lo) / w);
     count[std::min(b, bins - 1)] += 1.0;
   }
+  // Empty bins on both sides so that gnuplot's autoscale shows the outer boxes whole.
+  s.x.push_back(lo - 0.5 * w);
+  s.y.push_back(0.0);
   for (std::size_t b = 0; b < bins; ++b) {
     s.x.push_back(lo + (static_cast<double>(b) + 0.5) * w);
     s.y.push_back(count[b]);
   }
+  s.x.push_back(hi + 0.5 * w);
+  s.y.push_back(0.0);
   return s;
 }
 
@@ -470,35 +476,51 @@ std::vector<fs::path> write_experiment_figures(const fs::path& dir, const Result
         sp.series.push_back({fmt::format("run {} truth", t.run + 1), t.t_s, t.true_heading_deg, "lines", {}, {},
                              fmt::format("lw 1 dt 2 lc rgb '{}'", kColours[i % 8])});
       }
-    } else {
-      sp.title = r.experiment + ": trajectories of a few runs (solid) and truth (dashed)";
-      sp.xlabel = "y, initial right (m)";
-      sp.ylabel = "x, initial forward (m)";
-      sp.equal_axes = true;
-      for (std::size_t i = 0; i < r.traces.size(); ++i) {
-        const auto& t = r.traces[i];
-        sp.series.push_back({fmt::format("run {} ({})", t.run + 1, t.case_name), t.y_m, t.x_m, "lines", {}, {},
-                             fmt::format("lw 1.5 lc rgb '{}'", kColours[i % 8])});
-      }
-      std::vector<std::string> seen;
-      for (const auto& t : r.traces) {
-        if (std::find(seen.begin(), seen.end(), t.case_name) != seen.end()) continue;
-        seen.push_back(t.case_name);
-        sp.series.push_back({"truth (" + t.case_name + ")", t.true_y_m, t.true_x_m, "lines", {}, {}, "lw 2.5 dt 2 lc rgb 'black'"});
-      }
     }
     const fs::path p = dir / (base + "_trajectories" + ext);
-    write_plot(p, sp, 1000, 800);
+    if (r.experiment == "rotary") {
+      write_plot(p, sp, 1000, 800);
+    } else {
+      // One panel per case, so that small and large errors are each readable.
+      std::vector<std::string> cases;
+      for (const auto& t : r.traces)
+        if (std::find(cases.begin(), cases.end(), t.case_name) == cases.end()) cases.push_back(t.case_name);
+      std::vector<PlotSpec> panels;
+      for (const auto& cn : cases) {
+        PlotSpec pk;
+        pk.title = r.experiment + " / " + cn + ": runs (solid), truth (dashed)";
+        pk.subtitle = sub;
+        pk.xlabel = "y, initial right (m)";
+        pk.ylabel = "x, initial forward (m)";
+        pk.equal_axes = r.experiment != "track-1d";  // 1-D moves: equal axes would squash the cross axis
+        pk.key = "outside right top";
+        std::size_t i = 0;
+        const experiment::Trace* first = nullptr;
+        for (const auto& t : r.traces) {
+          if (t.case_name != cn) continue;
+          if (!first) first = &t;
+          pk.series.push_back({fmt::format("run {}", t.run + 1), t.y_m, t.x_m, "lines", {}, {},
+                               fmt::format("lw 1.5 lc rgb '{}'", kColours[i++ % 8])});
+        }
+        pk.series.push_back({"truth", first->true_y_m, first->true_x_m, "linespoints", {}, {},
+                             "lw 2.5 dt 2 pt 7 ps 0.6 pi 40 lc rgb 'black'"});
+        panels.push_back(std::move(pk));
+      }
+      const int cols = panels.size() > 1 ? 2 : 1;
+      const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(cols) - 1) / static_cast<std::size_t>(cols));
+      write_plot_grid(p, panels, rows, cols, cols == 1 ? 1000 : 1600, std::max(700, 650 * rows));
+    }
     out.push_back(p);
 
     // 2. Sensor time series of one run.
     const auto& t = r.traces.front();
     std::vector<PlotSpec> panels(3);
     const char* names[] = {"acc_x_counts", "acc_y_counts", "gyro_z_counts"};
+    const char* words[] = {"accelerometer X", "accelerometer Y", "gyro (yaw)"};
     const std::vector<double>* vals[] = {&t.acc_x_counts, &t.acc_y_counts, &t.gyro_counts};
     for (int k = 0; k < 3; ++k) {
       auto& pk = panels[static_cast<std::size_t>(k)];
-      pk.title = fmt::format("{}: raw {} of run {} ({})", r.experiment, names[k], t.run + 1, t.case_name);
+      pk.title = fmt::format("{}: raw {} output of run {} ({})", r.experiment, words[k], t.run + 1, t.case_name);
       pk.subtitle = sub;
       pk.xlabel = "time since data start (s)";
       pk.ylabel = std::string(names[k]) + " (ADC counts)";
@@ -518,7 +540,7 @@ std::vector<fs::path> write_experiment_figures(const fs::path& dir, const Result
       for (int which = 0; which < 2; ++which) {
         PlotSpec sp;
         const bool x = which == 0;
-        sp.title = fmt::format("{} / {}: {} error spread vs time", r.experiment, e.case_name, x ? "X position" : "heading");
+        sp.title = fmt::format("{} / {}: {} error", r.experiment, e.case_name, x ? "X position" : "heading");
         sp.subtitle = sub;
         sp.xlabel = "time since data start (s)";
         sp.ylabel = x ? "X error (m)" : "heading error (deg)";
@@ -533,10 +555,11 @@ std::vector<fs::path> write_experiment_figures(const fs::path& dir, const Result
         sp.series.push_back({"", e.t_s, msd, "lines", {}, {}, "lw 2.5 lc rgb '#1f77b4'"});
         const auto& th = x ? e.theory_x_sigma_m : e.theory_heading_sigma_deg;
         const auto& tw = x ? e.theory_x_white_m : e.theory_heading_white_deg;
+        if (!x && !th.empty() && r.experiment == "rotary") sp.title += " (theory: noise only, no scale factor)";
         if (!th.empty()) {
           std::vector<double> m1;
           for (double v : th) m1.push_back(-v);
-          sp.series.push_back({"theory +-sigma, all modelled noise", e.t_s, th, "lines", {}, {}, "lw 2 dt 2 lc rgb '#d62728'"});
+          sp.series.push_back({"theory +-sigma: white + bias instability + spikes (+ quantisation)", e.t_s, th, "lines", {}, {}, "lw 2 dt 2 lc rgb '#d62728'"});
           sp.series.push_back({"", e.t_s, m1, "lines", {}, {}, "lw 2 dt 2 lc rgb '#d62728'"});
           std::vector<double> m2;
           for (double v : tw) m2.push_back(-v);

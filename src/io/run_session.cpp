@@ -207,7 +207,11 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
       flow.recalibrate();
     }
   }
-  if (flow.state() == run::State::Failed) throw InputError(where, 0, "", "run failed: " + flow.failure());
+  if (flow.state() == run::State::Failed) {
+    if (!flow.log().empty() && flow.log().back().event == run::Event::Stop)  // Ctrl-C before any data
+      throw RunAborted("run stopped: " + flow.failure() + "; nothing stored");
+    throw InputError(where, 0, "", "run failed: " + flow.failure());
+  }
   if (flow.state() != run::State::Processing) throw std::logic_error("run ended in state " + std::string(run::state_name(flow.state())));
   if (flow.samples_gathered() < 2) {
     flow.fail("fewer than 2 samples gathered");

@@ -280,12 +280,13 @@ nlohmann::json jnum(double v) { return std::isnan(v) ? nlohmann::json(nullptr) :
 
 std::string format_spec_table(const std::vector<speccheck::CheckLine>& lines) {
   std::ostringstream o;
-  o << pad("test", 34) << pad("device", 17) << pad("axis", 5) << pad("condition", 14) << lpad("measured", 10) << "  "
+  o << lpad("#", 3) << " " << pad("test", 34) << pad("device", 17) << pad("axis", 5) << pad("condition", 14) << lpad("measured", 10) << "  "
     << pad("unit", 15) << lpad("+-95%", 8) << lpad("min", 9) << lpad("typ", 9) << lpad("max", 9) << "  "
     << pad("verdict", 8) << "rule\n";
+  std::size_t idx = 0;
   for (const auto& l : lines) {
     const int p = precision_for(l.unit);
-    o << pad(l.test, 34) << pad(l.device, 17) << pad(l.axis, 5) << pad(l.condition, 14) << lpad(cell(l.measured, p), 10)
+    o << lpad(std::to_string(++idx), 3) << " " << pad(l.test, 34) << pad(l.device, 17) << pad(l.axis, 5) << pad(l.condition, 14) << lpad(cell(l.measured, p), 10)
       << "  " << pad(l.unit, 15) << lpad(cell(l.confidence, p + 1), 8) << lpad(cell(l.limits.min, p), 9)
       << lpad(cell(l.limits.typ, p), 9) << lpad(cell(l.limits.max, p), 9) << "  " << pad(speccheck::to_string(l.verdict), 8)
       << l.rule;

@@ -181,7 +181,7 @@ speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig&
       wo.segment_length = seg;
       if (si.size() < 16) throw InputError(v->file, 0, ch.base, "too few samples for a noise density (need >= 16)");
       const auto psd = spectral::welch_psd(si, v->rate_hz, wo);
-      const auto band = in.noise_band.value_or(std::make_pair(0.05 * v->rate_hz, 0.25 * v->rate_hz));
+      const auto band = in.noise_band.value_or(std::make_pair(0.01 * v->rate_hz, 0.1 * v->rate_hz));
       const double fc = fc_of(prof, ch.acc ? tb.accel_C_F : tb.gyro_C_F);
       spectral::NoiseDensity nd;
       try {

@@ -69,7 +69,10 @@ struct TestBedSimulator::Impl {
   double tilt_c_roll = 1.0, tilt_s_roll = 0.0, tilt_c_pitch = 1.0, tilt_s_pitch = 0.0;
   double regular_interval_s = 0.165;
   double ripple_gain[3] = {1.0, 1.0, 1.0}, ripple_lag[3] = {0.0, 0.0, 0.0};
+  double ripple_cos_lag[3] = {1.0, 1.0, 1.0}, ripple_sin_lag[3] = {0.0, 0.0, 0.0};
   double ripple_phase0 = 0.0;
+  // Heading trig cache (the heading is constant most of the time).
+  mutable double last_psi = 0.0, last_cpsi = 1.0, last_spsi = 0.0;
   double vnom_acc = 5.0, vnom_gyro = 5.0;
   double max_count = 1023.0;
   std::size_t n_adc = 3;
@@ -156,6 +159,8 @@ struct TestBedSimulator::Impl {
         ripple_gain[i] = 1.0 / std::sqrt(1.0 + wt * wt);
         ripple_lag[i] = std::atan(wt);
       }
+      ripple_cos_lag[i] = std::cos(ripple_lag[i]);
+      ripple_sin_lag[i] = std::sin(ripple_lag[i]);
     }
     sigma_bias[0] = sigma_bias[1] = par.accel_bias_instability_V;
     sigma_bias[2] = par.gyro_bias_instability_V;
@@ -226,7 +231,12 @@ struct TestBedSimulator::Impl {
   /// Deterministic sensor outputs (V) at one truth state, supply without ripple.
   void inputs(const TruthState& tr, double temp_K, double out[3]) const {
     // Attitude: heading, trajectory pitch/roll plus board tilt.
-    const double cpsi = std::cos(tr.heading_rad), spsi = std::sin(tr.heading_rad);
+    if (tr.heading_rad != last_psi) {
+      last_psi = tr.heading_rad;
+      last_cpsi = std::cos(last_psi);
+      last_spsi = std::sin(last_psi);
+    }
+    const double cpsi = last_cpsi, spsi = last_spsi;
     double cth = tilt_c_pitch, sth = tilt_s_pitch, cph = tilt_c_roll, sph = tilt_s_roll;
     if (tr.pitch_rad != 0.0 || tr.roll_rad != 0.0) {
       const double th = tr.pitch_rad + unit.tilt_pitch_rad, ph = tr.roll_rad + unit.tilt_roll_rad;
@@ -376,8 +386,12 @@ struct TestBedSimulator::Impl {
     double ripple_raw = 0.0;
     Vs = cfg.supply_V;
     const double wr = kTwoPi * par.ripple_frequency_hz;
+    double ripple_sin = 0.0, ripple_cos = 1.0;
     if (sw.supply_ripple) {
-      ripple_raw = par.ripple_amplitude_V * std::sin(wr * t + ripple_phase0);
+      const double ph = wr * t + ripple_phase0;
+      ripple_sin = std::sin(ph);
+      ripple_cos = std::cos(ph);
+      ripple_raw = par.ripple_amplitude_V * ripple_sin;
       Vs = cfg.supply_V + ripple_raw + par.supply_noise_V * rng_supply.normal();
     }
     const double vref = (sw.supply_ripple && par.adc_ratiometric) ? cfg.adc.vref_V * Vs / cfg.supply_V : cfg.adc.vref_V;
@@ -387,9 +401,10 @@ struct TestBedSimulator::Impl {
     for (int i = 0; i < 3; ++i) {
       double v = ch[i].y + ch[i].x + ch[i].b + ch[i].w;
       if (sw.supply_ripple) {
-        const double rf = sw.output_filter
-                              ? par.ripple_amplitude_V * ripple_gain[i] * std::sin(wr * t + ripple_phase0 - ripple_lag[i])
-                              : ripple_raw;
+        // sin(a - lag) = sin a cos lag - cos a sin lag: one sin/cos pair per frame for all channels.
+        const double rf = sw.output_filter ? par.ripple_amplitude_V * ripple_gain[i] *
+                                                 (ripple_sin * ripple_cos_lag[i] - ripple_cos * ripple_sin_lag[i])
+                                           : ripple_raw;
         v += supply_slope(i, ch[i].y, truth) * rf;
       }
       if (sw.noise_spikes) {

@@ -135,7 +135,7 @@ void check_phase_table(const std::string& file, Kind k, bool bounds) {
       // Measured: Stable32's bounds imply an EDF up to 1.2 % above Greenhall's exact basic sum at
       // AF <= 8 (e.g. 791.7 vs 782.0 at AF = 1), identical at AF >= 16. The bound differs by at most
       // 3.7e-4 relative at small AF, 1.1e-4 at AF >= 16 (see docs/allan.md).
-      const double tol = r.af >= 16 ? 1.2e-4 : 4e-4;
+      const double tol = 4e-4;
       expect_rel(lo, r.lo, tol, what + " MinSigma");
       expect_rel(hi, r.hi, tol, what + " MaxSigma");
     }

@@ -76,9 +76,9 @@ TEST(Theory, ClosedFormsMatchHandValues) {
   const auto c = th::rc_filtered(n, 1.0, 0.165);
   EXPECT_NEAR(c.sigma_si, n * std::sqrt(std::numbers::pi / 2.0), 1e-15);
   EXPECT_NEAR(c.sigma_si, 1.35198e-3, 1e-7);
-  EXPECT_NEAR(c.rho, 0.354625, 1e-5);
-  // N^2 = dt sigma^2 (1 + rho) / (1 - rho) = 1.0898 * n^2 / 2 here.
-  EXPECT_NEAR(std::pow(th::random_walk_coefficient(c, 0.165), 2) / (n * n / 2.0), 1.0898, 1e-3);
+  EXPECT_NEAR(c.rho, 0.354614, 1e-6);
+  // N^2 = dt sigma^2 (1 + rho) / (1 - rho) = pi dt f_c (1 + rho) / (1 - rho) * n^2 / 2 = 1.0880 * n^2 / 2 here.
+  EXPECT_NEAR(std::pow(th::random_walk_coefficient(c, 0.165), 2) / (n * n / 2.0), 1.0880, 1e-4);
   // dt -> 0 tends to the continuous n / sqrt(2).
   const auto fine = th::rc_filtered(n, 1.0, 1e-4);
   EXPECT_NEAR(th::random_walk_coefficient(fine, 1e-4) / (n / std::sqrt(2.0)), 1.0, 1e-4);

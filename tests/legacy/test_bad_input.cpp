@@ -70,13 +70,20 @@ const BadCase kCases[] = {
     {"LongCal", "cal.txt", "2.5\n2.49\n2.5\n2.5\n", "", "", "cal.txt", 4, "", "more than three"},
     {"CalInCountsNotVolts", "cal.txt", "512\n511\n512\n", "", "", "cal.txt", 1, "acc_x_bias_V", "not counts"},
     {"NaNCal", "cal.txt", "2.5\n2.49\ninf\n", "", "", "cal.txt", 3, "gyro_bias_V", "not finite"},
-    {"OnlyOneSample", "timing.txt", "0\n", "", "", "timing.txt", 1, "t_s", "different lengths"},
+    {"OnlyOneSample", "*", "", "", "", "timing.txt", 1, "t_s", "only one sample"},
     {"CalibrateFirstTooMany", "", "", "cal.txt", "--calibrate-first 10", "timing.txt", 4, "t_s", "needs 10 samples"},
 };
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 void corrupt(const fs::path& d, const BadCase& c) {
+  if (std::string(c.file) == "*") {  // every file cut to its first line
+    for (const char* f : {"timing.txt", "accelx.txt", "accely.txt", "gyro.txt"}) {
+      const std::string s = memsnav::test::read_text(d / f);
+      write_text(d / f, s.substr(0, s.find('\n') + 1));
+    }
+    return;
+  }
   if (*c.file) write_text(d / c.file, c.content);
   if (*c.remove) fs::remove(d / c.remove);
 }
@@ -107,20 +114,16 @@ TEST_P(BadInput, ErrorNamesFileLineField) {
   EXPECT_FALSE(any_output_exists(dir.path()));
 }
 
-// CLI level: a good run first (so stale outputs exist), then the bad input: exit 2, message on stderr
-// with file:line: field, nothing on stdout, and the stale outputs are gone.
+// CLI level: outputs of an "earlier run" present (written here; FailedRunClearsOutDirOnly below uses a
+// real earlier run), then the bad input: exit 2, message on stderr with file:line: field, nothing on
+// stdout, and the stale outputs are gone.
 TEST_P(BadInput, CliExitsTwoAndLeavesNoOutputs) {
   const BadCase& c = GetParam();
   ScratchDir dir(std::string("cli_") + c.name);
   write_good_folder(dir.path());
   const std::string d = "'" + dir.path().string() + "'";
-  const std::string good_args = std::string(c.args) == "--bits 8" ? "" : c.args;
-  if (std::string(c.args) == "--calibrate-first 10") {
-    ASSERT_EQ(run_cli("process " + d + " --calibrate-first 2", dir.path()).status, 0);
-  } else {
-    ASSERT_EQ(run_cli("process " + d + " " + good_args, dir.path()).status, 0);
-  }
-  ASSERT_TRUE(fs::exists(dir.path() / "xposition.txt"));
+  for (const char* f : memsnav::io::legacy_files::kOutputs) write_text(dir.path() / f, "0\n");
+  ASSERT_TRUE(any_output_exists(dir.path()));
   corrupt(dir.path(), c);
   const auto r = run_cli("process " + d + " --json " + c.args, dir.path());
   EXPECT_EQ(r.status, 2) << r.err;

@@ -3,9 +3,10 @@
 // bed (10-bit ADC at 5 V, ADXL203 1.000 V/g, ADXRS150 12.5 mV/(deg/s), 0.165 s sampling) lying still
 // for 2 x 50 calibration points and 3 s more, then a walk: +0.4 m/s^2 for 2 s, coast 3 s, -0.4 m/s^2
 // for 2 s (4.0 m forward), a 90 deg clockwise turn at 30 deg/s, +0.4 m/s^2 for 1.5 s, -0.4 m/s^2
-// for 1.5 s (0.9 m, now towards the initial right), still 2 s. Truth end point: x = 4.0 m, y = 0.9 m,
-// heading 90 deg. Noise: Gaussian, 0.6 counts rms per channel (Box-Muller on splitmix64, so the bytes
-// do not depend on the standard library's distributions). Counts are rounded and clamped to 0..1023.
+// for 1.5 s (0.9 m, now towards the initial right), still 2 s. Phases are rounded to whole samples
+// (the turn is 18 samples = 2.97 s = 89.1 deg). Truth end point: x = 4.0 m, y = 0.9 m, heading
+// 89.1 deg. Noise: Gaussian, 0.6 counts rms per channel (Box-Muller on splitmix64, so the bytes do
+// not depend on the standard library's distributions). Counts are rounded and clamped to 0..1023.
 //
 // Regenerate: MEMSNAV_REGENERATE_SAMPLE_RUN=1 build/tests/memsnav_tests_run --gtest_filter='SampleRun.*'
 #include <algorithm>
@@ -56,7 +57,7 @@ inline std::string generate_sample_run_csv() {
       "# device: generator:tests/run/sample_run_gen.hpp (seed 2007)\n"
       "# adc_bits: 10\n"
       "# description: test bed still for 2 x 50 calibration points + 3 s, then 4.0 m forward, 90 deg clockwise "
-      "turn, 0.9 m forward; truth end x = 4.0 m, y = 0.9 m, heading 90 deg\n"
+      "turn (89.1 deg), 0.9 m forward; truth end x = 4.0 m, y = 0.9 m, heading 89.1 deg\n"
       "t_s,acc_x_counts,acc_y_counts,gyro_z_counts\n";
   std::int64_t t_ns = 0;
   char buf[40];

@@ -237,6 +237,13 @@ TEST(RunSession, FirstInterruptStopsSecondAborts) {
   };
   EXPECT_THROW(io::execute_run(src, options(runs2), h), io::RunAborted);
   EXPECT_TRUE(names_in(runs2).empty());
+  // Ctrl-C during the first calibration: nothing to process, nothing stored.
+  const auto runs3 = fresh_dir("sigint3");
+  io::CsvRecordingSource src3(bundled());
+  calls = 0;
+  h.interrupts = [&] { return ++calls > 30 ? 1 : 0; };
+  EXPECT_THROW(io::execute_run(src3, options(runs3), h), io::RunAborted);
+  EXPECT_TRUE(names_in(runs3).empty());
 }
 
 TEST(RunSession, RecalibrationWritesSegmentsThatReproduceTheComposedResult) {

@@ -191,3 +191,40 @@ TEST(CliSensor, RnullCapacitorNyquist) {
   r = run("calibrate nyquist --profile adxl203 --C-uF 4.7 --rate-hz 6.06");
   EXPECT_EQ(r.rc, 0) << r.out;
 }
+
+TEST(CliSensor, ListReportsBrokenFileAndKeepsGoing) {
+  const auto d = dir() / "profdir";
+  fs::create_directories(d);
+  std::ofstream(d / "good.yaml") << "type: accelerometer\nname: X\ndescription: fine\ndatasheet: d\naxes: [x]\nrange_g: 2\n"
+                                    "sensitivity_mV_per_g: 1000\nzero_V: 2.5\nfilter_R_kohm: 32\n";
+  std::ofstream(d / "bad.yaml") << "type: accelerometer\nname: Y\nwat: 1\n";
+  const std::string cmd = "MEMSNAV_PROFILE_DIR=" + d.string() + " " + MEMSNAV_EXE + " profile list 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = ::pclose(p);
+  EXPECT_EQ(WEXITSTATUS(st), 2) << out;
+  EXPECT_NE(out.find("good"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad.yaml:3: field 'wat'"), std::string::npos) << out;
+}
+
+TEST(CliSensor, TumbleRefersRatiometricResultToNominalSupply) {
+  // At Vs = 4.8 V a ratiometric ADXL203 with the typical figures reads 2.4 +- 0.96 V at +-1 g.
+  auto write = [](const std::string& name, double v) {
+    const auto p = dir() / name;
+    std::ofstream f(p);
+    f << std::setprecision(17) << "t_s,acc_y_V,supply_V\n";
+    for (int i = 0; i < 20; ++i) f << i * 0.165 << "," << v << "," << 4.8 << "\n";
+    return p;
+  };
+  const auto plus = write("splus.csv", 3.36), minus = write("sminus.csv", 1.44);
+  const auto r = run("calibrate tumble --plus " + plus.string() + " --minus " + minus.string() + " --channel acc_y_V --json");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["sf_V_per_g"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["bias_V"].get<double>(), 2.5, 1e-12);
+  EXPECT_NEAR(j["supply_measured_V"].get<double>(), 4.8, 1e-12);
+}

@@ -50,6 +50,9 @@ struct MultiPositionOptions {
   bool fit_gyro = true;
   std::size_t min_poses = 12;             ///< fewer static poses -> InputError (9 is the bare minimum)
   double min_coverage_ratio = 0.02;       ///< smallest/largest eigenvalue of sum u u^T below this -> error
+  std::size_t min_distinct_directions = 6; ///< fewer distinct gravity directions (> 10 deg apart) -> error
+  double max_condition = 1e3;             ///< column-scaled Jacobian condition number above this -> error
+  double max_misalignment_rad = 0.2;      ///< a fitted misalignment angle beyond this is implausible -> error
   LmOptions lm;
 };
 
@@ -60,6 +63,7 @@ struct PoseCoverage {
   double ratio = 0.0;                 ///< smallest/largest eigenvalue (1 = isotropic, 0 = degenerate)
   Eigen::Vector3i positive_per_axis;  ///< poses with u_i(axis) > +0.5
   Eigen::Vector3i negative_per_axis;  ///< poses with u_i(axis) < -0.5
+  int distinct_directions = 0;        ///< clusters of directions more than 10 deg apart
 };
 PoseCoverage pose_coverage(const std::vector<Eigen::Vector3d>& directions);
 

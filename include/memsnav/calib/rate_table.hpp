@@ -63,7 +63,8 @@ struct RateTableResult {
 
 /// Fit from per-plateau (rate rad/s, mean output) pairs; f_mps2 empty or one value per plateau.
 /// full_scale_radps <= 0 -> max |rate|. Two distinct rates suffice for SF and bias (the report's Table
-/// 13 two-point test); asymmetry needs two distinct rates on each side of zero (zero counts for both);
+/// 13 two-point test); asymmetry (joint fit b + SF+ r+ + SF- r- [+ G f]) needs positive and negative
+/// rates and more plateaus than unknowns;
 /// g-sensitivity needs f not proportional to rate or constant. Otherwise InputError.
 RateTableResult fit_rate_table(const std::vector<double>& rate_radps, const std::vector<double>& output,
                                const std::vector<double>& f_mps2 = {}, double full_scale_radps = 0.0,

@@ -13,6 +13,9 @@
 
 namespace memsnav::io {
 
+/// Escape text for a gnuplot enhanced-mode title (file names with '_' would turn into subscripts).
+std::string plot_text(const std::string& s);
+
 nlohmann::json to_json(const calib::TriadModel& m);
 nlohmann::json to_json(const calib::FitDiagnostics& d);
 nlohmann::json multi_position_json(const calib::MultiPositionResult& r, const calib::MultiPositionOptions& o);

@@ -47,9 +47,9 @@ std::vector<std::pair<std::string, double>> report_summary(const std::string& ex
                                                            const std::map<std::string, ReportTable>& tables);
 
 /// The JSON object of one experiment (shape above).
-nlohmann::json experiment_json(const experiment::Result& r, const std::map<std::string, ReportTable>& tables);
+nlohmann::ordered_json experiment_json(const experiment::Result& r, const std::map<std::string, ReportTable>& tables);
 /// The JSON object of "all".
-nlohmann::json all_json(const std::vector<experiment::Result>& rs, std::size_t runs, std::uint64_t seed,
+nlohmann::ordered_json all_json(const std::vector<experiment::Result>& rs, std::size_t runs, std::uint64_t seed,
                         const std::map<std::string, ReportTable>& tables);
 
 /// Print the experiment's tables (simulated statistics beside the report's numbers) and the theory.

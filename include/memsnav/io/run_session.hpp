@@ -52,7 +52,8 @@ struct RunOutcome {
   nlohmann::json manifest;         ///< what run.json contains
 };
 
-/// Thrown when the run was aborted by a second interrupt (the partial folder is already removed).
+/// Thrown when the run was aborted by a second interrupt, or stopped by the first one before anything
+/// was gathered (the partial folder is already removed).
 class RunAborted : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -22,7 +22,7 @@ struct RecordingInputs {
   std::vector<std::string> rate_table;  ///< "DPS=FILE": constant rate DPS (deg/s, clockwise positive)
   std::vector<std::string> self_test;   ///< "PIN=LOWFILE,HIGHFILE"
   std::string temp_sweep;               ///< still over a temperature change, with gyro_temp_counts
-  std::optional<std::pair<double, double>> noise_band;  ///< Hz; default 0.05..0.25 x sample rate
+  std::optional<std::pair<double, double>> noise_band;  ///< Hz; default 0.01..0.1 x sample rate
   std::optional<double> supply_V;       ///< V; default the test bed's supply
 };
 

@@ -154,11 +154,3 @@ std::optional<double> deviation_phase(std::span<const double> x, double tau0_s, 
 
 }  // namespace memsnav::allan
 
-namespace memsnav::allan {
-std::vector<double> oadev_all_taus(std::span<const double> phase, double tau0_s, std::size_t /*direct_max_m*/) {
-  const std::size_t top = all_factors(Kind::oadev, phase.size()).size();
-  std::vector<double> out(top);
-  for (std::size_t m = 1; m <= top; ++m) out[m - 1] = deviation_phase(phase, tau0_s, Kind::oadev, m).value_or(0.0);
-  return out;
-}
-}  // namespace memsnav::allan

@@ -162,20 +162,28 @@ struct StreamingAllan::Impl {
         }
         default: break;  // modified kinds are summed in process_b
       }
-      // noise identification series: phase every m
-      std::uint64_t a = (k0 + r - 1) / r * r;
-      for (std::uint64_t k = a; k < k1; k += r) {
-        double z = p[k];
-        lv.lag[0].add(z);
-        // successive differences d = 1..3
-        for (int dd = 0; dd < 3; ++dd) {
-          if (lv.nz <= static_cast<std::uint64_t>(dd)) { lv.prev[dd] = z; break; }
-          const double nzv = z - lv.prev[dd];
-          lv.prev[dd] = z;
-          z = nzv;
-          lv.lag[dd + 1].add(z);
+      // noise identification series: phase every m (local copies: the compiler cannot keep the
+      // sums in registers through the Level reference)
+      const std::uint64_t a = (k0 + r - 1) / r * r;
+      if (a < k1) {
+        Lag1Sums lag[4] = {lv.lag[0], lv.lag[1], lv.lag[2], lv.lag[3]};
+        double prev[3] = {lv.prev[0], lv.prev[1], lv.prev[2]};
+        std::uint64_t nz = lv.nz;
+        for (std::uint64_t k = a; k < k1; k += r) {
+          double z = p[k];
+          lag[0].add(z);
+          for (int dd = 0; dd < 3; ++dd) {
+            if (nz <= static_cast<std::uint64_t>(dd)) { prev[dd] = z; break; }
+            const double nzv = z - prev[dd];
+            prev[dd] = z;
+            z = nzv;
+            lag[dd + 1].add(z);
+          }
+          ++nz;
         }
-        ++lv.nz;
+        for (int i = 0; i < 4; ++i) lv.lag[i] = lag[i];
+        for (int i = 0; i < 3; ++i) lv.prev[i] = prev[i];
+        lv.nz = nz;
       }
     }
   }

@@ -55,6 +55,14 @@ PoseCoverage pose_coverage(const std::vector<Eigen::Vector3d>& u) {
     }
   }
   if (!u.empty()) S /= static_cast<double>(u.size());
+  std::vector<Eigen::Vector3d> centres;
+  for (const auto& v : u) {
+    const Eigen::Vector3d n = v.normalized();
+    bool near = false;
+    for (const auto& c0 : centres) near = near || n.dot(c0) > std::cos(10.0 * std::numbers::pi / 180.0);
+    if (!near) centres.push_back(n);
+  }
+  c.distinct_directions = static_cast<int>(centres.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
   c.eigenvalues = es.eigenvalues();
   c.eigenvectors = es.eigenvectors();
@@ -96,7 +104,7 @@ AccelFitResult fit_accelerometer(const std::vector<double>& t_s, const std::vect
     std::ostringstream os;
     os << "not enough static poses for the 9-parameter accelerometer model: found " << N << ", need at least "
        << std::max<std::size_t>(opt.min_poses, 9)
-       << " (try a lower --threshold-multiplier or --min-static-s, or) " << axis_advice();
+       << "; try another --threshold-multiplier or a shorter --min-static-s, or " << axis_advice();
     throw InputError(src, 0, "", os.str());
   }
   std::vector<Eigen::Vector3d> means(N);
@@ -133,6 +141,13 @@ AccelFitResult fit_accelerometer(const std::vector<double>& t_s, const std::vect
        << axis_advice();
     throw InputError(src, 0, "", os.str());
   }
+  if (res.coverage.distinct_directions < static_cast<int>(opt.min_distinct_directions)) {
+    std::ostringstream os;
+    os << "the " << N << " static poses show only " << res.coverage.distinct_directions
+       << " distinct gravity directions (more than 10 deg apart), need at least " << opt.min_distinct_directions
+       << ": many poses repeat the same orientation; " << axis_advice();
+    throw InputError(src, 0, "", os.str());
+  }
   auto f = [&](const Eigen::VectorXd& p) {
     const TriadModel m = acc_model(p);
     Eigen::VectorXd r(static_cast<Eigen::Index>(N));
@@ -148,6 +163,16 @@ AccelFitResult fit_accelerometer(const std::vector<double>& t_s, const std::vect
     throw InputError(src, 0, "",
                      "accelerometer fit is rank deficient (rank " + std::to_string(res.diagnostics.rank) +
                          " of 9): the poses cannot determine bias, scale and misalignment; " + axis_advice());
+  }
+  const double mis = lm.x.head<3>().cwiseAbs().maxCoeff();
+  if (!res.converged || res.diagnostics.condition_number > opt.max_condition || mis > opt.max_misalignment_rad) {
+    std::ostringstream os;
+    os << "accelerometer fit is not determined by these poses (" << (res.converged ? "converged" : "did not converge")
+       << ", condition number " << res.diagnostics.condition_number << " (limit " << opt.max_condition
+       << "), largest misalignment " << mis << " rad (limit " << opt.max_misalignment_rad
+       << "), gravity-direction eigenvalues " << res.coverage.eigenvalues.transpose()
+       << "); the poses are too few or too similar; " << axis_advice();
+    throw InputError(src, 0, "", os.str());
   }
   std::vector<Eigen::Vector3d> before(N), after(N);
   res.poses.resize(N);

@@ -143,35 +143,36 @@ RateTableResult fit_rate_table(const std::vector<double>& rate, const std::vecto
   r.full_scale_radps = fs;
   if (!(fs > 0.0))
     for (double v : rate) r.full_scale_radps = std::max(r.full_scale_radps, std::abs(v));
-  // Asymmetry: separate slopes on each side, sharing nothing but the data at zero.
-  auto side_slope = [&](int sign) {
-    std::vector<std::size_t> idx;
-    for (std::size_t i = 0; i < n; ++i)
-      if (sign * rate[i] >= 0.0) idx.push_back(i);
-    std::vector<double> distinct;
-    for (auto i : idx) distinct.push_back(rate[i]);
-    std::sort(distinct.begin(), distinct.end());
-    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-    if (distinct.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-    Eigen::MatrixXd Xs(static_cast<Eigen::Index>(idx.size()), cols);
-    Eigen::VectorXd ys(static_cast<Eigen::Index>(idx.size()));
-    for (std::size_t j = 0; j < idx.size(); ++j) {
-      Xs.row(static_cast<Eigen::Index>(j)) = X.row(static_cast<Eigen::Index>(idx[j]));
-      ys(static_cast<Eigen::Index>(j)) = y(static_cast<Eigen::Index>(idx[j]));
+  // Asymmetry: one joint fit y = b + SF+ max(r,0) + SF- min(r,0) [+ G f]; when both sides are present
+  // its G replaces the symmetric one (an unmodelled asymmetry would otherwise leak into G).
+  {
+    int npos = 0, nneg = 0;
+    for (double v : rate) {
+      if (v > 0.0) ++npos;
+      if (v < 0.0) ++nneg;
     }
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Xs);
-    if (qr.rank() < cols) {  // g column not separable on one side: fit bias+SF only there
-      Eigen::MatrixXd X2 = Xs.leftCols(2);
-      if (r.has_g)
-        for (Eigen::Index k = 0; k < X2.rows(); ++k) ys(k) -= r.g_sensitivity_per_mps2 * Xs(k, 2);
-      return Eigen::VectorXd(X2.colPivHouseholderQr().solve(ys))(1);
+    if (npos > 0 && nneg > 0) {
+      Eigen::MatrixXd Xa(static_cast<Eigen::Index>(n), cols + 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto k = static_cast<Eigen::Index>(i);
+        Xa(k, 0) = 1.0;
+        Xa(k, 1) = std::max(rate[i], 0.0);
+        Xa(k, 2) = std::min(rate[i], 0.0);
+        if (r.has_g) Xa(k, 3) = f[i];
+      }
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Xa);
+      if (qr.rank() == Xa.cols() && static_cast<Eigen::Index>(n) > Xa.cols()) {
+        const Eigen::VectorXd ca = qr.solve(y);
+        r.sf_pos_per_radps = ca(1);
+        r.sf_neg_per_radps = ca(2);
+        r.asymmetry_pct = (ca(1) - ca(2)) / r.sf_per_radps * 100.0;
+        if (r.has_g) {
+          r.g_sensitivity_per_mps2 = ca(3);
+          r.g_sensitivity_radps_per_mps2 = ca(3) / r.sf_per_radps;
+        }
+      }
     }
-    return Eigen::VectorXd(qr.solve(ys))(1);
-  };
-  r.sf_pos_per_radps = side_slope(+1);
-  r.sf_neg_per_radps = side_slope(-1);
-  if (std::isfinite(r.sf_pos_per_radps) && std::isfinite(r.sf_neg_per_radps))
-    r.asymmetry_pct = (r.sf_pos_per_radps - r.sf_neg_per_radps) / r.sf_per_radps * 100.0;
+  }
   const Eigen::VectorXd res = y - X * c;
   double ss = 0.0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -251,7 +251,8 @@ struct CaseAcc {
   double dt = 0.165;
   std::size_t points = 0;
   const sensor::TestBedConfig* tb = nullptr;
-  bool want_theory = true;
+  bool want_theory = true;  // theory curves for the heading (and the position unless theory_x is false)
+  bool theory_x = true;     // position theory applies (no threshold in the processing)
 
   Metric& metric(const std::string& key, const std::string& label, const std::string& unit) {
     for (auto& m : c.metrics)
@@ -353,8 +354,10 @@ Envelope make_envelope(const CaseAcc& ca, const Options& opt) {
   if (ca.want_theory && ca.tb) {
     const ModelNoise mn = model_noise(*ca.tb, opt.switches, opt.params);
     theory::LegacyPlan plan{ca.dt, cal_points(*ca.tb), n};
-    e.theory_x_sigma_m = theory::legacy_position_sigma(mn.accel_all, plan);
-    e.theory_x_white_m = theory::legacy_position_sigma(mn.accel_white, plan);
+    if (ca.theory_x) {
+      e.theory_x_sigma_m = theory::legacy_position_sigma(mn.accel_all, plan);
+      e.theory_x_white_m = theory::legacy_position_sigma(mn.accel_white, plan);
+    }
     const auto hs = theory::legacy_heading_sigma(mn.gyro_all, plan);
     const auto hw = theory::legacy_heading_sigma(mn.gyro_white, plan);
     for (double v : hs) e.theory_heading_sigma_deg.push_back(units::rad_to_deg(v));
@@ -385,6 +388,10 @@ void progress(const Options& opt, std::size_t done, std::size_t total) {
 double duration_for(std::size_t frames, const sensor::TestBedConfig& tb) {
   const double worst = std::isfinite(tb.sample_interval_max_s) ? tb.sample_interval_max_s : 2 * tb.sample_interval_s;
   return static_cast<double>(frames) * std::max(worst, tb.sample_interval_s) + 5.0;
+}
+
+bool threshold_applied(Method m, bool report_threshold_on) {
+  return m == Method::legacy_threshold || (m == Method::legacy && report_threshold_on);
 }
 
 double case_threshold(Method m, bool report_threshold_on) {
@@ -452,6 +459,8 @@ Result stationary(const Options& opt) {
     accs[i].c.report_ref = defs[i].ref;
     accs[i].dt = defs[i].tb->sample_interval_s;
     accs[i].tb = defs[i].tb;
+    // Free-integration theory does not apply through the threshold (heading is not thresholded).
+    accs[i].theory_x = !threshold_applied(m, defs[i].threshold);
   }
   const std::size_t frames = 2 * M + P;
   const std::shared_ptr<const Trajectory> traj = sim::make_stationary(duration_for(frames, opt.testbed));
@@ -534,7 +543,7 @@ Result rotary(const Options& opt) {
     keep_trace(res, opt, r, accs[0].c.name, s, tr, 2 * M, kept);
     progress(opt, r + 1, opt.runs);
   }
-  accs[0].want_theory = true;
+  accs[0].theory_x = !threshold_applied(m, true);
   finish_cases(res, accs, opt);
   res.method = std::string(method_name(m));
   res.profile = opt.testbed.name;

@@ -1,0 +1,108 @@
+// Allan deviation speed: the streaming estimator (octave taus) and the all-tau FFT path against the
+// textbook baseline measured in the same run (one full pass over the phase per tau, as allantools
+// does). Counters: stream_s / fast_s, textbook_s and speedup = textbook_s / ours.
+// Run: build/bin/memsnav_bench --benchmark_filter=Allan
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "memsnav/allan/allan.hpp"
+#include "memsnav/sim/rng.hpp"
+
+namespace {
+using memsnav::allan::Kind;
+using Clock = std::chrono::steady_clock;
+
+const std::vector<double>& rate_data(std::size_t n) {
+  static std::vector<double> y;
+  if (y.size() != n) {
+    auto eng = memsnav::sim::make_engine(1, 0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    y.resize(n);
+    double b = 0.0;
+    for (auto& v : y) {
+      b += 1e-4 * g(eng);
+      v = 0.3 + b + g(eng);
+    }
+  }
+  return y;
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Textbook: phase in memory, then for each tau one pass over all overlapping terms.
+double textbook_octave(const std::vector<double>& y) {
+  const auto x = memsnav::allan::rate_to_phase(y, 1.0);
+  double acc = 0.0;
+  for (std::size_t m : memsnav::allan::octave_factors(Kind::oadev, x.size()))
+    acc += *memsnav::allan::deviation_phase(x, 1.0, Kind::oadev, m);
+  return acc;
+}
+
+double stream_octave(const std::vector<double>& y) {
+  memsnav::allan::StreamOptions o;
+  o.kind = Kind::oadev;
+  o.factors = memsnav::allan::octave_factors(Kind::oadev, y.size() + 1);
+  memsnav::allan::StreamingAllan est(o);
+  constexpr std::size_t kBlock = 1 << 16;
+  for (std::size_t i = 0; i < y.size(); i += kBlock)
+    est.push_rate(std::span<const double>(y.data() + i, std::min(kBlock, y.size() - i)));
+  double acc = 0.0;
+  for (const auto& p : est.results()) acc += p.dev;
+  return acc;
+}
+
+void BM_AllanOctave(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto& y = rate_data(n);
+  double ts = 0, tt = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    benchmark::DoNotOptimize(stream_octave(y));
+    const double s = seconds_since(t0);
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(textbook_octave(y));
+    tt += seconds_since(t0);
+    ts += s;
+    state.SetIterationTime(s);
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["stream_s"] = ts / it;
+  state.counters["textbook_s"] = tt / it;
+  state.counters["speedup"] = tt / ts;
+  state.counters["samples"] = static_cast<double>(n);
+}
+BENCHMARK(BM_AllanOctave)->Arg(1000000)->Arg(10000000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// All taus: FFT/triangle path vs the textbook per-m pass (N^2). The textbook cost is measured on every
+// 64th m and scaled by 64 (its cost per m is exactly L = N - 2m, so the scaling is faithful).
+void BM_AllanAllTaus(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto& y = rate_data(n);
+  const auto x = memsnav::allan::rate_to_phase(y, 1.0);
+  double tf = 0, tt = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    const auto all = memsnav::allan::oadev_all_taus(x, 1.0);
+    benchmark::DoNotOptimize(all.data());
+    const double f = seconds_since(t0);
+    t0 = Clock::now();
+    double acc = 0.0;
+    const std::size_t stride = n > 200000 ? 64 : 1;
+    for (std::size_t m = 1; m <= all.size(); m += stride) acc += *memsnav::allan::deviation_phase(x, 1.0, Kind::oadev, m);
+    benchmark::DoNotOptimize(acc);
+    tt += seconds_since(t0) * static_cast<double>(stride);
+    tf += f;
+    state.SetIterationTime(f);
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["fast_s"] = tf / it;
+  state.counters["textbook_s"] = tt / it;
+  state.counters["speedup"] = tt / tf;
+}
+BENCHMARK(BM_AllanAllTaus)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace

@@ -1,0 +1,191 @@
+// `memsnav allan` end to end: JSON shape, gaps, imu.yaml keys, bad input, real data files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "memsnav/sim/rng.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Out {
+  int rc = -1;
+  std::string out;
+};
+Out run(const std::string& args) {
+  const std::string cmd = std::string(MEMSNAV_EXE) + " allan " + args + " 2>/tmp/memsnav_allan_test_err.txt";
+  Out o;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return o;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) o.out.append(buf, n);
+  const int st = ::pclose(p);
+  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+std::string err_text() {
+  std::ifstream f("/tmp/memsnav_allan_test_err.txt");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+fs::path tmpdir() {
+  const fs::path d = fs::temp_directory_path() / ("memsnav_allan_cli_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+const fs::path kData(MEMSNAV_SHARED_DATA_DIR);
+}  // namespace
+
+TEST(AllanCli, JsonShapeGapsAndImuYaml) {
+  const fs::path d = tmpdir();
+  const fs::path csv = d / "rec.csv";
+  {
+    std::ofstream f(csv);
+    f << "# source: test\nt_s,gyro_z_dps,acc_x_g\n";
+    auto eng = memsnav::sim::make_engine(5, 0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    double t = 0.0;
+    for (int i = 0; i < 40000; ++i) {
+      if (i == 25000) t += 2.0;  // a 2 s hole
+      f << t << ',' << 0.5 + 0.1 * g(eng) << ',' << 0.001 * g(eng) << '\n';
+      t += 0.01;
+    }
+  }
+  const auto o = run(csv.string() + " --channel gyro_z_dps --channel acc_x_g --json --imu-yaml " +
+                     (d / "imu.yaml").string() + " --plot " + (d / "a.png").string());
+  ASSERT_EQ(o.rc, 0) << err_text();
+  std::istringstream lines(o.out);
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    for (const char* k : {"channel", "rate_hz", "n", "tau_s", "adev", "adev_lo", "adev_hi", "n_terms", "fit"})
+      EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_NEAR(j["rate_hz"].get<double>(), 100.0, 1e-6);
+    EXPECT_EQ(j["n"].get<int>(), 40000);
+    ASSERT_EQ(j["gaps"].size(), 1u);
+    EXPECT_NEAR(j["gaps"][0]["dt_s"].get<double>(), 2.01, 1e-6);
+    EXPECT_EQ(j["segments"].get<int>(), 2);
+    const auto tau = j["tau_s"].get<std::vector<double>>();
+    const auto dev = j["adev"].get<std::vector<double>>();
+    const auto lo = j["adev_lo"].get<std::vector<double>>();
+    const auto hi = j["adev_hi"].get<std::vector<double>>();
+    ASSERT_EQ(tau.size(), dev.size());
+    ASSERT_GE(tau.size(), 8u);
+    for (std::size_t i = 0; i < tau.size(); ++i) {
+      EXPECT_TRUE(std::isfinite(dev[i]));
+      EXPECT_LT(lo[i], dev[i]);
+      EXPECT_GT(hi[i], dev[i]);
+    }
+    // white noise of std s at 100 Hz: ADEV(0.01 s) = s
+    const double s = j["channel"] == "gyro_z_dps" ? 0.1 : 0.001;
+    EXPECT_NEAR(dev[0] / s, 1.0, 0.02);
+    EXPECT_TRUE(j["fit"]["N"]["sum_fit"].contains("si"));
+    ++count;
+  }
+  EXPECT_EQ(count, 2);
+  std::ifstream y(d / "imu.yaml");
+  std::stringstream ys;
+  ys << y.rdbuf();
+  for (const char* k : {"gyroscope_noise_density:", "gyroscope_random_walk:", "accelerometer_noise_density:",
+                        "accelerometer_random_walk:", "update_rate:"})
+    EXPECT_NE(ys.str().find(k), std::string::npos) << k;
+  // gyro noise density: 0.1 deg/s * sqrt(0.01 s) in rad/s/sqrt(Hz)
+  const auto pos = ys.str().find("gyroscope_noise_density:");
+  const double gnd = std::stod(ys.str().substr(pos + 24));
+  EXPECT_NEAR(gnd / (0.1 * 0.1 * 3.14159265358979 / 180.0), 1.0, 0.03);
+  EXPECT_TRUE(fs::exists(d / "a.png") || err_text().find("gnuplot") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(AllanCli, BadInputExitsTwoWithLine) {
+  const fs::path d = tmpdir();
+  {
+    std::ofstream f(d / "bad.csv");
+    f << "t_s,gyro_z_dps\n0,1\n0.01,2\n0.02,3\n0.015,4\n0.03,5\n";
+  }
+  auto o = run((d / "bad.csv").string() + " --channel gyro_z_dps");
+  EXPECT_EQ(o.rc, 2);
+  EXPECT_NE(err_text().find(":5"), std::string::npos) << err_text();  // line 5 is the step back
+  o = run((d / "bad.csv").string() + " --channel nope");
+  EXPECT_EQ(o.rc, 2);
+  {
+    std::ofstream f(d / "nan.txt");
+    f << "1\n2\nnan\n3\n";
+  }
+  o = run((d / "nan.txt").string() + " --rate 10");
+  EXPECT_EQ(o.rc, 2);
+  o = run((d / "nan.txt").string());  // no time column, no --rate
+  EXPECT_EQ(o.rc, 2);
+  fs::remove_all(d);
+}
+
+TEST(AllanCli, OneNumberPerLineExplicitTausShortData) {
+  const fs::path d = tmpdir();
+  {
+    std::ofstream f(d / "y.txt");
+    for (int i = 0; i < 200; ++i) f << (i % 7) * 0.1 << '\n';
+  }
+  const auto o = run((d / "y.txt").string() + " --rate 10 --taus 0.1,1,5,100 --json");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["tau_s"].size(), 3u);  // 100 s needs 2001 samples
+  ASSERT_EQ(j["skipped_tau_s"].size(), 1u);
+  EXPECT_NEAR(j["skipped_tau_s"][0].get<double>(), 100.0, 1e-9);
+  EXPECT_NE(err_text().find("omitted"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(AllanCli, RealBurstyTimestampsMpu6050) {
+  // Timestamps in bursts (median dt 2 ms, mean 10 ms): the rate is the mean rate, the samples are
+  // taken as evenly spaced; the longest steps (0.2-0.5 s) are followed by a catch-up (buffered, not
+  // lost samples), so by default there is no gap; a 0.4 s limit splits at the 0.497 s step.
+  const auto f = kData / "mpu6050-set2" / "unmoved-with-x-pointing-forward-10min" / "mpu6050.csv";
+  const auto o = run(f.string() + " --channel gyro_x_dps --json --quiet");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 99.3, 0.5);
+  EXPECT_EQ(j["gaps"].size(), 0u);
+  const auto o2 = run(f.string() + " --channel gyro_x_dps --json --quiet --max-gap-s 0.4");
+  ASSERT_EQ(o2.rc, 0) << err_text();
+  const auto j2 = nlohmann::json::parse(o2.out);
+  ASSERT_EQ(j2["gaps"].size(), 1u);
+  EXPECT_NEAR(j2["gaps"][0]["dt_s"].get<double>(), 0.496921, 1e-5);
+  EXPECT_NE(j["rate_source"].get<std::string>().find("bursts"), std::string::npos);
+  EXPECT_GT(j["tau_s"].size(), 10u);
+}
+
+TEST(AllanCli, WhitespaceRawCountsXsens) {
+  const auto f = kData / "imu_tk-xsens" / "xsens_gyro.mat";
+  const auto o = run(f.string() + " --time c0 --channel c3 --unit counts --taus 0.1,1,10 --json --quiet");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["unit"].get<std::string>(), "counts");
+  EXPECT_EQ(j["tau_s"].size(), 3u);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 100.0, 1.0);
+}
+
+TEST(AllanCli, AllTausInMemory) {
+  const fs::path d = tmpdir();
+  {
+    std::ofstream f(d / "y.txt");
+    auto eng = memsnav::sim::make_engine(9, 0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < 3000; ++i) f << g(eng) << '\n';
+  }
+  const auto o = run((d / "y.txt").string() + " --rate 1 --taus all --json --quiet");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["tau_s"].size(), 750u);  // m = 1 .. (N-1)/4 with N = 3001 phase points
+  fs::remove_all(d);
+}
