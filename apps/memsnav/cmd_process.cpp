@@ -6,10 +6,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "command.hpp"
+#include "memsnav/core/error.hpp"
 #include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/legacy/params.hpp"
 #include "memsnav/legacy/pipeline.hpp"
 
 namespace {
@@ -25,6 +29,9 @@ struct ProcessArgs {
   double acc_sf_V_per_g = 1.0;
   double gyro_sf_V_per_dps = 0.0125;
   bool no_intermediates = false;
+  std::string testbed;
+  // Set when the option was given explicitly (it then overrides the test bed's value).
+  bool has_bits = false, has_vref = false, has_acc_sf = false, has_gyro_sf = false;
 };
 
 std::string num(double v) {
@@ -35,11 +42,18 @@ std::string num(double v) {
 void run(const ProcessArgs& a) {
   namespace io = memsnav::io;
   io::LegacyProcessOptions o;
-  o.params.adc_bits = a.bits;
-  o.params.vref_V = a.vref_V;
-  o.params.acc_x_sf_V_per_g = a.acc_sf_V_per_g;
-  o.params.acc_y_sf_V_per_g = a.acc_sf_V_per_g;
-  o.params.gyro_sf_V_per_dps = a.gyro_sf_V_per_dps;
+  if (!a.testbed.empty()) {
+    const auto tb = io::load_testbed(a.testbed);
+    try {
+      o.params = memsnav::legacy::params_from_testbed(tb);
+    } catch (const std::invalid_argument& e) {
+      throw memsnav::InputError(tb.source_file, 0, "", e.what());
+    }
+  }
+  if (a.testbed.empty() || a.has_bits) o.params.adc_bits = a.bits;
+  if (a.testbed.empty() || a.has_vref) o.params.vref_V = a.vref_V;
+  if (a.testbed.empty() || a.has_acc_sf) o.params.acc_x_sf_V_per_g = o.params.acc_y_sf_V_per_g = a.acc_sf_V_per_g;
+  if (a.testbed.empty() || a.has_gyro_sf) o.params.gyro_sf_V_per_dps = a.gyro_sf_V_per_dps;
   o.params.threshold_mps2 = a.threshold_mps2;
   o.calibrate_first = a.calibrate_first;
   o.write_intermediates = !a.no_intermediates;
@@ -89,8 +103,21 @@ const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
   cmd->add_option("--gyro-sf", args->gyro_sf_V_per_dps,
                   "Gyro sensitivity, V/(deg/s) (ADXRS150: 0.0125); default 0.0125")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--testbed", args->testbed,
+                  "Test-bed profile (name in profiles/ or path, e.g. testbed-2007): ADC bits, vref and typical "
+                  "sensitivities; --bits/--vref/--acc-sf/--gyro-sf given explicitly override it");
   cmd->add_flag("--no-intermediates", args->no_intermediates, "Only compute the final position; write no files");
-  cmd->callback([args] { run(*args); });
+  auto* bits = cmd->get_option("--bits");
+  auto* vref = cmd->get_option("--vref");
+  auto* acc = cmd->get_option("--acc-sf");
+  auto* gyro = cmd->get_option("--gyro-sf");
+  cmd->callback([args, bits, vref, acc, gyro] {
+    args->has_bits = bits->count() > 0;
+    args->has_vref = vref->count() > 0;
+    args->has_acc_sf = acc->count() > 0;
+    args->has_gyro_sf = gyro->count() > 0;
+    run(*args);
+  });
 }};
 
 }  // namespace

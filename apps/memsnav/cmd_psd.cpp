@@ -40,12 +40,15 @@ void run(const Opts& o) {
   std::optional<sensor::AdcConfig> adc;
   double fc = 0.0;
   std::string fc_why;
-  const bool acc_guess = io::quantity_of(o.channel) != io::Quantity::angular_rate;
   if (!o.profile.empty()) {
     const std::string type = io::profile_type(o.profile);
     if (type == "testbed") {
       const auto tb = io::load_testbed(o.profile);
-      const bool acc = io::quantity_of(o.channel) == io::Quantity::acceleration || (acc_guess && o.channel.rfind("gyro", 0) != 0);
+      const auto q = io::quantity_of(o.channel);
+      if (q != io::Quantity::acceleration && q != io::Quantity::angular_rate)
+        throw InputError("<command line>", 0, "--channel",
+                         "with a test bed, name an acc_* or gyro_* channel so its sensor is known (got '" + o.channel + "')");
+      const bool acc = q == io::Quantity::acceleration;
       sensor = acc ? tb.accelerometer : tb.gyroscope;
       adc = tb.adc;
       so.adc_bits = tb.adc.bits;
@@ -54,9 +57,6 @@ void run(const Opts& o) {
       if (C > 0.0 && R > 0.0) {
         fc = 1.0 / (2.0 * units::kPi * R * C);
         fc_why = fmt::format("RC filter R {:.0f} kOhm x C {:.3g} uF -> fc {:.3f} Hz ({})", R * 1e-3, C * 1e6, fc, tb.name);
-      }
-      if (!so.rate_hz) {
-        // Recordings without t_s fall back on the test bed's nominal interval (read_series errors otherwise).
       }
     } else {
       sensor = io::load_profile(o.profile);

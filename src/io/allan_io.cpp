@@ -221,7 +221,6 @@ AllanRun run_allan(const std::filesystem::path& path, const AllanRunOptions& opt
 
   // Requested factors (the largest ones are dropped at the end when the record is too short for them).
   std::vector<std::size_t> factors;
-  std::vector<double> list_tau;
   switch (opt.mode) {
     case TauMode::octave:
     case TauMode::all:  // the octave estimator also provides the noise type for --taus all
@@ -236,7 +235,6 @@ AllanRun run_allan(const std::filesystem::path& path, const AllanRunOptions& opt
           continue;
         }
         factors.push_back(static_cast<std::size_t>(m));
-        list_tau.push_back(t);
       }
       break;
   }
@@ -528,7 +526,7 @@ void write_allan_plot(const std::filesystem::path& out, const AllanRun& run) {
     s.xlabel = "averaging time tau (s)";
     s.ylabel = fmt::format("{} ({})", allan::kind_name(run.kind), run.kind == Kind::tdev ? ch.unit.label + "*s" : ch.unit.label);
     s.logx = s.logy = true;
-    s.key = "bottom left";
+    s.key = "top right font ',9'";
     if (ch.points.empty()) { panels.push_back(s); continue; }
     PlotSeries e;
     e.title = "estimate, 68 % interval";
@@ -588,7 +586,10 @@ void write_allan_plot(const std::filesystem::path& out, const AllanRun& run) {
     }
     if (f.sum_points > 0) {
       PlotSeries m;
-      m.title = "sum of fitted terms";
+      const Human hn = humanize('N', f.sum_n, ch.unit), hb = humanize('B', f.sum_b, ch.unit),
+                  hk = humanize('K', f.sum_k, ch.unit);
+      m.title = fmt::format("sum fit: N = {:.3g} {}, B = {:.3g} {}, K = {:.3g} {}", hn.value, hn.unit, hb.value,
+                            hb.unit, hk.value, hk.unit);
       m.extra = "lw 1.5 lc rgb '#ff7f0e'";
       for (int i = 0; i <= 80; ++i) {
         const double t = t0 * std::pow(t1 / t0, i / 80.0);
@@ -606,7 +607,7 @@ void write_allan_plot(const std::filesystem::path& out, const AllanRun& run) {
   } else {
     const int cols = panels.size() > 3 ? 3 : static_cast<int>(panels.size());
     const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(cols) - 1) / static_cast<std::size_t>(cols));
-    write_plot_grid(out, panels, rows, cols, 650 * cols, 520 * rows);
+    write_plot_grid(out, panels, rows, cols, 820 * cols, 620 * rows);
   }
 }
 

@@ -210,3 +210,29 @@ TEST(CalibFile, RoundTripAndBadInput) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(CalibReaders, NonIncreasingTimestampNamesTheLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "memsnav_calib_h8_rd";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream o(dir / "a.mat");
+    o << "0.01 1 2 3\n0.02 1 2 3\n0.02 1 2 3\n";
+  }
+  try {
+    (void)memsnav::io::read_imu_tk(dir / "a.mat", "");
+    FAIL();
+  } catch (const memsnav::InputError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
+    EXPECT_EQ(e.field(), "t_s");
+  }
+  {
+    std::ofstream o(dir / "g.mat");
+    o << "0.01 1 2 3\n0.025 1 2 3\n0.03 1 2 3\n";
+  }
+  {
+    std::ofstream o(dir / "a2.mat");
+    o << "0.01 1 2 3\n0.02 1 2 3\n0.03 1 2 3\n";
+  }
+  EXPECT_THROW((void)memsnav::io::read_imu_tk(dir / "a2.mat", dir / "g.mat"), memsnav::InputError);
+  std::filesystem::remove_all(dir);
+}

@@ -149,3 +149,22 @@ TEST(Golden, ValidationCaseThroughCli) {
 }
 
 }  // namespace
+
+namespace {
+// --testbed testbed-2007 gives the report's constants (10 bits, 5 V, 1.000 V/g, 12.5 mV/(deg/s)), so the
+// golden answer again; an explicit --gyro-sf overrides the profile (0.025 V/(deg/s) halves the heading).
+TEST(Golden, TestbedProfileSuppliesConstants) {
+  ScratchDir out("golden_tb");
+  const std::string base = "process '" + kGolden.string() + "' --out '" + out.path().string() + "' --json --testbed testbed-2007";
+  const auto r = run_cli(base, out.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto fin = read_numbers(kGolden / "expected/final.txt");
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j.at("x_m").get<double>(), fin[0], 1e-9);
+  EXPECT_NEAR(j.at("heading_deg").get<double>(), fin[2], 1e-9);
+  const auto h = run_cli(base + " --gyro-sf 0.025", out.path());
+  ASSERT_EQ(h.status, 0) << h.err;
+  EXPECT_NEAR(nlohmann::json::parse(h.out).at("heading_deg").get<double>(), fin[2] / 2, 1e-9);
+  EXPECT_EQ(run_cli(base + "-no-such-profile", out.path()).status, 2);
+}
+}  // namespace

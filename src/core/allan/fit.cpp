@@ -73,7 +73,7 @@ NoiseFit fit_noise(const std::vector<TauPoint>& pts) {
   std::size_t imin = 0;
   for (std::size_t i = 1; i < p.size(); ++i)
     if (p[i].dev < p[imin].dev) imin = i;
-  if (imin > 0) {
+  if (imin > 0 && imin + 1 < p.size()) {  // a minimum at either end is no flicker floor
     f.b.valid = true;
     f.b.value = p[imin].dev / kFlicker;
     f.b.tau_s = p[imin].tau_s;
@@ -82,37 +82,53 @@ NoiseFit fit_noise(const std::vector<TauPoint>& pts) {
   }
 
   // Sum fit: non-negative weighted least squares in (Q^2, N^2, B^2, K^2), all 15 active subsets.
+  // Weights 1/std of each AVAR estimate, iterated with the model value in place of the measured one
+  // (weights from the measured values would favour the points that happen to fall low).
   const std::size_t n = p.size();
-  Eigen::MatrixXd a(n, 4);
-  Eigen::VectorXd y(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double tau = p[i].tau_s;
-    const double s2 = p[i].dev * p[i].dev;
-    const double w = std::sqrt(std::max(p[i].edf, 1.0) / 2.0) / s2;  // 1 / std of the AVAR estimate
-    const auto r = static_cast<Eigen::Index>(i);
-    a(r, 0) = w * 3.0 / (tau * tau);
-    a(r, 1) = w / tau;
-    a(r, 2) = w * kFlicker * kFlicker;
-    a(r, 3) = w * tau / 3.0;
-    y(r) = w * s2;
-  }
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector4d best_c = Eigen::Vector4d::Zero();
-  for (int mask = 1; mask < 16; ++mask) {
-    std::vector<Eigen::Index> cols;
-    for (int j = 0; j < 4; ++j)
-      if (mask & (1 << j)) cols.push_back(j);
-    if (cols.size() > n) continue;
-    Eigen::MatrixXd as(n, static_cast<Eigen::Index>(cols.size()));
-    for (std::size_t j = 0; j < cols.size(); ++j) as.col(static_cast<Eigen::Index>(j)) = a.col(cols[j]);
-    const Eigen::VectorXd c = as.colPivHouseholderQr().solve(y);
-    if ((c.array() <= 0.0).any()) continue;
-    const double res = (as * c - y).squaredNorm();
-    if (res < best) {
-      best = res;
-      best_c.setZero();
-      for (std::size_t j = 0; j < cols.size(); ++j) best_c(cols[j]) = c(static_cast<Eigen::Index>(j));
+  for (int iter = 0; iter < 4; ++iter) {
+    Eigen::MatrixXd a(n, 4);
+    Eigen::VectorXd y(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double tau = p[i].tau_s;
+      const double s2 = p[i].dev * p[i].dev;
+      double ref = s2;
+      if (iter > 0) {
+        ref = 3.0 * best_c(0) / (tau * tau) + best_c(1) / tau + kFlicker * kFlicker * best_c(2) + best_c(3) * tau / 3.0;
+        if (!(ref > 0.0)) ref = s2;
+      }
+      // EDF capped at 200: the four-term model is never exact, and uncapped the shortest taus
+      // (EDF ~1e5) would decide the fit alone.
+      const double w = std::sqrt(std::clamp(p[i].edf, 1.0, 200.0) / 2.0) / ref;
+      const auto r = static_cast<Eigen::Index>(i);
+      a(r, 0) = w * 3.0 / (tau * tau);
+      a(r, 1) = w / tau;
+      a(r, 2) = w * kFlicker * kFlicker;
+      a(r, 3) = w * tau / 3.0;
+      y(r) = w * s2;
     }
+    double it_best = std::numeric_limits<double>::infinity();
+    Eigen::Vector4d it_c = Eigen::Vector4d::Zero();
+    for (int mask = 1; mask < 16; ++mask) {
+      std::vector<Eigen::Index> cols;
+      for (int j = 0; j < 4; ++j)
+        if (mask & (1 << j)) cols.push_back(j);
+      if (cols.size() > n) continue;
+      Eigen::MatrixXd as(n, static_cast<Eigen::Index>(cols.size()));
+      for (std::size_t j = 0; j < cols.size(); ++j) as.col(static_cast<Eigen::Index>(j)) = a.col(cols[j]);
+      const Eigen::VectorXd c = as.colPivHouseholderQr().solve(y);
+      if ((c.array() <= 0.0).any()) continue;
+      const double res = (as * c - y).squaredNorm();
+      if (res < it_best) {
+        it_best = res;
+        it_c.setZero();
+        for (std::size_t j = 0; j < cols.size(); ++j) it_c(cols[j]) = c(static_cast<Eigen::Index>(j));
+      }
+    }
+    if (!std::isfinite(it_best)) break;
+    best = it_best;
+    best_c = it_c;
   }
   if (std::isfinite(best)) {
     f.sum_q = std::sqrt(best_c(0));
