@@ -15,7 +15,9 @@ add_library(memsnav::sanitize ALIAS memsnav_sanitize)
 if(MEMSNAV_SANITIZE)
   string(REPLACE ";" "," _memsnav_san "${MEMSNAV_SANITIZE}")
   target_compile_options(memsnav_sanitize INTERFACE -fsanitize=${_memsnav_san} -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
+    -fno-sanitize-recover=all
+    # g++ 12 with -fsanitize reports false -Wmaybe-uninitialized inside std::regex/std::function.
+    -Wno-maybe-uninitialized)
   target_link_options(memsnav_sanitize INTERFACE -fsanitize=${_memsnav_san})
 endif()
 
