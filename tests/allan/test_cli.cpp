@@ -20,8 +20,10 @@ struct Out {
   int rc = -1;
   std::string out;
 };
+// stderr goes to a file named after this process: CTest runs the tests of this file in parallel processes.
+std::string err_path() { return "/tmp/memsnav_allan_test_err_" + std::to_string(::getpid()) + ".txt"; }
 Out run(const std::string& args) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " allan " + args + " 2>/tmp/memsnav_allan_test_err.txt";
+  const std::string cmd = std::string(MEMSNAV_EXE) + " allan " + args + " 2>" + err_path();
   Out o;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return o;
@@ -33,7 +35,7 @@ Out run(const std::string& args) {
   return o;
 }
 std::string err_text() {
-  std::ifstream f("/tmp/memsnav_allan_test_err.txt");
+  std::ifstream f(err_path());
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
