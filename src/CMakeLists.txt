@@ -22,3 +22,11 @@ target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim yaml-cpp nloh
   fmt::fmt LibLZMA::LibLZMA PRIVATE memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# memsnav::app — the application layer: one function per job, typed request in, typed result out.
+# No printing and no command-line option names (apps/ adds those).
+file(GLOB_RECURSE MEMSNAV_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_library(memsnav_app STATIC ${MEMSNAV_APP_SOURCES})
+add_library(memsnav::app ALIAS memsnav_app)
+target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE memsnav::warnings)
+target_compile_definitions(memsnav_app PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")

@@ -6,7 +6,7 @@ foreach(dir ${MEMSNAV_TEST_DIRS})
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(srcs)
       memsnav_add_test(NAME memsnav_tests_${name} SOURCES ${srcs}
-        LIBS memsnav::io memsnav::sim memsnav::core nlohmann_json::nlohmann_json)
+        LIBS memsnav::app memsnav::io memsnav::sim memsnav::core nlohmann_json::nlohmann_json)
       target_include_directories(memsnav_tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
       add_dependencies(memsnav_tests_${name} memsnav_cli)
     endif()
