@@ -13,9 +13,13 @@ struct CmdResult {
   std::string out;    ///< stdout and stderr, interleaved
 };
 
-/// `memsnav ARGS 2>&1`; args are passed to the shell as written.
-inline CmdResult run_memsnav(const std::string& args) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " " + args + " 2>&1";
+/// Which output streams end up in CmdResult::out.
+enum class Streams { merged, stdout_only };
+
+/// `memsnav ARGS 2>&1` (or with stderr discarded); args are passed to the shell as written.
+inline CmdResult run_memsnav(const std::string& args, Streams streams = Streams::merged) {
+  const std::string cmd =
+      std::string(MEMSNAV_EXE) + " " + args + (streams == Streams::merged ? " 2>&1" : " 2>/dev/null");
   CmdResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
