@@ -21,6 +21,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(memsnav_options)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -31,13 +32,18 @@ find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(LibLZMA REQUIRED)
+find_package(Boost REQUIRED)
+find_package(Threads REQUIRED)
 
-# Where the bundled data and the shared real-data folder live (tests read them).
+# Tests and benchmarks read the source tree's data directly; the tool itself finds its data relative
+# to its executable (cmake/memsnav_install.cmake, include/memsnav/io/data_dir.hpp).
 set(MEMSNAV_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 set(MEMSNAV_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data CACHE PATH "Folder of shared real IMU data")
 
+include(memsnav_layout)
 add_subdirectory(src)
 add_subdirectory(apps/memsnav)
+include(memsnav_install)
 
 if(MEMSNAV_BUILD_TESTS)
   enable_testing()

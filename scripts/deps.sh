@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages memsnav needs to build, test and draw figures.
 set -euo pipefail
-PKGS=(build-essential cmake ninja-build pkg-config ccache
+# dpkg-dev: dpkg-shlibdeps computes the .deb's Depends (CPack); python3: scripts/check_structure.py.
+PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       libfftw3-dev liblzma-dev libboost-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
 missing=()

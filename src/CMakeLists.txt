@@ -4,9 +4,9 @@ add_library(memsnav_core STATIC ${MEMSNAV_CORE_SOURCES})
 add_library(memsnav::core ALIAS memsnav_core)
 target_include_directories(memsnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_compile_features(memsnav_core PUBLIC cxx_std_20)
-find_package(Threads REQUIRED)
-target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen PkgConfig::FFTW3 Threads::Threads
-  PRIVATE memsnav::warnings PUBLIC memsnav::sanitize)
+# FFTW, Boost.Math and threads are implementation details: no public core header includes them.
+target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen memsnav::sanitize
+  PRIVATE PkgConfig::FFTW3 Boost::headers Threads::Threads memsnav::warnings)
 
 # memsnav::sim — seeded sensor simulator (truth trajectories, error models). No I/O.
 file(GLOB_RECURSE MEMSNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
@@ -18,15 +18,19 @@ target_link_libraries(memsnav_sim PUBLIC memsnav::core PRIVATE memsnav::warnings
 file(GLOB_RECURSE MEMSNAV_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
 add_library(memsnav::io ALIAS memsnav_io)
-target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim yaml-cpp nlohmann_json::nlohmann_json
-  fmt::fmt LibLZMA::LibLZMA PRIVATE memsnav::warnings)
+# nlohmann/json appears in public io headers; YAML, fmt and xz do not.
+target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
-target_compile_definitions(memsnav_io PRIVATE MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The only location compiled in: the install layout's path from bin/ to the data (set in
+# cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.
+set_source_files_properties(io/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS MEMSNAV_DATA_RELDIR="${MEMSNAV_DATA_RELDIR}")
 
 # memsnav::app — the application layer: one function per job, typed request in, typed result out.
 # No printing and no command-line option names (apps/ adds those).
 file(GLOB_RECURSE MEMSNAV_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_library(memsnav_app STATIC ${MEMSNAV_APP_SOURCES})
 add_library(memsnav::app ALIAS memsnav_app)
-target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE memsnav::warnings)
+target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE fmt::fmt memsnav::warnings)
 target_compile_definitions(memsnav_app PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")

@@ -1,14 +1,47 @@
 # Tests mirror the source tree: one GoogleTest executable per folder under tests/.
 file(GLOB MEMSNAV_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+set(MEMSNAV_TEST_LISTS "")
 foreach(dir ${MEMSNAV_TEST_DIRS})
   if(IS_DIRECTORY ${dir})
     get_filename_component(name ${dir} NAME)
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(srcs)
       memsnav_add_test(NAME memsnav_tests_${name} SOURCES ${srcs}
-        LIBS memsnav::app memsnav::io memsnav::sim memsnav::core nlohmann_json::nlohmann_json)
+        LIBS memsnav::app memsnav::io memsnav::sim memsnav::core nlohmann_json::nlohmann_json
+             Boost::headers LibLZMA::LibLZMA)
       target_include_directories(memsnav_tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
       add_dependencies(memsnav_tests_${name} memsnav_cli)
+      list(APPEND MEMSNAV_TEST_LISTS memsnav_tests_${name}_TESTS)
     endif()
   endif()
 endforeach()
+
+# Label `long`: the slow statistical tests (Monte Carlo, multi-seed noise fits, big Allan runs), chosen
+# by measured Release time (> ~20 s each on the 2-core CI machine). scripts/test.sh runs them once in
+# the Release pass and skips them in the sanitizer pass (ctest -LE long). A test is long when its
+# full name "Suite.Test" matches one of these regular expressions; the convention for new tests is a
+# suite or test name ending in "Long" (e.g. MonteCarloLong.ErrorGrowth), which the first pattern
+# catches without editing this list.
+set(MEMSNAV_LONG_TESTS
+  "Long\\.|Long$"
+)
+memsnav_label_tests(LABEL long LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_LONG_TESTS})
+
+# Checks on the tree and on the installed tool (scripts/, Python standard library and POSIX shell).
+option(MEMSNAV_STRUCTURE_STRICT "Make the file-length and function-length checks fail the structure test" OFF)
+set(_structure_args "")
+if(MEMSNAV_STRUCTURE_STRICT)
+  set(_structure_args --strict)
+endif()
+add_test(NAME structure.layers_and_sizes
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_structure.py --root ${PROJECT_SOURCE_DIR} ${_structure_args})
+set_tests_properties(structure.layers_and_sizes PROPERTIES LABELS structure)
+
+set(_install_args "")
+if(NOT MEMSNAV_SANITIZE)
+  set(_install_args --no-source-path ${PROJECT_SOURCE_DIR})  # sanitizer builds embed source file names
+endif()
+add_test(NAME install.run_from_any_directory
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_install.sh ${PROJECT_BINARY_DIR} ${_install_args})
+set_tests_properties(install.run_from_any_directory PROPERTIES LABELS install TIMEOUT 300
+  ENVIRONMENT CMAKE=${CMAKE_COMMAND})

@@ -5,5 +5,4 @@ add_executable(memsnav_cli ${MEMSNAV_CLI_SOURCES})
 set_target_properties(memsnav_cli PROPERTIES OUTPUT_NAME memsnav RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(memsnav_cli PRIVATE memsnav::app memsnav::io memsnav::sim memsnav::core CLI11::CLI11 fmt::fmt
   memsnav::warnings memsnav::sanitize)
-target_compile_definitions(memsnav_cli PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}"
-  MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(memsnav_cli PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")

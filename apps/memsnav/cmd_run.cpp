@@ -12,6 +12,7 @@
 
 #include "command.hpp"
 #include "memsnav/core/time.hpp"
+#include "memsnav/io/data_dir.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/run_session.hpp"
 #include "memsnav/io/source_factory.hpp"
@@ -41,7 +42,7 @@ struct RunArgs {
   std::size_t recalibrate_every = 0;
 };
 
-std::string default_source() { return std::string("csv:") + MEMSNAV_SOURCE_DIR + "/data/sample-run.csv"; }
+std::string default_source() { return "csv:" + memsnav::io::data_path("data/sample-run.csv").string(); }
 
 // Restores the previous SIGINT handler on scope exit.
 struct SigintScope {

@@ -13,11 +13,8 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
+#include "memsnav/io/data_dir.hpp"
 #include "memsnav/io/parse.hpp"
-
-#ifndef MEMSNAV_SOURCE_DIR
-#define MEMSNAV_SOURCE_DIR "."
-#endif
 
 namespace memsnav::io {
 namespace fs = std::filesystem;
@@ -421,7 +418,7 @@ bool looks_like_path(const std::string& s) {
 
 fs::path profile_dir() {
   if (const char* env = std::getenv("MEMSNAV_PROFILE_DIR"); env != nullptr && *env != '\0') return fs::path(env);
-  return fs::path(MEMSNAV_SOURCE_DIR) / "profiles";
+  return data_path("profiles");
 }
 
 std::vector<std::string> list_profiles() {

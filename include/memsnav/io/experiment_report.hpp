@@ -34,7 +34,8 @@ struct ReportTable {
   double quote(const std::string& key) const;
 };
 
-/// Folder of the report's tables: $MEMSNAV_REPORT_DIR when set, else <source>/data/report-2007.
+/// Folder of the report's tables: $MEMSNAV_REPORT_DIR when set, else io::data_path("data/report-2007")
+/// (see data_dir.hpp).
 std::filesystem::path report_data_dir();
 /// Parse one table file. Throws InputError (file, line, key) on malformed content.
 ReportTable load_report_table(const std::filesystem::path& file);

@@ -12,7 +12,7 @@
 namespace memsnav::io {
 
 /// Folder searched for bare profile names: $MEMSNAV_PROFILE_DIR when set and non-empty, else
-/// <source tree>/profiles.
+/// io::data_path("profiles") (see data_dir.hpp).
 std::filesystem::path profile_dir();
 
 /// Resolve a profile argument: an existing path (or anything containing '/' or ending in .yaml/.yml)
