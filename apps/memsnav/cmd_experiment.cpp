@@ -127,7 +127,7 @@ const memsnav::cli::Registrar reg{"experiment", [](CLI::App& root) {
   c->add_option("--switch", a->switches, "Override one error switch, NAME=on|off (repeatable), e.g. noise_spikes=off");
   c->add_option("--spike-probability", a->spike_probability,
                 "Noise-spike probability per sample and channel (simulator default 0.008)");
-  c->add_option("--report-dir", a->report_dir, "Folder of the report's tables (default <source>/data/report-2007)");
+  c->add_option("--report-dir", a->report_dir, "Folder of the report's tables (default <data dir>/data/report-2007)");
   c->callback([a] { run(*a); });
 }};
 
