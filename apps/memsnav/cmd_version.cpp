@@ -1,5 +1,6 @@
 // `memsnav info`: what this build is and where its data lives.
 #include <iostream>
+#include <string>
 
 #include "command.hpp"
 #include "memsnav/core/error.hpp"
@@ -10,11 +11,13 @@ const memsnav::cli::Registrar reg{"info", [](CLI::App& root) {
   auto* cmd = root.add_subcommand("info", "Print version, build and data locations");
   cmd->callback([] {
     std::cout << "memsnav " << MEMSNAV_VERSION << "\nexecutable: " << memsnav::io::executable_path().string() << "\n";
+    std::string data;
     try {
-      std::cout << "data: " << memsnav::io::data_dir().string() << "\n";
+      data = memsnav::io::data_dir().string();
     } catch (const memsnav::InputError& e) {
-      std::cout << "data: not found (" << e.message() << ")\n";  // info still reports the rest
+      data = "not found (" + e.message() + ")";  // info still reports the rest
     }
+    std::cout << "data: " << data << "\n";
   });
 }};
 }  // namespace

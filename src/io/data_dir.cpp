@@ -28,25 +28,22 @@ fs::path executable_path() {
 
 fs::path data_dir() {
   std::error_code ec;
+  const std::string hint = std::string("set $") + kEnv + " to the folder holding profiles/, scenarios/ and data/ " +
+                           "(installed as <prefix>/share/memsnav)";
   if (const char* env = std::getenv(kEnv); env != nullptr && *env != '\0') {
     const fs::path dir(env);
     if (fs::is_directory(dir, ec)) return dir;
     // An explicit override that is wrong is an error, not a reason to look elsewhere.
-    throw InputError("<data dir>", 0, kEnv,
-                     "memsnav data folder '" + dir.string() + "' (from $" + kEnv + ") is not a directory");
+    throw InputError(dir.string(), 0, "", std::string("$") + kEnv + " names no directory; " + hint);
   }
   const fs::path exe = executable_path();
   if (exe.empty())
-    throw InputError("<data dir>", 0, kEnv,
-                     std::string("cannot locate the running executable (/proc/self/exe) to find the data folder; set $") +
-                         kEnv + " to the folder holding profiles/, scenarios/ and data/");
+    throw InputError("<data folder>", 0, "", "cannot locate the running executable (/proc/self/exe); " + hint);
   const fs::path dir = (exe.parent_path() / MEMSNAV_DATA_RELDIR).lexically_normal();
   if (fs::is_directory(dir, ec)) return dir;
-  throw InputError("<data dir>", 0, kEnv,
-                   "memsnav data folder not found: looked in '" + dir.string() + "' (" MEMSNAV_DATA_RELDIR
-                   " from the executable " + exe.string() + ") and $" + kEnv +
-                   " is not set; set it to the folder holding profiles/, scenarios/ and data/ "
-                   "(installed as <prefix>/share/memsnav)");
+  throw InputError("<data folder>", 0, "",
+                   "not found: looked in " + dir.string() + " (" MEMSNAV_DATA_RELDIR " from the executable " +
+                       exe.string() + ") and $" + kEnv + " is not set; " + hint);
 }
 
 fs::path data_path(const fs::path& relative) { return data_dir() / relative; }
