@@ -36,6 +36,8 @@ struct Args {
   double spike_probability = -1.0;
 };
 
+const std::vector<std::string>& ex_names() { return memsnav::experiment::method_names(); }
+
 void run(const Args& a) {
   using memsnav::InputError;
   namespace ex = memsnav::experiment;
@@ -56,7 +58,11 @@ void run(const Args& a) {
   opt.seed = a.seed;
   if (!a.method.empty()) {
     opt.method = ex::parse_method(a.method);
-    if (!opt.method) throw InputError("<command line>", 0, "--method", "unknown method '" + a.method + "'");
+    if (!opt.method) {
+      std::string names;
+      for (const auto& n : ex::method_names()) names += (names.empty() ? "" : ", ") + n;
+      throw InputError("<command line>", 0, "--method", "unknown method '" + a.method + "' (methods: " + names + ")");
+    }
   }
   if (a.errors == "report") opt.switches = memsnav::sim::ErrorSwitches::report_2007();
   else if (a.errors == "all") opt.switches = memsnav::sim::ErrorSwitches::all_on();
@@ -112,9 +118,12 @@ const memsnav::cli::Registrar reg{"experiment", [](CLI::App& root) {
       ->required();
   c->add_option("--runs", a->runs, "Simulated units (runs) per case (default 100)");
   c->add_option("--seed", a->seed, "Seed; run r uses derive_seed(seed, r) (default 1)");
+  std::string names;
+  for (const auto& n : ex_names()) names += (names.empty() ? "" : ", ") + n;
   c->add_option("--method", a->method,
-                "Processing: legacy (default; threshold as the report ran each test), legacy-threshold, "
-                "legacy-nothreshold, whole-bias, recal-50, modern (see docs/experiments.md)");
+                "Processing: legacy (default; threshold as the report ran each test), legacy-threshold,\n"
+                "legacy-nothreshold, whole-bias, recal-50, or any navigator (modern = planar); all: " + names +
+                    " (see docs/experiments.md)");
   c->add_option("--profile", a->profile, "Test-bed profile of the final configuration (default testbed-2007)");
   c->add_option("--initial-profile", a->initial_profile,
                 "Test-bed profile of the initial test without the 1 Hz capacitors (default testbed-2007-initial)");

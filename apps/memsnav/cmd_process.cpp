@@ -1,5 +1,6 @@
-// `memsnav process DIR`: the report's five-step pipeline (sections 5.2.1-5.2.5) on a legacy folder
-// (timing.txt, accelx.txt, accely.txt, gyro.txt, cal.txt). Equations and file formats: docs/pipeline.md.
+// `memsnav process DIR`: a navigator (default: the report's five-step pipeline, sections 5.2.1-5.2.5) on
+// a legacy folder (timing.txt, accelx.txt, accely.txt, gyro.txt, cal.txt). The job is app::process;
+// this file parses options, calls it and prints. Equations and file formats: docs/pipeline.md.
 #include <fmt/core.h>
 
 #include <cstddef>
@@ -10,11 +11,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "memsnav/core/error.hpp"
+#include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
-#include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/legacy/params.hpp"
-#include "memsnav/legacy/pipeline.hpp"
+#include "memsnav/nav/navigator.hpp"
+#include "request_errors.hpp"
 
 namespace {
 
@@ -30,6 +30,7 @@ struct ProcessArgs {
   double gyro_sf_V_per_dps = 0.0125;
   bool no_intermediates = false;
   std::string testbed;
+  std::string method = "legacy";
   // Set when the option was given explicitly (it then overrides the test bed's value).
   bool has_bits = false, has_vref = false, has_acc_sf = false, has_gyro_sf = false;
 };
@@ -40,40 +41,41 @@ std::string num(double v) {
 }
 
 void run(const ProcessArgs& a) {
+  namespace app = memsnav::app;
   namespace io = memsnav::io;
-  io::LegacyProcessOptions o;
-  if (!a.testbed.empty()) {
-    const auto tb = io::load_testbed(a.testbed);
-    try {
-      o.params = memsnav::legacy::params_from_testbed(tb);
-    } catch (const std::invalid_argument& e) {
-      throw memsnav::InputError(tb.source_file, 0, "", e.what());
-    }
-  }
-  if (a.testbed.empty() || a.has_bits) o.params.adc_bits = a.bits;
-  if (a.testbed.empty() || a.has_vref) o.params.vref_V = a.vref_V;
-  if (a.testbed.empty() || a.has_acc_sf) o.params.acc_x_sf_V_per_g = o.params.acc_y_sf_V_per_g = a.acc_sf_V_per_g;
-  if (a.testbed.empty() || a.has_gyro_sf) o.params.gyro_sf_V_per_dps = a.gyro_sf_V_per_dps;
-  o.params.threshold_mps2 = a.threshold_mps2;
-  o.calibrate_first = a.calibrate_first;
-  o.write_intermediates = !a.no_intermediates;
-  const std::filesystem::path out = a.out.empty() ? std::filesystem::path(a.dir) : std::filesystem::path(a.out);
-  memsnav::legacy::Bias bias;
-  io::BiasSource src{};
-  const memsnav::legacy::Result r = io::process_legacy_folder(a.dir, out, o, &bias, &src);
+  app::ProcessRequest q;
+  q.dir = a.dir;
+  if (!a.out.empty()) q.out = a.out;
+  q.method = a.method;
+  q.testbed = a.testbed;
+  // Without a test bed the report's defaults are the options' defaults; with one, only options given.
+  if (a.testbed.empty() || a.has_bits) q.adc_bits = a.bits;
+  if (a.testbed.empty() || a.has_vref) q.vref_V = a.vref_V;
+  if (a.testbed.empty() || a.has_acc_sf) q.acc_sf_V_per_g = a.acc_sf_V_per_g;
+  if (a.testbed.empty() || a.has_gyro_sf) q.gyro_sf_V_per_dps = a.gyro_sf_V_per_dps;
+  q.threshold_mps2 = a.threshold_mps2;
+  q.calibrate_first = a.calibrate_first;
+  q.write_outputs = !a.no_intermediates;
+  const app::ProcessResult r = memsnav::cli::with_options(
+      {{"method", "--method"}, {"adc_bits", "--bits"}, {"vref_V", "--vref"}, {"acc_sf_V_per_g", "--acc-sf"},
+       {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}},
+      [&] { return app::process(q); });
   if (a.json) {
-    fmt::print("{{\"x_m\": {}, \"y_m\": {}, \"heading_deg\": {}, \"samples\": {}}}\n", num(r.x_m), num(r.y_m),
-               num(r.heading_deg), r.samples);
+    fmt::print("{{\"method\": \"{}\", \"x_m\": {}, \"y_m\": {}, \"heading_deg\": {}, \"samples\": {}}}\n", r.method,
+               num(r.x_m), num(r.y_m), num(r.heading_deg), r.samples);
     return;
   }
-  const char* from = src == io::BiasSource::cal_file ? "cal.txt"
-                     : src == io::BiasSource::first_samples ? "first samples"
-                                                            : "given";
-  fmt::print("Bias ({}): accel X = {:.6f} V, accel Y = {:.6f} V, gyro = {:.6f} V\n", from, bias.acc_x_V,
-             bias.acc_y_V, bias.gyro_V);
-  if (o.write_intermediates) fmt::print("Intermediate files written to {}\n", out.string());
-  fmt::print("Final position: X = {:.6g} m, Y = {:.6g} m, heading = {:.2f} deg ({} samples)\n", r.x_m, r.y_m,
-             r.heading_deg, r.samples);
+  const char* from = r.bias_source == io::BiasSource::cal_file        ? "cal.txt"
+                     : r.bias_source == io::BiasSource::first_samples ? "first samples"
+                                                                      : "given";
+  fmt::print("Bias ({}): accel X = {:.6f} V, accel Y = {:.6f} V, gyro = {:.6f} V\n", from, r.bias.acc_x_V,
+             r.bias.acc_y_V, r.bias.gyro_V);
+  if (!r.files.empty()) {
+    if (r.method == "legacy") fmt::print("Intermediate files written to {}\n", r.out_dir.string());
+    else fmt::print("Trajectory written to {}\n", (r.out_dir / app::kTrajectoryFile).string());
+  }
+  fmt::print("Final position: X = {:.6g} m, Y = {:.6g} m, heading = {:.2f} deg ({} samples{})\n", r.x_m, r.y_m,
+             r.heading_deg, r.samples, r.method == "legacy" ? "" : ", method " + r.method);
 }
 
 const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
@@ -85,9 +87,13 @@ const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
       "(V per sample), positionx/positiony.txt (m per interval), positiong.txt (deg per interval) and\n"
       "xposition/yposition.txt (m per interval); prints the final position in m. See docs/pipeline.md.");
   cmd->add_option("DIR", args->dir, "Legacy folder to process")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--out", args->out, "Write the intermediate files here instead of DIR (created if needed)");
+  cmd->add_option("--out", args->out, "Write the output files here instead of DIR (created if needed)");
+  cmd->add_option("--method", args->method,
+                  "Navigator: " + memsnav::nav::navigator_list() +
+                      "; default legacy (the report's pipeline and its eight intermediate files); any other\n"
+                      "method writes its track as trajectory.csv (t_s,x_m,y_m,z_m,yaw_deg)");
   cmd->add_flag("--json", args->json,
-                "Print one JSON object {\"x_m\", \"y_m\", \"heading_deg\", \"samples\"} on stdout instead of text");
+                "Print one JSON object {\"method\", \"x_m\", \"y_m\", \"heading_deg\", \"samples\"} on stdout instead of text");
   cmd->add_option("--threshold", args->threshold_mps2,
                   "Zero accelerations with |a| below this, m/s^2 (report 5.2.4 used 0.15); default 0 = off")
       ->check(CLI::NonNegativeNumber);

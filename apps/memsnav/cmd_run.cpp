@@ -1,6 +1,7 @@
 // `memsnav run`: the test-bed flow of report 5.3/5.4 (wait for Start, calibrate gyro then
 // accelerometers on N points each, gather M samples or until Stop, store, process, print the final
-// position). The flow is run::RunFlow (pure); storage and processing are io::execute_run. docs/run.md.
+// position). The flow is run::RunFlow (pure); storage and processing are app::run_session. docs/run.md.
+// This file parses options, installs the SIGINT handler, calls the job and prints.
 #include <fmt/core.h>
 
 #include <csignal>
@@ -11,11 +12,10 @@
 #include <string>
 
 #include "command.hpp"
+#include "memsnav/app/run_session.hpp"
 #include "memsnav/core/time.hpp"
-#include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/run_session.hpp"
-#include "memsnav/io/source_factory.hpp"
-#include "memsnav/legacy/params.hpp"
+#include "memsnav/nav/navigator.hpp"
+#include "request_errors.hpp"
 
 namespace {
 
@@ -39,6 +39,7 @@ struct RunArgs {
   std::size_t every = 10;
   double threshold_mps2 = 0.0;
   std::size_t recalibrate_every = 0;
+  std::string method = "legacy";
 };
 
 std::string default_source() { return std::string("csv:") + MEMSNAV_SOURCE_DIR + "/data/sample-run.csv"; }
@@ -60,36 +61,26 @@ struct SigintScope {
 };
 
 void run(const RunArgs& a) {
-  namespace io = memsnav::io;
+  namespace app = memsnav::app;
   namespace run = memsnav::run;
-  const auto tb = io::load_testbed(a.testbed);
-  io::RunSessionOptions o;
-  o.config.params = memsnav::legacy::params_from_testbed(tb);
-  o.config.params.threshold_mps2 = a.threshold_mps2;
-  o.config.calibration_points = a.points > 0 ? a.points : static_cast<std::size_t>(tb.calibration_points);
-  o.config.samples = a.samples;
-  o.source_spec = a.source.empty() ? default_source() : a.source;
-  o.testbed = tb.name.empty() ? a.testbed : tb.name;
-  o.runs_dir = a.runs_dir;
-  if (!a.out.empty()) o.out = a.out;
-  o.mode = a.mode;
-  o.progress_every = a.every;
-  o.start_delay_s = a.auto_start ? 0.0 : a.start_delay_s;
-  o.recalibrate_every = a.recalibrate_every;
-  o.seed = a.seed;
-  o.version = MEMSNAV_VERSION;
-
-  io::SourceOptions so;
-  so.seed = a.seed;
-  so.adc_bits = o.config.params.adc_bits;
-  so.testbed = a.testbed;
-  so.frames_hint = a.samples > 0 ? 2 * o.config.calibration_points + a.samples : 0;
-  if (tb.sample_interval_s > 0) so.rate_hz = 1.0 / tb.sample_interval_s;
-  auto source = io::open_source(o.source_spec, so);
+  app::RunSessionRequest q;
+  q.source_spec = a.source.empty() ? default_source() : a.source;
+  q.testbed = a.testbed;
+  q.points = a.points;
+  q.samples = a.samples;
+  q.method = a.method;
+  q.threshold_mps2 = a.threshold_mps2;
+  q.mode = a.mode;
+  q.runs_dir = a.runs_dir;
+  if (!a.out.empty()) q.out = a.out;
+  q.progress_every = a.every;
+  q.start_delay_s = a.auto_start ? 0.0 : a.start_delay_s;
+  q.recalibrate_every = a.recalibrate_every;
+  q.seed = a.seed;
 
   const bool tethered = a.mode == "tethered";
   const bool talk = tethered && !a.json;
-  io::RunSessionHooks hooks;
+  app::RunSessionHooks hooks;
   if (talk) {
     hooks.transition = [](const run::Transition& t) {
       fmt::print(stderr, "[{}] LED {}{}\n", run::state_name(t.to), run::led_description(t.to),
@@ -104,10 +95,13 @@ void run(const RunArgs& a) {
   }
   hooks.interrupts = [] { return static_cast<int>(g_interrupts); };
   SigintScope sig;
-  io::RunOutcome r;
+  app::RunOutcome r;
   try {
-    r = io::execute_run(*source, o, hooks);
-  } catch (const io::RunAborted& e) {
+    r = memsnav::cli::with_options({{"method", "--method"}, {"out", "--out"}, {"mode", "--mode"},
+                                    {"start_delay_s", "--start-delay"}, {"threshold_mps2", "--threshold"},
+                                    {"source_spec", "--source"}, {"config.calibration_points", "--points"}},
+                                   [&] { return app::run_session(q, hooks); });
+  } catch (const app::RunAborted& e) {
     fmt::print(stderr, "memsnav run: {}\n", e.what());
     memsnav::cli::set_exit_code(130);
     return;
@@ -116,8 +110,9 @@ void run(const RunArgs& a) {
     std::cout << r.manifest.dump(2) << "\n";
     return;
   }
-  fmt::print("Final position: X = {:.4f} m, Y = {:.4f} m, heading = {:.2f} deg ({} samples)\n", r.position.x_m,
-             r.position.y_m, r.position.heading_deg, r.position.samples);
+  fmt::print("Final position: X = {:.4f} m, Y = {:.4f} m, heading = {:.2f} deg ({} samples{})\n", r.position.x_m,
+             r.position.y_m, r.position.heading_deg, r.position.samples,
+             a.method == "legacy" ? "" : ", method " + a.method);
   fmt::print("Run folder: {}\n", r.folder.string());
 }
 
@@ -133,6 +128,10 @@ const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
   cmd->add_option("--source", a->source,
                   "Data source: legacy:DIR, csv:FILE, a bare path (folder = legacy, file = csv), or a registered\n"
                   "scheme such as sim:SCENARIO; default: the bundled recording data/sample-run.csv");
+  cmd->add_option("--method", a->method,
+                  "Navigator that integrates the gathered samples: " + memsnav::nav::navigator_list() +
+                      "; default legacy (the report's pipeline, 5.2). Non-legacy methods write trajectory.csv\n"
+                      "instead of the pipeline's intermediate files");
   cmd->add_option("--testbed", a->testbed,
                   "Test-bed profile (name in profiles/ or a path): ADC bits/vref and sensitivities; default testbed-2007");
   cmd->add_option("--points", a->points,

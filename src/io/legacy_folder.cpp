@@ -382,10 +382,27 @@ legacy::Bias bias_from_first_samples(const fs::path& in_dir, const legacy::Param
              static_cast<double>(s.gyro_counts));
   if (acc.count() < n_cal)
     throw InputError(input_path(in_dir, legacy_files::kTiming).string(), acc.count(), "t_s",
-                     "--calibrate-first " + std::to_string(n_cal) + " needs " + std::to_string(n_cal) +
+                     "a bias from the first " + std::to_string(n_cal) + " samples needs " + std::to_string(n_cal) +
                          " samples, the recording has " + std::to_string(acc.count()));
   return acc.bias();
 }
+
+}  // namespace
+
+legacy::Bias resolve_bias(const fs::path& in_dir, const LegacyProcessOptions& o, BiasSource* source) {
+  if (o.bias) {
+    if (source) *source = BiasSource::given;
+    return *o.bias;
+  }
+  if (o.calibrate_first > 0) {
+    if (source) *source = BiasSource::first_samples;
+    return bias_from_first_samples(in_dir, o.params, o.calibrate_first);
+  }
+  if (source) *source = BiasSource::cal_file;
+  return read_cal_file(in_dir / legacy_files::kCal, o.params.vref_V);
+}
+
+namespace {
 
 legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, const LegacyProcessOptions& o,
                             legacy::Bias* bias_used, BiasSource* source) {
@@ -394,18 +411,8 @@ legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, con
   } catch (const std::invalid_argument& e) {
     throw InputError("<options>", 0, "", e.what());
   }
-  legacy::Bias bias;
-  BiasSource src;
-  if (o.bias) {
-    bias = *o.bias;
-    src = BiasSource::given;
-  } else if (o.calibrate_first > 0) {
-    bias = bias_from_first_samples(in_dir, o.params, o.calibrate_first);
-    src = BiasSource::first_samples;
-  } else {
-    bias = read_cal_file(in_dir / legacy_files::kCal, o.params.vref_V);
-    src = BiasSource::cal_file;
-  }
+  BiasSource src{};
+  const legacy::Bias bias = resolve_bias(in_dir, o, &src);
   if (bias_used) *bias_used = bias;
   if (source) *source = src;
 

@@ -156,19 +156,19 @@ TEST(Methods, BiasEstimatorsAndIntegrators) {
   }
   const memsnav::legacy::Params p;
   const double b = 2.0 * 5.0 / 1023.0 * 9.80665, T = 0.165 * static_cast<double>(N - 1);
-  const auto l = ex::process(rec, ex::Method::legacy_nothreshold, p, M, 0.0);
+  const auto l = ex::process(rec, ex::method(ex::Variant::legacy_nothreshold), p, M, 0.0);
   EXPECT_NEAR(l.x_m.back(), 0.5 * b * T * T, 1e-6);
   EXPECT_NEAR(l.y_m.back(), 0.0, 1e-12);
-  EXPECT_NEAR(ex::process(rec, ex::Method::whole_bias, p, M, 0.0).x_m.back(), 0.0, 1e-9);
-  EXPECT_NEAR(ex::process(rec, ex::Method::recal_50, p, M, 0.0).x_m.back(), 0.0, 1e-9);
+  EXPECT_NEAR(ex::process(rec, ex::method(ex::Variant::whole_bias), p, M, 0.0).x_m.back(), 0.0, 1e-9);
+  EXPECT_NEAR(ex::process(rec, ex::method(ex::Variant::recal_50), p, M, 0.0).x_m.back(), 0.0, 1e-9);
   // 2 counts = 0.096 m/s^2 < 0.15: the threshold eats it.
-  EXPECT_EQ(ex::process(rec, ex::Method::legacy_threshold, p, M, 0.0).x_m.back(), 0.0);
+  EXPECT_EQ(ex::process(rec, ex::method(ex::Variant::legacy_threshold), p, M, 0.0).x_m.back(), 0.0);
   // modern (trapezoid) and legacy agree for a constant acceleration without rotation.
-  EXPECT_NEAR(ex::process(rec, ex::Method::modern, p, M, 0.0).x_m.back(), 0.5 * b * T * T, 1e-6);
-  EXPECT_THROW(ex::process(ex::Recording{}, ex::Method::legacy, p, M, 0.0), std::invalid_argument);
+  EXPECT_NEAR(ex::process(rec, *ex::parse_method("modern"), p, M, 0.0).x_m.back(), 0.5 * b * T * T, 1e-6);
+  EXPECT_THROW(ex::process(ex::Recording{}, ex::method(ex::Variant::legacy), p, M, 0.0), std::invalid_argument);
   EXPECT_TRUE(ex::parse_method("recal-50").has_value());
   EXPECT_FALSE(ex::parse_method("nope").has_value());
-  for (const auto& n : ex::method_names()) EXPECT_EQ(ex::method_name(*ex::parse_method(n)), n);
+  for (const auto& n : ex::method_names()) EXPECT_EQ(ex::parse_method(n)->name, n);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -284,7 +284,7 @@ TEST(Experiment, SimulatedSpreadMatchesTheory) {
   opt.switches = memsnav::sim::ErrorSwitches::none();
   opt.switches.white_noise = true;
   opt.switches.output_filter = true;
-  opt.method = ex::Method::legacy_nothreshold;
+  opt.method = ex::method(ex::Variant::legacy_nothreshold);
   const auto r = ex::run_experiment("stationary", opt);
   const double nu = static_cast<double>(opt.runs - 1);
   const double lo = chi2_quantile(nu, -3.29) / nu, hi = chi2_quantile(nu, 3.29) / nu;  // p = 0.001 two-sided

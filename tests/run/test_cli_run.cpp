@@ -151,3 +151,27 @@ TEST(CliRun, HelpStatesUnitsAndDefaults) {
                         "--start-delay", "--auto-start", "m/s^2", "default"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
+
+TEST(CliRun, MethodPlanarRunsAndUnknownMethodListsTheNavigators) {
+  const auto d = work("method");
+  auto r = run("--mode standalone --method planar --out '" + (d / "p").string() + "'", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("Final position: X = ", 0), 0U) << r.out;
+  EXPECT_NE(r.out.find("(120 samples, method planar)"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d / "p" / "trajectory.csv"));
+  const auto j = nlohmann::json::parse(slurp(d / "p" / "run.json"));
+  EXPECT_EQ(j["method"], "planar");
+  // The default is still the report's pipeline, with its final line unchanged.
+  r = run("--mode standalone --out '" + (d / "l").string() + "'", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("Final position: X = 4.4598 m, Y = 0.5242 m, heading = 89.48 deg (120 samples)\n", 0), 0U)
+      << r.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(d / "l" / "run.json"))["method"], "legacy");
+  // An unknown name: exit 2 (a bad value, like any other bad input), naming the option and every navigator.
+  r = run("--method nosuch --out '" + (d / "n").string() + "'", d);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("field '--method'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nosuch"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("legacy, planar"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "n"));
+}

@@ -47,7 +47,7 @@ run::RunConfig cfg(std::size_t n, std::size_t m) {
   return c;
 }
 
-run::ChannelMap map() { return run::map_channels(tb_layout(), legacy::Params{}, "test"); }
+nav::ImuConverter map() { return run::converter_for(tb_layout(), run::RunConfig{}, "test"); }
 
 }  // namespace
 
@@ -314,23 +314,60 @@ TEST(RunFlow, SaturatedCalibrationFramesAreCounted) {
 TEST(RunChannels, MapsCountsVoltsAndMillivoltsAndNamesWhatIsMissing) {
   Layout l;
   l.channels = {{"t_dummy_counts", Unit::counts}, {"acc_x_V", Unit::V}, {"acc_y_mV", Unit::mV}, {"gyro_z_counts", Unit::counts}};
-  const auto m = run::map_channels(l, legacy::Params{}, "src");
-  EXPECT_EQ(m.acc_x, 1U);
-  EXPECT_EQ(m.acc_y, 2U);
-  EXPECT_EQ(m.gyro, 3U);
-  EXPECT_NEAR(m.acc_x_to_counts * 2.5, 2.5 / (5.0 / 1023.0), 1e-9);
-  EXPECT_NEAR(m.acc_y_to_counts * 2500.0, 2.5 / (5.0 / 1023.0), 1e-9);
-  EXPECT_DOUBLE_EQ(m.gyro_to_counts, 1.0);
+  const auto m = run::converter_for(l, run::RunConfig{}, "src");
+  EXPECT_EQ(m.channel(0), 1U);
+  EXPECT_EQ(m.channel(1), 2U);
+  EXPECT_EQ(m.channel(5), 3U);
+  Frame f;
+  f.value[1] = 2.5;
+  f.value[2] = 2500.0;
+  f.value[3] = 512.0;
+  const auto s = m.convert(f);
+  EXPECT_NEAR(s.acc_counts.x(), 2.5 / (5.0 / 1023.0), 1e-9);
+  EXPECT_NEAR(s.acc_counts.y(), 2.5 / (5.0 / 1023.0), 1e-9);
+  EXPECT_DOUBLE_EQ(s.gyro_counts.z(), 512.0);
+  // The run stores the report's counts files: a gyro in deg/s is refused, naming what is missing.
   Layout bad;
   bad.channels = {{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_dps", Unit::dps}};
   try {
-    run::map_channels(bad, legacy::Params{}, "rec.csv");
+    run::converter_for(bad, run::RunConfig{}, "rec.csv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "rec.csv");
     EXPECT_EQ(e.field(), "gyro_z_counts");
     EXPECT_NE(std::string(e.what()).find("gyro_z_dps"), std::string::npos);
   }
+}
+
+TEST(RunConfig, UnknownMethodIsRejectedListingTheNavigators) {
+  run::RunConfig c;
+  c.method = "nosuch";
+  try {
+    run::RunFlow flow(c, map());
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("nosuch"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("legacy, planar"), std::string::npos);
+  }
+}
+
+TEST(RunFlow, PlanarMethodIntegratesTheSameFlow) {
+  // Same flow as the legacy test above, the planar navigator: a constant forward push gives
+  // x = a t^2 / 2 with the trapezoidal rule exactly, no y, no heading.
+  run::RunConfig c = cfg(3, 5);
+  c.method = "planar";
+  run::RunFlow flow(c, map());
+  flow.source_ready();
+  flow.start();
+  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  ASSERT_EQ(flow.state(), State::Gathering);
+  for (int i = 6; i < 11; ++i) flow.sample(frame(i, 522, 512, 512));
+  EXPECT_EQ(flow.state(), State::Processing);
+  EXPECT_EQ(flow.navigator().name(), "planar");
+  const double a = 10 * 5.0 / 1023.0 * 9.80665, t = 4 * 0.165;
+  EXPECT_NEAR(flow.position().x_m, 0.5 * a * t * t, 1e-12);
+  EXPECT_DOUBLE_EQ(flow.position().y_m, 0.0);
+  EXPECT_DOUBLE_EQ(flow.position().heading_deg, 0.0);
 }
 
 TEST(RunConfig, ZeroPointsIsRejected) {

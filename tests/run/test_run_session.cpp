@@ -1,4 +1,4 @@
-// io::execute_run: run folder contents, manifest, atomicity on failure, Stop/abort by interrupt,
+// app::execute_run / app::run_session: run folder contents, manifest, atomicity on failure, Stop/abort by interrupt,
 // recalibration segments, start delay; LegacyFolderSource and the source factory.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,14 +9,15 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "memsnav/app/run_session.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/csv_recording.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/legacy_source.hpp"
-#include "memsnav/io/run_session.hpp"
 #include "memsnav/io/source_factory.hpp"
 
 using namespace memsnav;
@@ -39,8 +40,8 @@ std::set<std::string> names_in(const fs::path& d) {
   return s;
 }
 
-io::RunSessionOptions options(const fs::path& runs) {
-  io::RunSessionOptions o;
+app::RunSessionOptions options(const fs::path& runs) {
+  app::RunSessionOptions o;
   o.config.calibration_points = 50;
   o.runs_dir = runs;
   o.source_spec = "csv:" + bundled().string();
@@ -85,10 +86,10 @@ TEST(RunSession, BundledRunFolderHasEverythingAndReproduces) {
   auto o = options(runs);
   std::size_t progress_calls = 0;
   std::vector<run::State> states;
-  io::RunSessionHooks h;
+  app::RunSessionHooks h;
   h.progress = [&](const run::GatheredSample&) { ++progress_calls; };
   h.transition = [&](const run::Transition& t) { states.push_back(t.to); };
-  const io::RunOutcome r = io::execute_run(src, o, h);
+  const app::RunOutcome r = app::execute_run(src, o, h);
   // Exactly one finished folder, no partial.
   const auto entries = names_in(runs);
   ASSERT_EQ(entries.size(), 1U);
@@ -142,7 +143,7 @@ TEST(RunSession, BundledRunFolderHasEverythingAndReproduces) {
   // Replaying raw.csv gives the identical result (it holds every frame from Start on).
   io::CsvRecordingSource again(r.folder / "raw.csv");
   const auto runs2 = fresh_dir("full-replay");
-  const io::RunOutcome r2 = io::execute_run(again, options(runs2));
+  const app::RunOutcome r2 = app::execute_run(again, options(runs2));
   EXPECT_EQ(r2.position.x_m, r.position.x_m);
   EXPECT_EQ(r2.position.y_m, r.position.y_m);
   EXPECT_EQ(r2.position.heading_deg, r.position.heading_deg);
@@ -158,7 +159,7 @@ TEST(RunSession, SamplesLimitStopsGathering) {
   io::CsvRecordingSource src(bundled());
   auto o = options(runs);
   o.config.samples = 30;
-  const auto r = io::execute_run(src, o);
+  const auto r = app::execute_run(src, o);
   EXPECT_EQ(r.position.samples, 30U);
   EXPECT_EQ(r.manifest["state_log"][4]["event"], "target_reached");
   EXPECT_EQ(r.manifest["frames"]["received"], 130);
@@ -174,7 +175,7 @@ TEST(RunSession, SourceFailingMidRunLeavesNothing) {
   const auto bad = corrupted_copy(dir, 150);
   io::CsvRecordingSource src(bad);
   try {
-    io::execute_run(src, options(runs));
+    app::execute_run(src, options(runs));
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), bad.string());
@@ -194,7 +195,7 @@ TEST(RunSession, SourceTooShortToCalibrateLeavesNothing) {
   out.close();
   io::CsvRecordingSource src(dir / "short.csv");
   try {
-    io::execute_run(src, options(runs));
+    app::execute_run(src, options(runs));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("accelerometer calibration after 20 of 50"), std::string::npos) << e.what();
@@ -207,13 +208,71 @@ TEST(RunSession, ExplicitOutFolderAndRefusalToOverwrite) {
   io::CsvRecordingSource src(bundled());
   auto o = options(base / "unused");
   o.out = base / "myrun";
-  const auto r = io::execute_run(src, o);
+  const auto r = app::execute_run(src, o);
   EXPECT_EQ(r.folder, base / "myrun");
   EXPECT_TRUE(fs::exists(base / "myrun" / "run.json"));
   EXPECT_FALSE(fs::exists(base / "myrun.partial"));
   io::CsvRecordingSource src2(bundled());
-  EXPECT_THROW(io::execute_run(src2, o), InputError);  // not empty any more
+  try {
+    app::execute_run(src2, o);  // not empty any more
+    FAIL() << "expected RequestError";
+  } catch (const app::RequestError& e) {
+    EXPECT_EQ(e.field(), "out");  // the request field, not a command-line option
+  }
   EXPECT_TRUE(fs::exists(base / "myrun" / "run.json"));  // untouched
+}
+
+TEST(RunSession, PlanarMethodStoresItsTrackAndReproducesIt) {
+  const auto runs = fresh_dir("planar");
+  io::CsvRecordingSource src(bundled());
+  auto o = options(runs);
+  o.config.method = "planar";
+  const auto r = app::execute_run(src, o);
+  const auto m = read_json(r.folder / "run.json");
+  EXPECT_EQ(m["method"], "planar");
+  EXPECT_EQ(m["legacy_processing"]["method"], "planar");
+  EXPECT_TRUE(m["legacy_processing"]["matches_streaming"].get<bool>());
+  EXPECT_TRUE(fs::exists(r.folder / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(r.folder / "xposition.txt"));
+  EXPECT_EQ(r.position.samples, 120U);
+  // A different integrator from the legacy one on the same data (the legacy result is X = 4.4598 m).
+  io::CsvRecordingSource src2(bundled());
+  const auto legacy = app::execute_run(src2, options(fresh_dir("planar-legacy")));
+  EXPECT_GT(std::fabs(r.position.x_m - legacy.position.x_m), 1e-3);
+  EXPECT_DOUBLE_EQ(std::round(r.position.heading_deg), std::round(legacy.position.heading_deg));
+  // The track's last row is the final position.
+  std::ifstream in(r.folder / "trajectory.csv");
+  std::string line, last;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t_s,x_m,y_m,z_m,yaw_deg");
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    last = line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 120U);
+  std::stringstream ss(last);
+  std::string cell;
+  std::vector<double> v;
+  while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 5U);
+  EXPECT_DOUBLE_EQ(v[1], r.position.x_m);
+  EXPECT_DOUBLE_EQ(v[2], r.position.y_m);
+}
+
+TEST(RunSession, UnknownMethodNamesTheRequestField) {
+  const auto runs = fresh_dir("nosuch");
+  io::CsvRecordingSource src(bundled());
+  auto o = options(runs);
+  o.config.method = "nosuch";
+  try {
+    app::execute_run(src, o);
+    FAIL() << "expected RequestError";
+  } catch (const app::RequestError& e) {
+    EXPECT_EQ(e.field(), "method");
+    EXPECT_NE(std::string(e.what()).find("legacy, planar"), std::string::npos);
+  }
+  EXPECT_TRUE(names_in(runs).empty());
 }
 
 TEST(RunSession, FirstInterruptStopsSecondAborts) {
@@ -221,28 +280,28 @@ TEST(RunSession, FirstInterruptStopsSecondAborts) {
   {
     io::CsvRecordingSource src(bundled());
     int calls = 0;
-    io::RunSessionHooks h;
+    app::RunSessionHooks h;
     h.interrupts = [&] { return ++calls > 140 ? 1 : 0; };  // Ctrl-C after 140 frames
-    const auto r = io::execute_run(src, options(runs), h);
+    const auto r = app::execute_run(src, options(runs), h);
     EXPECT_EQ(r.position.samples, 40U);
     EXPECT_EQ(r.manifest["state_log"][4]["event"], "stop");
   }
   const auto runs2 = fresh_dir("sigint2");
   io::CsvRecordingSource src(bundled());
   int calls = 0;
-  io::RunSessionHooks h;
+  app::RunSessionHooks h;
   h.interrupts = [&] {
     ++calls;
     return calls > 150 ? 2 : 0;
   };
-  EXPECT_THROW(io::execute_run(src, options(runs2), h), io::RunAborted);
+  EXPECT_THROW(app::execute_run(src, options(runs2), h), app::RunAborted);
   EXPECT_TRUE(names_in(runs2).empty());
   // Ctrl-C during the first calibration: nothing to process, nothing stored.
   const auto runs3 = fresh_dir("sigint3");
   io::CsvRecordingSource src3(bundled());
   calls = 0;
   h.interrupts = [&] { return ++calls > 30 ? 1 : 0; };
-  EXPECT_THROW(io::execute_run(src3, options(runs3), h), io::RunAborted);
+  EXPECT_THROW(app::execute_run(src3, options(runs3), h), app::RunAborted);
   EXPECT_TRUE(names_in(runs3).empty());
 }
 
@@ -252,7 +311,7 @@ TEST(RunSession, RecalibrationWritesSegmentsThatReproduceTheComposedResult) {
   auto o = options(runs);
   o.config.calibration_points = 5;
   o.recalibrate_every = 40;
-  const auto r = io::execute_run(src, o);
+  const auto r = app::execute_run(src, o);
   const auto& segs = r.manifest["segments"];
   ASSERT_GE(segs.size(), 3U);
   const auto files = names_in(r.folder);
@@ -274,7 +333,7 @@ TEST(RunSession, StartDelayDropsFramesInTheCommunicatingState) {
   io::CsvRecordingSource src(bundled());
   auto o = options(runs);
   o.start_delay_s = 0.9;  // 0, 0.165, ..., 0.825 dropped (6 frames), Start at 0.99 s
-  const auto r = io::execute_run(src, o);
+  const auto r = app::execute_run(src, o);
   EXPECT_EQ(r.manifest["frames"]["before_start"], 6);
   EXPECT_EQ(r.manifest["frames"]["stored_raw_csv"], 214);
   EXPECT_EQ(r.position.samples, 114U);
@@ -327,11 +386,11 @@ TEST(LegacySource, RunOnALegacyFolder) {
   // A run folder's legacy files are themselves a legacy recording: replay them as a source.
   const auto runs = fresh_dir("legacy-run-a");
   io::CsvRecordingSource src(bundled());
-  const auto first = io::execute_run(src, options(runs));
+  const auto first = app::execute_run(src, options(runs));
   auto leg = io::open_source("legacy:" + first.folder.string(), io::SourceOptions{});
   auto o = options(fresh_dir("legacy-run-b"));
   o.config.calibration_points = 5;
-  const auto r = io::execute_run(*leg, o);
+  const auto r = app::execute_run(*leg, o);
   EXPECT_EQ(r.position.samples, 110U);  // 120 - 2 x 5
   EXPECT_TRUE(std::isfinite(r.position.x_m));
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Processing methods of the experiments (see Method in monte_carlo.hpp), on one in-memory recording of
-// raw counts. Pure and allocation-light: the Monte Carlo calls these once per run.
+// raw counts. Every method goes through the conversion stage (nav::ImuConverter) and a navigator
+// (nav::make_navigator), so a navigator added to the factory is an experiment method at once.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -26,8 +27,8 @@ struct Track {
 /// Process `rec`: frames [0, M) calibrate the gyro, [M, 2M) the accelerometers (report 5.3), frames
 /// [2M, end) are integrated. `threshold_mps2` applies to the legacy methods only (forced on/off by
 /// legacy_threshold / legacy_nothreshold, 0.15 m/s^2 when forced on). Throws std::invalid_argument
-/// when the recording is shorter than 2M + 2 frames.
-Track process(const Recording& rec, Method method, const legacy::Params& params, std::size_t cal_points,
+/// when the recording is shorter than 2M + 2 frames or the navigator is unknown.
+Track process(const Recording& rec, const Method& method, const legacy::Params& params, std::size_t cal_points,
               double threshold_mps2);
 
 /// The report's threshold, m/s^2 (5.2.4).

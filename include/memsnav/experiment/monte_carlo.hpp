@@ -19,8 +19,10 @@
 
 namespace memsnav::experiment {
 
-/// How a simulated recording is turned into a final position/heading.
-enum class Method {
+/// How a simulated recording is turned into a final position/heading: one of the report's legacy
+/// variants (bias and threshold policies around the legacy navigator), or any navigator of
+/// nav::navigator_names() by name (bias from the 50 + 50 calibration points, no threshold).
+enum class Variant {
   legacy,              ///< report 5.2 as the report ran each test: threshold 0.15 m/s^2 where it was on
                        ///< (Tables 5, 7, 8), off where it was off (initial test, 6.6); bias from 50 points
                        ///< (gyro first, then accelerometers, 5.3)
@@ -29,14 +31,21 @@ enum class Method {
   whole_bias,          ///< legacy, no threshold, bias = mean of the whole data record (oracle; 6.6)
   recal_50,            ///< legacy, no threshold, bias re-estimated from each 50-point block (oracle for
                        ///< still data; 6.6 "recalibrating every 50 points")
-  modern,              ///< per-sample rotation into n by the integrated heading, trapezoidal integration,
-                       ///< 50-point bias, no threshold
+  navigator,           ///< a navigator by name ("planar"; "modern" is the planar navigator's older name)
 };
-std::string_view method_name(Method m);  ///< "legacy", "legacy-threshold", ...
+struct Method {
+  Variant variant = Variant::legacy;
+  std::string name = "legacy";       ///< as printed in results ("legacy", "recal-50", "modern", "planar")
+  std::string navigator = "legacy";  ///< navigator that integrates (nav::make_navigator)
+};
+/// The legacy variant with its name (Variant::navigator gives the planar navigator as "planar").
+Method method(Variant v);
+/// A method by name: the legacy variants, "modern" (= planar), or any navigator name; nullopt if unknown.
 std::optional<Method> parse_method(std::string_view name);
+/// Every accepted name: the legacy variants, "modern", then the navigators not already listed.
 const std::vector<std::string>& method_names();
 /// One-line description of a method (for --help and the docs).
-std::string_view method_description(Method m);
+std::string method_description(const Method& m);
 
 /// Experiment names: stationary, rotary, track-1d, planar-2d, bias-analysis, spec-tests (and "all").
 const std::vector<std::string>& experiment_names();

@@ -120,6 +120,11 @@ struct LegacyProcessOptions {
 /// Where the bias of a run came from (for the terminal output).
 enum class BiasSource { given, cal_file, first_samples };
 
+/// The bias a run of the pipeline uses: options.bias, else the mean volts of the first
+/// options.calibrate_first samples, else cal.txt of in_dir (InputError when missing or malformed).
+legacy::Bias resolve_bias(const std::filesystem::path& in_dir, const LegacyProcessOptions& options,
+                          BiasSource* source = nullptr);
+
 /// Run the five-step pipeline on the legacy folder `in_dir`, writing the eight intermediate files into
 /// `out_dir` (created if needed; may equal in_dir). Streams: memory is constant in the number of
 /// samples. Needs at least 2 samples. On any error the temporaries are removed and so are the eight

@@ -1,7 +1,9 @@
 #pragma once
 // The test-bed run of report 5.3 / 5.4 as a pure state machine (no I/O, no clock): wait for Start,
 // calibrate the gyro on N frames, then the accelerometers on the next N frames (5.2.1), gather M frames
-// (or until Stop / end of source), process. The states are the report's notification LEDs (5.1), so a
+// (or until Stop / end of source), process. Frames become SI samples in the one conversion stage
+// (nav::ImuConverter) and are integrated by a navigator chosen by name (RunConfig::method; default
+// "legacy", the report's pipeline, bit-identical to `memsnav process`). The states are the report's notification LEDs (5.1), so a
 // hardware backend drives real LEDs from led_pattern(state()); the app layer (memsnav run) drives
 // files and console from the observer. See docs/run.md for the state/LED table and event rules.
 //
@@ -13,6 +15,7 @@
 // position/heading: global = p0 + R(G0) * segment-local, heading = G0 + G_segment (clockwise positive).
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +23,8 @@
 
 #include "memsnav/core/sample.hpp"
 #include "memsnav/legacy/pipeline.hpp"
+#include "memsnav/nav/imu_sample.hpp"
+#include "memsnav/nav/navigator.hpp"
 
 namespace memsnav::run {
 
@@ -58,24 +63,22 @@ enum class Event { SourceReady, Start, Stop, Recalibrate, SampleArrived, SourceE
                    ProcessingDone, Fail };
 std::string_view event_name(Event e);
 
-/// Where the three test-bed channels are in a Layout, and how to turn each into ADC counts (the
-/// legacy pipeline works on counts). Channel values in counts are used as is; V and mV are divided by
-/// the ADC's volts per count.
-struct ChannelMap {
-  std::size_t acc_x = 0, acc_y = 0, gyro = 0;
-  double acc_x_to_counts = 1.0, acc_y_to_counts = 1.0, gyro_to_counts = 1.0;  ///< counts per channel unit
-};
-/// Finds acc_x_*, acc_y_*, gyro_z_* channels with unit counts, V or mV (acc_x_counts preferred).
-/// Throws InputError naming `where` (the source) and the missing channel.
-ChannelMap map_channels(const Layout& layout, const legacy::Params& params, const std::string& where);
-
 struct RunConfig {
   std::size_t calibration_points = 50;  ///< N frames per calibration phase (gyro, then accelerometers)
   std::size_t samples = 0;              ///< M frames to gather in total; 0 = until Stop or end of source
-  legacy::Params params;                ///< conversion constants of the legacy pipeline
-  /// Throws std::invalid_argument when calibration_points == 0 or params are invalid.
+  legacy::Params params;                ///< ADC, sensitivities and the legacy threshold
+  std::string method = "legacy";        ///< navigator (nav::navigator_names())
+  /// Throws std::invalid_argument when calibration_points == 0, params are invalid or the method is
+  /// not a navigator name (the message lists the names).
   void validate() const;
+  /// The navigator configuration these settings give.
+  nav::NavConfig nav_config() const;
 };
+
+/// The conversion stage for a source's layout: acc_x, acc_y and gyro_z as counts, V or mV (the run
+/// stores the report's counts files, so physical-unit channels are refused). Throws InputError naming
+/// `where` (the source) and the missing channel.
+nav::ImuConverter converter_for(const Layout& layout, const RunConfig& config, const std::string& where);
 
 /// One calibration (report step 1, cal.txt).
 struct Calibration {
@@ -101,10 +104,10 @@ struct Segment {
   Position start;                 ///< position/heading held when the segment began
   std::size_t first_sample = 0;   ///< index of its first gathered sample (0-based, over the run)
   std::size_t samples = 0;        ///< gathered samples in the segment
-  legacy::Result local;           ///< the legacy Integrator's result within the segment (own frame)
+  Position local;                 ///< the navigator's result within the segment (own frame, from 0)
 };
 
-/// One gathered sample, as handed to the observer (counts after ChannelMap conversion).
+/// One gathered sample, as handed to the observer (ADC counts from the conversion stage).
 struct GatheredSample {
   std::int64_t t_ns = 0;
   double acc_x_counts = 0.0, acc_y_counts = 0.0, gyro_counts = 0.0;
@@ -136,8 +139,8 @@ class RunObserver {
 
 class RunFlow {
  public:
-  /// `channels` from map_channels() on the source's layout. Throws std::invalid_argument on bad config.
-  RunFlow(RunConfig config, ChannelMap channels, RunObserver* observer = nullptr);
+  /// `converter` from converter_for() on the source's layout. Throws std::invalid_argument on bad config.
+  RunFlow(RunConfig config, nav::ImuConverter converter, RunObserver* observer = nullptr);
 
   State state() const { return state_; }
   bool finished() const { return state_ == State::Done || state_ == State::Failed; }
@@ -164,7 +167,9 @@ class RunFlow {
   const std::vector<Calibration>& calibrations() const { return calibrations_; }
   const std::vector<Transition>& log() const { return log_; }
   const RunConfig& config() const { return cfg_; }
-  const ChannelMap& channels() const { return map_; }
+  const nav::ImuConverter& converter() const { return conv_; }
+  /// The navigator integrating the current segment.
+  const nav::Navigator& navigator() const { return *nav_; }
   std::size_t frames_received() const { return frames_; }
   std::size_t frames_before_start() const { return dropped_before_start_; }
   std::size_t samples_gathered() const { return gathered_; }
@@ -177,17 +182,20 @@ class RunFlow {
   void go(State to, Event e, std::string reason = {});
   void begin_calibration();
   void finish_segment();
-  Position compose(const legacy::Result& local) const;
+  Position compose(const Position& local) const;
+  Position local() const;
   void end_gathering(Event e, const std::string& why);
 
   RunConfig cfg_;
-  ChannelMap map_;
+  nav::ImuConverter conv_;
   RunObserver* obs_;
+  std::unique_ptr<nav::Navigator> nav_;
+  bool integrating_ = false;  // a segment is open (the navigator was reset with its calibration)
+  nav::ImuSample imu_;
   State state_ = State::Idle;
   std::vector<Transition> log_;
   std::vector<Calibration> calibrations_;
   std::vector<Segment> segments_;
-  std::optional<legacy::Integrator> integ_;
   Calibration cal_{};
   Position held_{};       // position at the start of the current segment
   double sum_g_ = 0.0, sum_x_ = 0.0, sum_y_ = 0.0;  // counts sums of the current calibration phase

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <tuple>
 #include <utility>
 
 #include "memsnav/core/error.hpp"
@@ -77,51 +76,32 @@ std::string led_description(State s) {
   return "?";
 }
 
-namespace {
-// counts per channel unit, or 0 when the unit cannot be turned into counts without a sensitivity.
-double to_counts_factor(Unit u, const legacy::Params& p) {
-  switch (u) {
-    case Unit::counts: return 1.0;
-    case Unit::V: return 1.0 / p.volts_per_count();
-    case Unit::mV: return units::mV_to_V(1.0) / p.volts_per_count();
-    default: return 0.0;
-  }
-}
-
-std::pair<std::size_t, double> find_channel(const Layout& layout, const legacy::Params& p, std::string_view stem,
-                                            const std::string& where) {
-  // Prefer raw counts, then volts, then millivolts.
-  for (const char* suffix : {"counts", "V", "mV"}) {
-    const std::string name = std::string(stem) + "_" + suffix;
-    if (auto i = layout.find(name)) return {*i, to_counts_factor(layout.channels[*i].unit, p)};
-  }
-  std::string avail;
-  for (const auto& c : layout.channels) avail += (avail.empty() ? "" : ", ") + c.name;
-  throw InputError(where, 0, std::string(stem) + "_counts",
-                   "the run needs channel " + std::string(stem) + "_counts (or _V/_mV); available: " +
-                       (avail.empty() ? "none" : avail));
-}
-}  // namespace
-
-ChannelMap map_channels(const Layout& layout, const legacy::Params& params, const std::string& where) {
-  params.validate();
-  ChannelMap m;
-  std::tie(m.acc_x, m.acc_x_to_counts) = find_channel(layout, params, "acc_x", where);
-  std::tie(m.acc_y, m.acc_y_to_counts) = find_channel(layout, params, "acc_y", where);
-  std::tie(m.gyro, m.gyro_to_counts) = find_channel(layout, params, "gyro_z", where);
-  return m;
-}
-
 void RunConfig::validate() const {
   if (calibration_points == 0) throw std::invalid_argument("calibration_points must be > 0");
   params.validate();
+  if (!nav::make_navigator(method, nav_config()))
+    throw std::invalid_argument("unknown method '" + method + "' (navigators: " + nav::navigator_list() + ")");
 }
 
-RunFlow::RunFlow(RunConfig config, ChannelMap channels, RunObserver* observer)
-    : cfg_(std::move(config)), map_(channels), obs_(observer) {
+nav::NavConfig RunConfig::nav_config() const {
+  nav::NavConfig c;
+  c.front_end = nav::front_end(params);
+  c.threshold_mps2 = params.threshold_mps2;
+  return c;
+}
+
+nav::ImuConverter converter_for(const Layout& layout, const RunConfig& config, const std::string& where) {
+  config.params.validate();
+  nav::ImuConverter conv(layout, nav::front_end(config.params), where);
+  conv.require(nav::kPlanarAxes, true);
+  return conv;
+}
+
+RunFlow::RunFlow(RunConfig config, nav::ImuConverter converter, RunObserver* observer)
+    : cfg_(std::move(config)), conv_(std::move(converter)), obs_(observer) {
   cfg_.validate();
-  if (map_.acc_x >= kMaxChannels || map_.acc_y >= kMaxChannels || map_.gyro >= kMaxChannels)
-    throw std::invalid_argument("channel index beyond kMaxChannels");
+  nav_ = nav::make_navigator(cfg_.method, cfg_.nav_config());
+  conv_.require(nav_->required_axes(), true);
 }
 
 bool RunFlow::wants_frames() const {
@@ -157,7 +137,12 @@ bool RunFlow::start() {
   return true;
 }
 
-Position RunFlow::compose(const legacy::Result& local) const {
+Position RunFlow::local() const {
+  const nav::NavState st = nav_->state();
+  return Position{st.p_nb_n.x(), st.p_nb_n.y(), nav_->heading_deg(), st.samples};
+}
+
+Position RunFlow::compose(const Position& local) const {
   // Segment-local X/Y are in the frame of the heading held at the segment start; rotate by it
   // (clockwise positive with y to the right: x' = x cos G - y sin G, y' = x sin G + y cos G).
   const double g = units::deg_to_rad(held_.heading_deg);
@@ -170,19 +155,19 @@ Position RunFlow::compose(const legacy::Result& local) const {
 }
 
 Position RunFlow::position() const {
-  if (state_ == State::Gathering && integ_) return compose(integ_->result());
+  if (state_ == State::Gathering && integrating_) return compose(local());
   Position p = held_;
   p.samples = gathered_;
   return p;
 }
 
 void RunFlow::finish_segment() {
-  if (!integ_) return;
+  if (!integrating_) return;
   Segment& s = segments_.back();
-  s.local = integ_->result();
-  s.samples = integ_->samples();
+  s.local = local();
+  s.samples = s.local.samples;
   held_ = compose(s.local);
-  integ_.reset();
+  integrating_ = false;
 }
 
 void RunFlow::end_gathering(Event e, const std::string& why) {
@@ -216,6 +201,8 @@ bool RunFlow::stop() {
 bool RunFlow::recalibrate() {
   switch (state_) {
     case State::Gathering:
+      if (nav_->recalibrate()) return true;  // the navigator re-estimates its biases itself
+      nav_->still_start(last_t_ns_.value_or(0));
       finish_segment();
       begin_calibration();
       go(State::CalibratingGyro, Event::Recalibrate, "recalibrate at a stop: position held, velocity zeroed");
@@ -241,9 +228,8 @@ bool RunFlow::sample(const Frame& f) {
     ++dropped_before_start_;
     return false;
   }
-  const double ax = f.value[map_.acc_x] * map_.acc_x_to_counts;
-  const double ay = f.value[map_.acc_y] * map_.acc_y_to_counts;
-  const double gz = f.value[map_.gyro] * map_.gyro_to_counts;
+  conv_.convert(f, imu_);
+  const double ax = imu_.acc_counts.x(), ay = imu_.acc_counts.y(), gz = imu_.gyro_counts.z();
   const State phase = state_;
   ++used_;
   if (obs_) obs_->on_frame(f, phase);
@@ -253,7 +239,7 @@ bool RunFlow::sample(const Frame& f) {
     if (cal_n_ == 0) cal_.gyro_t0_ns = f.t_ns;
     cal_.gyro_t1_ns = f.t_ns;
     sum_g_ += gz;
-    if (f.is_saturated(map_.gyro)) ++cal_.saturated_points;
+    if (imu_.gyro_clipped[2]) ++cal_.saturated_points;
     if (++cal_n_ == n) {
       cal_.bias.gyro_V = sum_g_ / static_cast<double>(n) * vpc;
       cal_n_ = 0;
@@ -266,7 +252,7 @@ bool RunFlow::sample(const Frame& f) {
     cal_.accel_t1_ns = f.t_ns;
     sum_x_ += ax;
     sum_y_ += ay;
-    if (f.is_saturated(map_.acc_x) || f.is_saturated(map_.acc_y)) ++cal_.saturated_points;
+    if (imu_.acc_clipped[0] || imu_.acc_clipped[1]) ++cal_.saturated_points;
     if (++cal_n_ == n) {
       cal_.bias.acc_x_V = sum_x_ / static_cast<double>(n) * vpc;
       cal_.bias.acc_y_V = sum_y_ / static_cast<double>(n) * vpc;
@@ -279,13 +265,19 @@ bool RunFlow::sample(const Frame& f) {
       s.start.samples = gathered_;
       s.first_sample = gathered_;
       segments_.push_back(s);
-      integ_.emplace(cfg_.params, cal_.bias);
+      // A new segment from the origin with the new calibration; compose() places it at the held state.
+      nav::NavInit init;
+      init.t_ns = f.t_ns;
+      init.calibration = nav::calibration_from(cal_.bias);
+      conv_.set_calibration(init.calibration);
+      nav_->reset(init);
+      integrating_ = true;
       go(State::Gathering, Event::SampleArrived, "accelerometers calibrated");
     }
     return true;
   }
-  // Gathering.
-  integ_->push(f.t_ns, ax, ay, gz);
+  // Gathering (the frame was converted with the calibration in force).
+  nav_->push(imu_);
   ++gathered_;
   if (obs_) {
     GatheredSample g;
@@ -295,7 +287,7 @@ bool RunFlow::sample(const Frame& f) {
     g.gyro_counts = gz;
     g.index = gathered_ - 1;
     g.segment = segments_.size() - 1;
-    g.position = compose(integ_->result());
+    g.position = compose(local());
     obs_->on_sample(g);
   }
   if (cfg_.samples > 0 && gathered_ >= cfg_.samples)
@@ -337,7 +329,7 @@ bool RunFlow::processing_done() {
 
 bool RunFlow::fail(const std::string& reason) {
   if (finished()) return false;
-  integ_.reset();
+  integrating_ = false;
   failure_ = reason;
   go(State::Failed, Event::Fail, reason);
   return true;

@@ -12,6 +12,7 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/experiment/methods.hpp"
 #include "memsnav/legacy/params.hpp"
+#include "memsnav/nav/navigator.hpp"
 #include "memsnav/sim/rng.hpp"
 #include "memsnav/sim/testbed_sim.hpp"
 #include "memsnav/sim/trajectory.hpp"
@@ -21,46 +22,57 @@ namespace memsnav::experiment {
 // ---------------------------------------------------------------------------------------------------
 // Names.
 
-std::string_view method_name(Method m) {
-  switch (m) {
-    case Method::legacy: return "legacy";
-    case Method::legacy_threshold: return "legacy-threshold";
-    case Method::legacy_nothreshold: return "legacy-nothreshold";
-    case Method::whole_bias: return "whole-bias";
-    case Method::recal_50: return "recal-50";
-    case Method::modern: return "modern";
+Method method(Variant v) {
+  switch (v) {
+    case Variant::legacy: return {v, "legacy", "legacy"};
+    case Variant::legacy_threshold: return {v, "legacy-threshold", "legacy"};
+    case Variant::legacy_nothreshold: return {v, "legacy-nothreshold", "legacy"};
+    case Variant::whole_bias: return {v, "whole-bias", "legacy"};
+    case Variant::recal_50: return {v, "recal-50", "legacy"};
+    case Variant::navigator: return {v, "planar", "planar"};
   }
-  return "?";
+  return {};
 }
 
-std::string_view method_description(Method m) {
-  switch (m) {
-    case Method::legacy:
+std::string method_description(const Method& m) {
+  switch (m.variant) {
+    case Variant::legacy:
       return "report 5.2 pipeline as the report ran each test (0.15 m/s^2 threshold in Tables 5, 7, 8; off in "
              "the initial test and 6.6), bias from 50 gyro then 50 accelerometer points";
-    case Method::legacy_threshold: return "legacy with the 0.15 m/s^2 threshold forced on in every case";
-    case Method::legacy_nothreshold: return "legacy with the threshold forced off in every case";
-    case Method::whole_bias:
+    case Variant::legacy_threshold: return "legacy with the 0.15 m/s^2 threshold forced on in every case";
+    case Variant::legacy_nothreshold: return "legacy with the threshold forced off in every case";
+    case Variant::whole_bias:
       return "legacy, no threshold, bias = mean of the whole data record (oracle, report 6.6; stationary only)";
-    case Method::recal_50:
+    case Variant::recal_50:
       return "legacy, no threshold, bias re-estimated from each 50-point data block (oracle for still data, 6.6)";
-    case Method::modern:
-      return "50-point bias, heading by the trapezoidal rule, acceleration rotated into n every sample, "
-             "trapezoidal velocity and position, no threshold";
+    case Variant::navigator:
+      for (const auto& n : nav::navigators())
+        if (n.name == m.navigator)
+          return (m.name == m.navigator ? "" : "the " + m.navigator + " navigator: ") +
+                 "50-point bias, no threshold; " + n.description;
+      return "navigator " + m.navigator;
   }
   return "";
 }
 
 const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> n{"legacy", "legacy-threshold", "legacy-nothreshold", "whole-bias",
-                                          "recal-50", "modern"};
+  static const std::vector<std::string> n = [] {
+    std::vector<std::string> v{"legacy", "legacy-threshold", "legacy-nothreshold", "whole-bias", "recal-50", "modern"};
+    for (const auto& name : nav::navigator_names())
+      if (std::find(v.begin(), v.end(), name) == v.end()) v.push_back(name);
+    return v;
+  }();
   return n;
 }
 
 std::optional<Method> parse_method(std::string_view name) {
-  for (Method m : {Method::legacy, Method::legacy_threshold, Method::legacy_nothreshold, Method::whole_bias,
-                   Method::recal_50, Method::modern})
-    if (method_name(m) == name) return m;
+  for (Variant v : {Variant::legacy, Variant::legacy_threshold, Variant::legacy_nothreshold, Variant::whole_bias,
+                    Variant::recal_50})
+    if (method(v).name == name) return method(v);
+  // The planar strapdown was the experiments' "modern" method before it became a navigator.
+  if (name == "modern") return Method{Variant::navigator, "modern", "planar"};
+  for (const auto& n : nav::navigator_names())
+    if (n == name) return Method{Variant::navigator, n, n};
   return std::nullopt;
 }
 
@@ -390,12 +402,12 @@ double duration_for(std::size_t frames, const sensor::TestBedConfig& tb) {
   return static_cast<double>(frames) * std::max(worst, tb.sample_interval_s) + 5.0;
 }
 
-bool threshold_applied(Method m, bool report_threshold_on) {
-  return m == Method::legacy_threshold || (m == Method::legacy && report_threshold_on);
+bool threshold_applied(const Method& m, bool report_threshold_on) {
+  return m.variant == Variant::legacy_threshold || (m.variant == Variant::legacy && report_threshold_on);
 }
 
-double case_threshold(Method m, bool report_threshold_on) {
-  if (m == Method::legacy) return report_threshold_on ? kReportThreshold_mps2 : 0.0;
+double case_threshold(const Method& m, bool report_threshold_on) {
+  if (m.variant == Variant::legacy) return report_threshold_on ? kReportThreshold_mps2 : 0.0;
   return 0.0;  // the forced variants decide inside process()
 }
 
@@ -442,7 +454,7 @@ Result stationary(const Options& opt) {
   Result res;
   res.experiment = "stationary";
   res.description = "Report 6.2 / Table 5: still unit, 250 points (~41 s) after 2 x 50 calibration points";
-  const Method m = opt.method.value_or(Method::legacy);
+  const Method m = opt.method.value_or(method(Variant::legacy));
   const std::size_t P = 250;
   struct Def { std::string name; const sensor::TestBedConfig* tb; bool threshold; std::string ref; };
   const std::vector<Def> defs{
@@ -454,7 +466,7 @@ Result stationary(const Options& opt) {
   const std::size_t M = cal_points(opt.testbed);
   for (std::size_t i = 0; i < defs.size(); ++i) {
     accs[i].c.name = defs[i].name;
-    accs[i].c.method = std::string(method_name(m));
+    accs[i].c.method = m.name;
     accs[i].c.profile = defs[i].tb->name;
     accs[i].c.report_ref = defs[i].ref;
     accs[i].dt = defs[i].tb->sample_interval_s;
@@ -487,7 +499,7 @@ Result stationary(const Options& opt) {
     progress(opt, r + 1, opt.runs);
   }
   finish_cases(res, accs, opt);
-  res.method = std::string(method_name(m));
+  res.method = m.name;
   res.profile = opt.testbed.name;
   const auto S = [&](std::size_t c, const char* k) { return stat_of(res, c, k, &Stat::mean_abs); };
   res.summary = {
@@ -512,7 +524,7 @@ Result rotary(const Options& opt) {
   Result res;
   res.experiment = "rotary";
   res.description = "Report 6.3 / Table 6: SR50 stage, -90/+90 deg at 2 deg/s (alternating), 300 points";
-  const Method m = opt.method.value_or(Method::legacy);
+  const Method m = opt.method.value_or(method(Variant::legacy));
   const std::size_t P = 300, M = cal_points(opt.testbed);
   const std::size_t frames = 2 * M + P;
   std::array<std::shared_ptr<const Trajectory>, 2> traj;
@@ -525,7 +537,7 @@ Result rotary(const Options& opt) {
     traj[static_cast<std::size_t>(k)] = sim::make_rotary(rp);
   }
   std::vector<CaseAcc> accs(1);
-  accs[0].c = Case{"+-90 deg at 2 deg/s", std::string(method_name(m)), opt.testbed.name, "Table 6", {}};
+  accs[0].c = Case{"+-90 deg at 2 deg/s", m.name, opt.testbed.name, "Table 6", {}};
   accs[0].dt = opt.testbed.sample_interval_s;
   accs[0].tb = &opt.testbed;
   const legacy::Params p = legacy::params_from_testbed(opt.testbed);
@@ -545,7 +557,7 @@ Result rotary(const Options& opt) {
   }
   accs[0].theory_x = !threshold_applied(m, true);
   finish_cases(res, accs, opt);
-  res.method = std::string(method_name(m));
+  res.method = m.name;
   res.profile = opt.testbed.name;
   // The report's maximum is over 10 tests; the maximum over N runs grows with N, so also give the mean
   // of the maxima of consecutive blocks of 10 runs (NaN with fewer than 10 runs).
@@ -579,7 +591,7 @@ Result track_1d(const Options& opt) {
   Result res;
   res.experiment = "track-1d";
   res.description = "Report 6.4 / Table 7: cart on the 227 cm track, 1.1 m moves in 6 s along +-X and +-Y, 50 points";
-  const Method m = opt.method.value_or(Method::legacy);
+  const Method m = opt.method.value_or(method(Variant::legacy));
   const std::size_t P = 50, M = cal_points(opt.testbed), frames = 2 * M + P;
   const double dist = 1.1;
   struct Def { const char* name; sim::CartAxis axis; int along; double sign; };
@@ -589,7 +601,7 @@ Result track_1d(const Options& opt) {
   std::vector<CaseAcc> accs(defs.size());
   for (std::size_t i = 0; i < defs.size(); ++i) {
     std::size_t kept = 0;
-    accs[i].c = Case{defs[i].name, std::string(method_name(m)), opt.testbed.name, "Table 7", {}};
+    accs[i].c = Case{defs[i].name, m.name, opt.testbed.name, "Table 7", {}};
     accs[i].dt = opt.testbed.sample_interval_s;
     accs[i].tb = &opt.testbed;
     accs[i].want_theory = false;
@@ -618,7 +630,7 @@ Result track_1d(const Options& opt) {
     }
   }
   finish_cases(res, accs, opt);
-  res.method = std::string(method_name(m));
+  res.method = m.name;
   res.profile = opt.testbed.name;
   std::vector<double> along, cross, pct;
   for (const auto& c : res.cases) {
@@ -637,7 +649,7 @@ Result planar_2d(const Options& opt) {
   res.experiment = "planar-2d";
   res.description = "Report 6.5 / Table 8: simultaneous (0.91, -0.91) m move (50 points) and the 0.91 m square "
                     "(6 s legs, 3 s stops, 230 points)";
-  const Method m = opt.method.value_or(Method::legacy);
+  const Method m = opt.method.value_or(method(Variant::legacy));
   const std::size_t M = cal_points(opt.testbed);
   const legacy::Params p = legacy::params_from_testbed(opt.testbed);
   struct Def { std::string name; std::size_t points; std::shared_ptr<const Trajectory> traj; };
@@ -662,7 +674,7 @@ Result planar_2d(const Options& opt) {
   }
   std::vector<CaseAcc> accs(defs.size());
   for (std::size_t i = 0; i < defs.size(); ++i) {
-    accs[i].c = Case{defs[i].name, std::string(method_name(m)), opt.testbed.name, "Table 8", {}};
+    accs[i].c = Case{defs[i].name, m.name, opt.testbed.name, "Table 8", {}};
     accs[i].dt = opt.testbed.sample_interval_s;
     accs[i].tb = &opt.testbed;
     accs[i].want_theory = false;
@@ -683,7 +695,7 @@ Result planar_2d(const Options& opt) {
     }
   }
   finish_cases(res, accs, opt);
-  res.method = std::string(method_name(m));
+  res.method = m.name;
   res.profile = opt.testbed.name;
   res.summary = {
       {"mean_final_error_m", stat_of(res, 1, "final_error_m", &Stat::mean)},
@@ -699,17 +711,17 @@ Result bias_analysis(const Options& opt) {
   res.description = "Report 6.6: still unit, 250 points, no threshold: 50-point software bias vs whole-record "
                     "bias vs recalibration every 50 points; timing jitter on vs off";
   const std::size_t P = 250, M = cal_points(opt.testbed), frames = 2 * M + P;
-  const Method jm = opt.method.value_or(Method::legacy_nothreshold);
+  const Method jm = opt.method.value_or(method(Variant::legacy_nothreshold));
   const std::shared_ptr<const Trajectory> traj = sim::make_stationary(duration_for(frames, opt.testbed));
   const legacy::Params p = legacy::params_from_testbed(opt.testbed);
   struct Def { std::string name; Method m; bool ideal_timing; };
-  const std::vector<Def> defs{{"software bias (50 points)", Method::legacy_nothreshold, false},
-                              {"whole-record bias", Method::whole_bias, false},
-                              {"recalibrated every 50 points", Method::recal_50, false},
+  const std::vector<Def> defs{{"software bias (50 points)", method(Variant::legacy_nothreshold), false},
+                              {"whole-record bias", method(Variant::whole_bias), false},
+                              {"recalibrated every 50 points", method(Variant::recal_50), false},
                               {"ideal timing (no jitter, no gaps)", jm, true}};
   std::vector<CaseAcc> accs(defs.size());
   for (std::size_t i = 0; i < defs.size(); ++i) {
-    accs[i].c = Case{defs[i].name, std::string(method_name(defs[i].m)), opt.testbed.name, "6.6", {}};
+    accs[i].c = Case{defs[i].name, defs[i].m.name, opt.testbed.name, "6.6", {}};
     accs[i].dt = opt.testbed.sample_interval_s;
     accs[i].tb = &opt.testbed;
     accs[i].want_theory = i == 0;
@@ -769,7 +781,7 @@ Result bias_analysis(const Options& opt) {
       {"mean_block_deviation_mV", stat_of(res, 4, "acc_x_block_deviation_mV", &Stat::mean)},
   };
   res.notes.push_back("the ideal-timing case uses the same seed per run (same unit and noise), timing jitter and "
-                      "gaps switched off, processed by " + std::string(method_name(jm)));
+                      "gaps switched off, processed by " + jm.name);
   add_theory_rows(res, opt.testbed, opt, P, opt.testbed.name);
   return res;
 }

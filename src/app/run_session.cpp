@@ -1,4 +1,4 @@
-#include "memsnav/io/run_session.hpp"
+#include "memsnav/app/run_session.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -12,9 +12,16 @@
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/csv_recording.hpp"
+#include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/source_factory.hpp"
+#include "memsnav/legacy/params.hpp"
 
-namespace memsnav::io {
+namespace memsnav::app {
+
+using io::CsvRecordingWriter;
+using io::LegacyFolderWriter;
 
 namespace fs = std::filesystem;
 
@@ -74,7 +81,7 @@ Folders make_folders(const RunSessionOptions& o) {
   if (o.out) {
     f.final_dir = *o.out;
     if (fs::exists(f.final_dir, ec) && !(fs::is_directory(f.final_dir, ec) && fs::is_empty(f.final_dir, ec)))
-      throw InputError(f.final_dir.string(), 0, "--out", "exists and is not an empty folder; choose another --out");
+      throw RequestError("out", f.final_dir.string() + " exists and is not an empty folder");
     f.partial = f.final_dir;
     f.partial += ".partial";
     fs::remove_all(f.partial, ec);  // leftover of a crashed run with the same --out
@@ -163,12 +170,20 @@ bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 +
 
 RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
   const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
-  const run::ChannelMap map = run::map_channels(source.layout(), o.config.params, where);
+  try {
+    o.config.params.validate();
+  } catch (const std::invalid_argument& e) {
+    throw RequestError("config.params", e.what());
+  }
+  if (!nav::make_navigator(o.config.method, o.config.nav_config()))
+    throw RequestError("method", "unknown method '" + o.config.method + "' (navigators: " + nav::navigator_list() + ")");
+  if (o.config.calibration_points == 0) throw RequestError("config.calibration_points", "must be > 0");
+  nav::ImuConverter conv = run::converter_for(source.layout(), o.config, where);
   const Folders folders = make_folders(o);
   PartialGuard guard{folders.partial};
 
   Recorder rec(folders.partial, source, o, hooks);
-  run::RunFlow flow(o.config, map, &rec);
+  run::RunFlow flow(o.config, std::move(conv), &rec);
   flow.source_ready();
   const bool delayed = o.start_delay_s > 0.0;
   if (!delayed) flow.start();  // replay: no button, the app presses Start (docs/run.md)
@@ -224,12 +239,18 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   const run::Position pos = flow.position();
   const auto& segs = flow.segments();
   nlohmann::json legacy_json;
-  LegacyProcessOptions po;
-  po.params = o.config.params;
+  // The stored folder, processed again by the same navigator, must reproduce the streaming result.
+  const auto reprocess = [&](const fs::path& dir, const legacy::Bias& bias) {
+    ProcessRequest pr;
+    pr.dir = dir;
+    pr.out = dir;
+    pr.method = o.config.method;
+    pr.bias = bias;
+    return process(pr, o.config.params);
+  };
   bool matches = true;
   if (segs.size() == 1) {
-    po.bias = segs[0].calibration.bias;
-    const legacy::Result r = process_legacy_folder(folders.partial, folders.partial, po);
+    const ProcessResult r = reprocess(folders.partial, segs[0].calibration.bias);
     matches = close_enough(r.x_m, pos.x_m) && close_enough(r.y_m, pos.y_m) && close_enough(r.heading_deg, pos.heading_deg);
     legacy_json = {{"folder", "."}, {"x_m", r.x_m}, {"y_m", r.y_m}, {"heading_deg", r.heading_deg}, {"samples", r.samples}};
     rec.segment_writers().clear();
@@ -243,8 +264,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
       nlohmann::json sj = {{"folder", sd.filename().string()}, {"samples", segs[k].samples}};
       if (segs[k].samples >= 2) {
         writers[k]->close();
-        po.bias = segs[k].calibration.bias;
-        const legacy::Result r = process_legacy_folder(sd, sd, po);
+        const ProcessResult r = reprocess(sd, segs[k].calibration.bias);
         matches = matches && close_enough(r.x_m, segs[k].local.x_m) && close_enough(r.y_m, segs[k].local.y_m) &&
                   close_enough(r.heading_deg, segs[k].local.heading_deg);
         sj["x_m"] = r.x_m;
@@ -275,6 +295,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   for (const auto& c : source.layout().channels) chans.push_back(c.name);
   m["source"]["channels"] = chans;
   m["testbed"] = o.testbed;
+  m["method"] = o.config.method;
   m["mode"] = o.mode;
   m["seed"] = o.seed;
   m["points"] = o.config.calibration_points;
@@ -306,14 +327,14 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
                   {"local", {{"x_m", s.local.x_m}, {"y_m", s.local.y_m}, {"heading_deg", s.local.heading_deg}}}});
   m["segments"] = sj;
   m["result"] = position_json(pos);
-  m["legacy_processing"] = {{"results", legacy_json}, {"matches_streaming", matches},
+  m["legacy_processing"] = {{"method", o.config.method}, {"results", legacy_json}, {"matches_streaming", matches},
                             {"exact_counts", rec.exact_counts()}};
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(folders.partial)) files.push_back(e.path().filename().string());
   files.push_back("run.json");
   std::sort(files.begin(), files.end());
   m["files"] = files;
-  write_file_atomic(folders.partial / "run.json", m.dump(2) + "\n");
+  io::write_file_atomic(folders.partial / "run.json", m.dump(2) + "\n");
 
   std::error_code ec;
   if (fs::exists(folders.final_dir, ec)) fs::remove(folders.final_dir, ec);  // an empty --out folder
@@ -325,4 +346,43 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   return RunOutcome{pos, folders.final_dir, std::move(m)};
 }
 
-}  // namespace memsnav::io
+RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks) {
+  if (q.mode != "tethered" && q.mode != "standalone") throw RequestError("mode", "must be tethered or standalone, got '" + q.mode + "'");
+  if (!(q.start_delay_s >= 0.0)) throw RequestError("start_delay_s", "must be >= 0");
+  if (!(q.threshold_mps2 >= 0.0)) throw RequestError("threshold_mps2", "must be >= 0");
+  if (q.source_spec.empty()) throw RequestError("source_spec", "no source given");
+  const auto tb = io::load_testbed(q.testbed);
+  RunSessionOptions o;
+  try {
+    o.config.params = legacy::params_from_testbed(tb);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(tb.source_file, 0, "", e.what());
+  }
+  o.config.params.threshold_mps2 = q.threshold_mps2;
+  o.config.calibration_points = q.points > 0 ? q.points : static_cast<std::size_t>(tb.calibration_points);
+  o.config.samples = q.samples;
+  o.config.method = q.method;
+  if (!nav::make_navigator(q.method, o.config.nav_config()))
+    throw RequestError("method", "unknown method '" + q.method + "' (navigators: " + nav::navigator_list() + ")");
+  o.source_spec = q.source_spec;
+  o.testbed = tb.name.empty() ? q.testbed : tb.name;
+  o.runs_dir = q.runs_dir;
+  o.out = q.out;
+  o.mode = q.mode;
+  o.progress_every = q.progress_every;
+  o.start_delay_s = q.start_delay_s;
+  o.recalibrate_every = q.recalibrate_every;
+  o.seed = q.seed;
+  o.version = MEMSNAV_VERSION;
+
+  io::SourceOptions so;
+  so.seed = q.seed;
+  so.adc_bits = o.config.params.adc_bits;
+  so.testbed = q.testbed;
+  so.frames_hint = q.samples > 0 ? 2 * o.config.calibration_points + q.samples : 0;
+  if (tb.sample_interval_s > 0) so.rate_hz = 1.0 / tb.sample_interval_s;
+  auto source = io::open_source(o.source_spec, so);
+  return execute_run(*source, o, hooks);
+}
+
+}  // namespace memsnav::app

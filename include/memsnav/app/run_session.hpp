@@ -1,10 +1,11 @@
 #pragma once
-// The I/O side of `memsnav run`: drives a run::RunFlow from a Source, stores everything in a run
-// folder and processes it (docs/run.md). Layout of a finished run folder:
+// The `run` job: drives a run::RunFlow from a Source, stores everything in a run folder and processes
+// it (docs/run.md). Layout of a finished run folder:
 //   raw.csv                  every frame used after Start (calibration + gathering), CSV recording format
 //   timing.txt accelx.txt accely.txt gyro.txt   the gathered samples in the report's legacy layout
 //   cal.txt                  biases of the first calibration, V (report 5.2.1)
-//   accelxcal.txt ... yposition.txt   the pipeline's intermediate files (process_legacy_folder)
+//   accelxcal.txt ... yposition.txt   the pipeline's intermediate files (method legacy), or
+//   trajectory.csv           the track of any other navigator (app::process on the stored folder)
 //   segment-K/               only when Recalibrate happened: each segment as its own legacy folder
 //   run.json                 manifest (source, test bed, points, samples, state/LED log, calibrations,
 //                            result, memsnav version)
@@ -20,13 +21,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "memsnav/app/request.hpp"
 #include "memsnav/core/source.hpp"
 #include "memsnav/run/run_flow.hpp"
 
-namespace memsnav::io {
+namespace memsnav::app {
 
 struct RunSessionOptions {
-  run::RunConfig config;                     ///< N, M, pipeline constants
+  run::RunConfig config;                     ///< N, M, pipeline constants, method (navigator)
   std::string source_spec;                   ///< recorded in run.json
   std::string testbed;                       ///< test-bed profile name, recorded in run.json
   std::filesystem::path runs_dir = "runs";   ///< parent of runs/<UTC timestamp>/ when out is unset
@@ -59,12 +61,33 @@ class RunAborted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Run the whole flow (Start is issued by the session: replay sources have no button). Throws
-/// InputError for bad data or a source too short to calibrate (partial folder removed), RunAborted on
-/// a second interrupt, std::runtime_error for file-system failures.
+/// Run the whole flow on an open source (Start is issued by the session: replay sources have no
+/// button). Throws RequestError for a bad option (field named: "out", "method"), InputError for bad data
+/// or a source too short to calibrate (partial folder removed), RunAborted on a second interrupt,
+/// std::runtime_error for file-system failures.
 RunOutcome execute_run(Source& source, const RunSessionOptions& options, const RunSessionHooks& hooks = {});
+
+/// What `memsnav run` asks for; every field named as RequestError reports it.
+struct RunSessionRequest {
+  std::string source_spec;                   ///< io::open_source spec (legacy:DIR, csv:FILE, path, sim:...)
+  std::string testbed = "testbed-2007";      ///< test-bed profile: ADC, sensitivities, calibration points, rate
+  std::size_t points = 0;                    ///< calibration points per phase; 0 = the test bed's
+  std::size_t samples = 0;                   ///< samples to gather; 0 = until Stop or the end of the source
+  std::string method = "legacy";             ///< navigator (nav::navigator_names())
+  double threshold_mps2 = 0.0;               ///< legacy threshold, m/s^2; 0 = off
+  std::string mode = "tethered";             ///< "tethered" or "standalone"
+  std::filesystem::path runs_dir = "runs";
+  std::optional<std::filesystem::path> out;
+  std::size_t progress_every = 10;           ///< hooks.progress every K gathered samples (0 = never)
+  double start_delay_s = 0.0;                ///< s
+  std::size_t recalibrate_every = 0;         ///< scripted Recalibrate every K gathered samples (0 = never)
+  std::uint64_t seed = 1;                    ///< for sources that draw random numbers
+};
+
+/// Load the test bed, open the source, run. Errors as execute_run.
+RunOutcome run_session(const RunSessionRequest& request, const RunSessionHooks& hooks = {});
 
 /// "YYYYmmddTHHMMSSZ" for now (UTC), the run folder name.
 std::string utc_timestamp_compact();
 
-}  // namespace memsnav::io
+}  // namespace memsnav::app

@@ -1,0 +1,39 @@
+#include "memsnav/nav/navigator.hpp"
+
+#include "memsnav/core/units.hpp"
+#include "memsnav/nav/legacy_navigator.hpp"
+#include "memsnav/nav/planar_navigator.hpp"
+
+namespace memsnav::nav {
+
+double Navigator::heading_deg() const { return units::rad_to_deg(state().psi_nb); }
+
+const std::vector<NavigatorInfo>& navigators() {
+  static const std::vector<NavigatorInfo> v{
+      {"legacy", "the report's five-step pipeline (5.2): counts -> volts -> bias -> rectangle-rule integration in "
+                 "body axes, displacement turned by the integrated heading; bit-identical to memsnav process"},
+      {"planar", "planar strapdown: trapezoidal heading, acceleration rotated into n every sample, trapezoidal "
+                 "velocity and position; velocity held at zero in still periods"},
+  };
+  return v;
+}
+
+std::vector<std::string> navigator_names() {
+  std::vector<std::string> n;
+  for (const auto& i : navigators()) n.push_back(i.name);
+  return n;
+}
+
+std::string navigator_list() {
+  std::string s;
+  for (const auto& i : navigators()) s += (s.empty() ? "" : ", ") + i.name;
+  return s;
+}
+
+std::unique_ptr<Navigator> make_navigator(std::string_view name, const NavConfig& config) {
+  if (name == "legacy") return std::make_unique<LegacyNavigator>(config);
+  if (name == "planar") return std::make_unique<PlanarNavigator>(config);
+  return nullptr;
+}
+
+}  // namespace memsnav::nav
