@@ -1,6 +1,6 @@
 // `memsnav experiment NAME`: the report's test plan (section 6) as seeded Monte Carlo experiments over
 // simulated units, printed beside the report's published tables (data/report-2007), optionally as JSON
-// and figures. See docs/experiments.md.
+// and figures. The job is app::run_experiments; this file parses, calls and prints. See docs/experiments.md.
 #include <unistd.h>
 
 #include <chrono>
@@ -12,10 +12,9 @@
 #include <fmt/format.h>
 
 #include "command.hpp"
-#include "memsnav/core/error.hpp"
-#include "memsnav/experiment/monte_carlo.hpp"
+#include "memsnav/app/experiment.hpp"
 #include "memsnav/io/experiment_report.hpp"
-#include "memsnav/io/profile_yaml.hpp"
+#include "request_errors.hpp"
 
 namespace {
 
@@ -39,73 +38,43 @@ struct Args {
 const std::vector<std::string>& ex_names() { return memsnav::experiment::method_names(); }
 
 void run(const Args& a) {
-  using memsnav::InputError;
-  namespace ex = memsnav::experiment;
-  std::vector<std::string> names;
-  if (a.name == "all") {
-    names = ex::experiment_names();
-  } else {
-    bool ok = false;
-    for (const auto& n : ex::experiment_names()) ok = ok || n == a.name;
-    if (!ok) throw InputError("<command line>", 0, "NAME", "unknown experiment '" + a.name + "' (stationary, rotary, "
-                              "track-1d, planar-2d, bias-analysis, spec-tests, all)");
-    names.push_back(a.name);
-  }
-  if (a.runs == 0) throw InputError("<command line>", 0, "--runs", "must be >= 1");
-  if (a.format != "png" && a.format != "svg") throw InputError("<command line>", 0, "--format", "must be png or svg");
-  ex::Options opt;
-  opt.runs = a.runs;
-  opt.seed = a.seed;
-  if (!a.method.empty()) {
-    opt.method = ex::parse_method(a.method);
-    if (!opt.method) {
-      std::string names;
-      for (const auto& n : ex::method_names()) names += (names.empty() ? "" : ", ") + n;
-      throw InputError("<command line>", 0, "--method", "unknown method '" + a.method + "' (methods: " + names + ")");
-    }
-  }
-  if (a.errors == "report") opt.switches = memsnav::sim::ErrorSwitches::report_2007();
-  else if (a.errors == "all") opt.switches = memsnav::sim::ErrorSwitches::all_on();
-  else if (a.errors == "none") opt.switches = memsnav::sim::ErrorSwitches::none();
-  else throw InputError("<command line>", 0, "--errors", "must be report, all or none");
-  for (const auto& sw : a.switches) {
-    const auto eq = sw.find('=');
-    const std::string key = sw.substr(0, eq), val = eq == std::string::npos ? "" : sw.substr(eq + 1);
-    if (eq == std::string::npos || (val != "on" && val != "off") || !opt.switches.set(key, val == "on"))
-      throw InputError("<command line>", 0, "--switch", "expected NAME=on|off with NAME one of the simulator's error "
-                       "switches (white_noise, output_filter, ..., noise_spikes), got '" + sw + "'");
-  }
-  if (a.spike_probability >= 0.0) {
-    if (!(a.spike_probability <= 1.0)) throw InputError("<command line>", 0, "--spike-probability", "must be in [0, 1]");
-    opt.params.spike_probability = a.spike_probability;
-  }
-  opt.testbed = memsnav::io::load_testbed(a.profile);
-  opt.testbed_initial = memsnav::io::load_testbed(a.initial_profile);
-  opt.trace_runs = a.plots.empty() ? 0 : a.traces;
-  opt.envelopes = !a.plots.empty();
+  namespace app = memsnav::app;
+  app::ExperimentRequest q;
+  q.name = a.name;
+  q.runs = a.runs;
+  q.seed = a.seed;
+  q.method = a.method;
+  q.profile = a.profile;
+  q.initial_profile = a.initial_profile;
+  q.errors = a.errors;
+  q.switches = a.switches;
+  if (a.spike_probability >= 0.0) q.spike_probability = a.spike_probability;
+  if (!a.plots.empty()) q.plots = a.plots;
+  q.format = a.format;
+  q.traces = a.traces;
+  if (!a.report_dir.empty()) q.report_dir = a.report_dir;
   const bool tty = isatty(fileno(stderr)) != 0;
-  const auto tables = memsnav::io::load_report_tables(a.report_dir.empty() ? memsnav::io::report_data_dir()
-                                                                           : std::filesystem::path(a.report_dir));
-  std::vector<ex::Result> results;
-  for (const auto& n : names) {
-    const auto t0 = std::chrono::steady_clock::now();
-    opt.progress = [&](std::size_t done, std::size_t total) {
-      if (tty) std::cerr << fmt::format("\rexperiment {}: {}/{} runs", n, done, total) << std::flush;
-    };
-    results.push_back(ex::run_experiment(n, opt));
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cerr << (tty ? "\r" : "") << fmt::format("experiment {}: {} runs in {:.2f} s\n", n, a.runs, s);
-    if (!a.plots.empty()) {
-      for (const auto& p : memsnav::io::write_experiment_figures(a.plots, results.back(), "." + a.format))
-        std::cerr << "wrote " << p.string() << "\n";
+  auto t0 = std::chrono::steady_clock::now();
+  q.progress = [&](const std::string& what, std::uint64_t done, std::uint64_t total) {
+    if (tty) std::cerr << fmt::format("\r{}: {}/{} runs", what, done, total) << std::flush;
+    if (done == total) {
+      const auto now = std::chrono::steady_clock::now();
+      std::cerr << (tty ? "\r" : "")
+                << fmt::format("{}: {} runs in {:.2f} s\n", what, a.runs, std::chrono::duration<double>(now - t0).count());
+      t0 = now;
     }
-  }
+  };
+  const app::ExperimentResult r = memsnav::cli::with_options(
+      {{"name", "NAME"}, {"runs", "--runs"}, {"method", "--method"}, {"errors", "--errors"},
+       {"spike_probability", "--spike-probability"}, {"format", "--format"}, {"switches", "--switch"}},
+      [&] { return app::run_experiments(q); });
+  for (const auto& p : r.figures) std::cerr << "wrote " << p.string() << "\n";
   if (a.json) {
-    const auto j = a.name == "all" ? memsnav::io::all_json(results, a.runs, a.seed, tables)
-                                   : memsnav::io::experiment_json(results.front(), tables);
+    const auto j = a.name == "all" ? memsnav::io::all_json(r.results, a.runs, a.seed, r.tables)
+                                   : memsnav::io::experiment_json(r.results.front(), r.tables);
     std::cout << j.dump(2) << "\n";
   } else {
-    for (const auto& r : results) memsnav::io::print_experiment(std::cout, r, tables);
+    for (const auto& res : r.results) memsnav::io::print_experiment(std::cout, res, r.tables);
   }
 }
 

@@ -12,15 +12,17 @@
 namespace memsnav::cli {
 
 /// Runs job(); an app::RequestError becomes InputError("<command line>", 0, OPTION, message) with
-/// OPTION looked up in field_to_option (the field itself when not listed).
+/// OPTION looked up in field_to_option (the field itself when not listed); an indexed field
+/// ("switches[2]") matches its base name.
 template <typename Job>
 auto with_options(std::initializer_list<std::pair<const char*, const char*>> field_to_option, Job&& job) {
   try {
     return job();
   } catch (const app::RequestError& e) {
     std::string opt = e.field();
+    const std::string base = e.field().substr(0, e.field().find('['));
     for (const auto& [field, option] : field_to_option)
-      if (e.field() == field) opt = option;
+      if (base == field) opt = option;
     throw InputError("<command line>", 0, opt, e.message());
   }
 }

@@ -135,3 +135,15 @@ TEST(FrontEnd, FromTheTestBedProfileMatchesThePipelineConstants) {
   EXPECT_EQ(back.acc_y_V, b.acc_y_V);
   EXPECT_EQ(back.gyro_V, b.gyro_V);
 }
+
+TEST(UnitHelpers, VoltsAndSiOfOneValue) {
+  const nav::FrontEnd fe = nav::front_end(legacy::Params{});
+  EXPECT_EQ(nav::to_volts(Unit::counts, 1023.0, fe), 5.0);
+  EXPECT_EQ(nav::to_volts(Unit::V, 2.5, fe), 2.5);
+  EXPECT_NEAR(nav::to_volts(Unit::mV, 2500.0, fe), 2.5, 1e-15);
+  EXPECT_THROW(nav::to_volts(Unit::g, 1.0, fe), std::invalid_argument);
+  EXPECT_NEAR(*nav::to_si(Unit::g, 1.0), 9.80665, 1e-15);
+  EXPECT_NEAR(*nav::to_si(Unit::dps, 180.0), std::numbers::pi, 1e-15);
+  EXPECT_EQ(*nav::to_si(Unit::radps, 0.5), 0.5);
+  EXPECT_FALSE(nav::to_si(Unit::counts, 1.0).has_value());
+}

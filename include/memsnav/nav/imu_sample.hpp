@@ -72,6 +72,13 @@ FrontEnd front_end(const legacy::Params& p);
 /// From a test-bed profile (through legacy::params_from_testbed: typical sensitivities).
 FrontEnd front_end(const sensor::TestBedConfig& tb);
 
+/// Volts of an analog channel value: counts * vpc, V as is, mV * 1e-3. Throws std::invalid_argument for
+/// any other unit. For code that works in volts (spec-check, calibration fits): the same arithmetic as
+/// ImuConverter.
+double to_volts(Unit unit, double value, const FrontEnd& front_end);
+/// SI value (m/s^2, rad/s) of a channel in physical units (g, mps2, dps, radps); nullopt for other units.
+std::optional<double> to_si(Unit unit, double value);
+
 /// The calibration in force: zero-input outputs of analog axes (V) and biases of SI axes.
 struct ImuCalibration {
   Eigen::Vector3d acc_zero_V = Eigen::Vector3d::Zero();     ///< V (report cal.txt: accel X, Y)

@@ -56,16 +56,26 @@ bool physical_ok(std::size_t axis, Unit u) {
   return axis < 3 ? (u == Unit::g || u == Unit::mps2) : (u == Unit::dps || u == Unit::radps);
 }
 
-// Value in the channel's physical unit -> SI (m/s^2 or rad/s).
-double to_si(Unit u, double v) {
+}  // namespace
+
+double to_volts(Unit u, double v, const FrontEnd& fe) {
   switch (u) {
-    case Unit::g: return units::g_to_mps2(v);
-    case Unit::dps: return units::dps_to_radps(v);
-    default: return v;  // mps2, radps
+    case Unit::counts: return v * fe.volts_per_count();
+    case Unit::V: return v;
+    case Unit::mV: return units::mV_to_V(v);
+    default: throw std::invalid_argument("to_volts: not an analog unit (counts, V, mV)");
   }
 }
 
-}  // namespace
+std::optional<double> to_si(Unit u, double v) {
+  switch (u) {
+    case Unit::g: return units::g_to_mps2(v);
+    case Unit::dps: return units::dps_to_radps(v);
+    case Unit::mps2:
+    case Unit::radps: return v;
+    default: return std::nullopt;
+  }
+}
 
 ImuConverter::ImuConverter(const Layout& layout, const FrontEnd& fe, std::string where)
     : fe_(fe), where_(std::move(where)) {
@@ -138,7 +148,7 @@ void ImuConverter::convert(const Frame& f, ImuSample& s) const {
         si = units::dps_to_radps(u / fe_.gyro_sf_V_per_dps[k]);
       }
     } else {
-      si = to_si(unit_[a], v) - (acc ? cal_.acc_bias_mps2[k] : cal_.gyro_bias_radps[k]);
+      si = *to_si(unit_[a], v) - (acc ? cal_.acc_bias_mps2[k] : cal_.gyro_bias_radps[k]);
     }
   }
   s.temperature_K.reset();
