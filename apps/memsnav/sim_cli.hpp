@@ -1,6 +1,7 @@
 #pragma once
-// Pieces shared by `memsnav simulate` (cmd_simulate.cpp) and the "sim:" source scheme of
-// `memsnav run` (sim_source_scheme.cpp): scenario lookup, error presets and switches, test-bed loading.
+// The simulator helpers of `memsnav simulate` (cmd_simulate.cpp): scenario lookup, error presets and
+// switches, test-bed loading. They call the library's versions (io/formats/sim.hpp, which the "sim:"
+// source scheme uses) with errors placed on "<command line>" (sim_cli.cpp).
 #include <memory>
 #include <string>
 #include <vector>

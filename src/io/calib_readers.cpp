@@ -8,95 +8,83 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/parse.hpp"
-#include "memsnav/io/table_reader.hpp"
+#include "memsnav/core/time.hpp"
+#include "memsnav/core/time_axis.hpp"
+#include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/imu_tk.hpp"
 
 namespace memsnav::io {
 
 namespace {
 
-void read_triad_file(const std::filesystem::path& p, std::vector<double>& t, std::vector<Eigen::Vector3d>& v,
-                     std::vector<std::size_t>& lines) {
-  TableOptions o;
-  o.header = false;
-  TableReader r(p, o);
-  if (r.columns().size() != 4)
-    throw InputError(r.file(), 0, "", "imu_tk file must have 4 columns (t, x, y, z), found " +
-                                          std::to_string(r.columns().size()));
-  std::vector<double> row;
-  while (r.next(row)) {
-    t.push_back(row[0]);
-    v.emplace_back(row[1], row[2], row[3]);
-    lines.push_back(r.line_number());
+// Collect the frames of a source into an ImuRecording: channels acc_* / gyro_* / temperature by index.
+ImuRecording collect(Source& src, const std::string& name, const std::vector<std::size_t>& acc,
+                     const std::vector<std::size_t>& gyro, std::optional<std::size_t> temp) {
+  ImuRecording rec;
+  rec.name = name;
+  Frame f;
+  while (src.next(f)) {
+    rec.t_s.push_back(ns_to_seconds(f.t_ns));
+    rec.acc.emplace_back(f.value[acc[0]], f.value[acc[1]], f.value[acc[2]]);
+    if (!gyro.empty()) rec.gyro.emplace_back(f.value[gyro[0]], f.value[gyro[1]], f.value[gyro[2]]);
+    if (temp) rec.temp_degC.push_back(f.value[*temp]);
+    rec.line.push_back(src.position().line);
   }
+  if (rec.t_s.empty()) throw InputError(rec.name, 0, "", "no samples");
+  return rec;
+}
+
+std::size_t channel(const Source& src, const std::string& name) {
+  if (const auto i = src.layout().find(name)) return *i;
+  std::string list;
+  for (const auto& c : src.layout().channels) list += (list.empty() ? "" : ", ") + c.name;
+  throw InputError(src.position().file, 0, name, "no such column (columns: " + list + ")");
 }
 
 }  // namespace
 
 void check_increasing(const ImuRecording& rec) {
-  for (std::size_t i = 1; i < rec.t_s.size(); ++i)
-    if (!(rec.t_s[i] > rec.t_s[i - 1]))
-      throw InputError(rec.name, i < rec.line.size() ? rec.line[i] : 0, "t_s",
-                       "timestamp not increasing (" + std::to_string(rec.t_s[i]) + " s after " +
-                           std::to_string(rec.t_s[i - 1]) + " s)");
+  TimeAxisCheck check(rec.name, "t_s");
+  for (std::size_t i = 0; i < rec.t_s.size(); ++i) check.push_value(rec.t_s[i], 1e9, i < rec.line.size() ? rec.line[i] : 0);
 }
 
 ImuRecording read_imu_tk(const std::filesystem::path& acc_path, const std::filesystem::path& gyro_path) {
-  ImuRecording rec;
-  rec.name = acc_path.string();
-  if (!acc_path.empty()) read_triad_file(acc_path, rec.t_s, rec.acc, rec.line);
-  if (!gyro_path.empty()) {
-    std::vector<double> tg;
-    std::vector<std::size_t> lg;
-    read_triad_file(gyro_path, tg, rec.gyro, lg);
-    if (acc_path.empty()) {
-      rec.t_s = tg;
-      rec.line = lg;
-      rec.name = gyro_path.string();
-    } else {
-      if (tg.size() != rec.t_s.size())
-        throw InputError(gyro_path.string(), 0, "", "gyro file has " + std::to_string(tg.size()) +
-                                                        " rows, accelerometer file " + std::to_string(rec.t_s.size()));
-      for (std::size_t i = 0; i < tg.size(); ++i)
-        if (std::abs(tg[i] - rec.t_s[i]) > 1e-6)
-          throw InputError(gyro_path.string(), lg[i], "c0", "timestamp differs from the accelerometer file's");
-      rec.name += " + " + gyro_path.string();
-    }
+  ImuTkSource src(acc_path, gyro_path);
+  std::string name = acc_path.empty() ? gyro_path.string() : acc_path.string();
+  if (!acc_path.empty() && !gyro_path.empty()) name += " + " + gyro_path.string();
+  if (acc_path.empty()) {
+    // Gyro only: ImuRecording keeps the gyro triad in `gyro`; `acc` is required by its users.
+    ImuRecording rec = collect(src, name, {0, 1, 2}, {}, std::nullopt);
+    rec.gyro = std::move(rec.acc);
+    rec.acc.clear();
+    return rec;
   }
-  if (rec.t_s.empty()) throw InputError(rec.name, 0, "", "no samples");
-  check_increasing(rec);
-  return rec;
+  return collect(src, name, {0, 1, 2}, gyro_path.empty() ? std::vector<std::size_t>{} : std::vector<std::size_t>{3, 4, 5},
+                 std::nullopt);
 }
 
 ImuRecording read_imu_csv(const std::filesystem::path& path, const std::string& t_col,
                           const std::vector<std::string>& acc_cols, const std::vector<std::string>& gyro_cols,
                           const std::string& temp_col) {
-  TableReader r(path);
-  ImuRecording rec;
-  rec.name = path.string();
-  if (acc_cols.size() != 3) throw InputError(rec.name, 0, "", "need exactly 3 accelerometer columns");
-  if (!gyro_cols.empty() && gyro_cols.size() != 3) throw InputError(rec.name, 0, "", "need 0 or 3 gyro columns");
-  const std::size_t it = r.require_column(t_col);
-  std::array<std::size_t, 3> ia{}, ig{};
-  for (std::size_t k = 0; k < 3; ++k) ia[k] = r.require_column(acc_cols[k]);
-  for (std::size_t k = 0; k < gyro_cols.size(); ++k) ig[k] = r.require_column(gyro_cols[k]);
-  std::optional<std::size_t> iT;
-  if (!temp_col.empty()) iT = r.require_column(temp_col);
-  std::vector<double> row;
-  while (r.next(row)) {
-    rec.t_s.push_back(row[it]);
-    rec.acc.emplace_back(row[ia[0]], row[ia[1]], row[ia[2]]);
-    if (!gyro_cols.empty()) rec.gyro.emplace_back(row[ig[0]], row[ig[1]], row[ig[2]]);
-    if (iT) rec.temp_degC.push_back(row[*iT]);
-    rec.line.push_back(r.line_number());
-  }
-  if (rec.t_s.empty()) throw InputError(rec.name, 0, "", "no samples");
-  check_increasing(rec);
-  return rec;
+  if (acc_cols.size() != 3) throw InputError(path.string(), 0, "", "need exactly 3 accelerometer columns");
+  if (!gyro_cols.empty() && gyro_cols.size() != 3) throw InputError(path.string(), 0, "", "need 0 or 3 gyro columns");
+  CsvRecordingOptions o;
+  o.table.time_column = t_col;
+  o.table.check_profile = false;
+  CsvRecordingSource src(path, o);
+  std::vector<std::size_t> ia, ig;
+  for (const auto& c : acc_cols) ia.push_back(channel(src, c));
+  for (const auto& c : gyro_cols) ig.push_back(channel(src, c));
+  std::optional<std::size_t> it;
+  if (!temp_col.empty()) it = channel(src, temp_col);
+  return collect(src, path.string(), ia, ig, it);
 }
 
 ImuRecording read_mpu6050(const std::filesystem::path& path) {
-  return read_imu_csv(path, "sec", {"acc_x_g", "acc_y_g", "acc_z_g"}, {"gyro_x_dps", "gyro_y_dps", "gyro_z_dps"},
-                      "temp_C");
+  SourceOptions o;
+  o.check_profile = false;
+  auto src = open_mpu6050(path, o);
+  return collect(*src, path.string(), {0, 1, 2}, {3, 4, 5}, 6);
 }
 
 void make_uniform_time(ImuRecording& rec) {

@@ -1,7 +1,3 @@
-// The "sim:" source scheme: `memsnav run --source sim:SCENARIO[,key=value...]` runs the test-bed flow
-// on the digital twin instead of a recording. Keys: errors=all|none|report, enable=a+b, disable=a+b,
-// unit=N, preroll_s=T, duration_s=T, testbed=NAME. The seed is run's --seed. Also the helpers shared
-// with `memsnav simulate` (sim_cli.hpp).
 #include <algorithm>
 #include <cstdint>
 #include <memory>
@@ -9,22 +5,21 @@
 #include <string>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/parse.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/scenario_yaml.hpp"
-#include "memsnav/io/source_factory.hpp"
-#include "memsnav/sim/testbed_sim.hpp"
-#include "sim_cli.hpp"
 
-namespace memsnav::cli::simcli {
+namespace memsnav::io {
 
-std::shared_ptr<const sim::Trajectory> make_scenario(const std::string& name_or_yaml, double preroll_s,
-                                                     double duration_s) {
+std::shared_ptr<const sim::Trajectory> sim_scenario(const std::string& name_or_yaml, double preroll_s,
+                                                    double duration_s, const std::string& where) {
   const auto ends_with = [&](const std::string& suf) {
-    return name_or_yaml.size() >= suf.size() && name_or_yaml.compare(name_or_yaml.size() - suf.size(), suf.size(), suf) == 0;
+    return name_or_yaml.size() >= suf.size() &&
+           name_or_yaml.compare(name_or_yaml.size() - suf.size(), suf.size(), suf) == 0;
   };
   if (ends_with(".yaml") || ends_with(".yml") || name_or_yaml.find('/') != std::string::npos) {
-    io::ScenarioSpec spec = io::load_scenario(name_or_yaml);
+    ScenarioSpec spec = load_scenario(name_or_yaml);
     if (preroll_s >= 0.0) spec.common.preroll_s = preroll_s;
     return spec.make();
   }
@@ -33,58 +28,33 @@ std::shared_ptr<const sim::Trajectory> make_scenario(const std::string& name_or_
   } catch (const std::invalid_argument& e) {
     std::string names;
     for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError("<command line>", 0, "scenario",
-                     std::string(e.what()) + " (built-in: " + names + "; or a scenario .yaml file)");
+    throw InputError(where, 0, "scenario", std::string(e.what()) + " (built-in: " + names + "; or a scenario .yaml file)");
   }
 }
 
-sim::ErrorSwitches preset(const std::string& name) {
+sim::ErrorSwitches sim_error_preset(const std::string& name, const std::string& where) {
   if (name == "all") return sim::ErrorSwitches::all_on();
   if (name == "none") return sim::ErrorSwitches::none();
   if (name == "report") return sim::ErrorSwitches::report_2007();
-  throw InputError("<command line>", 0, "errors", "unknown preset '" + name + "' (all, none, report, list)");
+  throw InputError(where, 0, "errors", "unknown preset '" + name + "' (all, none, report, list)");
 }
 
-void apply_switches(sim::ErrorSwitches& sw, const std::string& comma_list, bool on) {
+void apply_sim_error_switches(sim::ErrorSwitches& sw, const std::string& list, bool on, const std::string& where) {
   std::size_t start = 0;
-  while (start <= comma_list.size()) {
-    std::size_t end = comma_list.find_first_of(",+", start);
-    if (end == std::string::npos) end = comma_list.size();
-    const std::string name = comma_list.substr(start, end - start);
+  while (start <= list.size()) {
+    std::size_t end = list.find_first_of(",+", start);
+    if (end == std::string::npos) end = list.size();
+    const std::string name = list.substr(start, end - start);
     if (!name.empty() && !sw.set(name, on)) {
       std::string names;
       for (const auto& n : sim::ErrorSwitches::names()) names += (names.empty() ? "" : ", ") + n;
-      throw InputError("<command line>", 0, on ? "enable" : "disable",
-                       "unknown error source '" + name + "' (known: " + names + ")");
+      throw InputError(where, 0, on ? "enable" : "disable", "unknown error source '" + name + "' (known: " + names + ")");
     }
     start = end + 1;
   }
 }
 
-sensor::TestBedConfig load_config(const std::string& testbed, const std::vector<std::string>& profiles) {
-  sensor::TestBedConfig cfg = io::load_testbed(testbed);
-  for (const std::string& p : profiles) {
-    const std::string type = io::profile_type(p);
-    if (type == "testbed") {
-      cfg = io::load_testbed(p);
-    } else if (type == "accelerometer") {
-      cfg.accelerometer = io::load_profile(p);
-    } else if (type == "gyroscope") {
-      cfg.gyroscope = io::load_profile(p);
-    } else {
-      throw InputError(p, 0, "type", "not a sensor or test-bed profile");
-    }
-  }
-  return cfg;
-}
-
-}  // namespace memsnav::cli::simcli
-
-namespace {
-
-using namespace memsnav;
-
-std::unique_ptr<Source> make_sim_source(const std::string& rest, const io::SourceOptions& opt) {
+std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& opt) {
   const std::string spec = "sim:" + rest;
   std::string scenario = rest;
   std::string params;
@@ -110,10 +80,10 @@ std::unique_ptr<Source> make_sim_source(const std::string& rest, const io::Sourc
     else if (k == "enable") enable = v;
     else if (k == "disable") disable = v;
     else if (k == "testbed") testbed = v;
-    else if (k == "preroll_s") preroll_s = io::parse_double(v, spec, 0, k);
-    else if (k == "duration_s") duration_s = io::parse_double(v, spec, 0, k);
+    else if (k == "preroll_s") preroll_s = parse_double(v, spec, 0, k);
+    else if (k == "duration_s") duration_s = parse_double(v, spec, 0, k);
     else if (k == "unit") {
-      const long long u = io::parse_integer(v, spec, 0, k);
+      const long long u = parse_integer(v, spec, 0, k);
       if (u < 0) throw InputError(spec, 0, k, "must be >= 0");
       unit = static_cast<std::uint64_t>(u);
     } else {
@@ -121,13 +91,13 @@ std::unique_ptr<Source> make_sim_source(const std::string& rest, const io::Sourc
     }
   }
   sim::SimConfig sc;
-  sc.switches = cli::simcli::preset(errors);
-  cli::simcli::apply_switches(sc.switches, enable, true);
-  cli::simcli::apply_switches(sc.switches, disable, false);
+  sc.switches = sim_error_preset(errors, spec);
+  apply_sim_error_switches(sc.switches, enable, true, spec);
+  apply_sim_error_switches(sc.switches, disable, false, spec);
   sc.seed = opt.seed;
   sc.unit_index = unit;
   const double stationary_len = duration_s >= 0.0 ? duration_s : 120.0;
-  auto traj = cli::simcli::make_scenario(scenario, preroll_s, stationary_len);
+  auto traj = sim_scenario(scenario, preroll_s, stationary_len, spec);
   if (duration_s >= 0.0) sc.duration_s = duration_s;
   if (opt.frames_hint > 0 && duration_s < 0.0) {
     // The caller knows how many frames it needs: deliver exactly those, resting after the scenario.
@@ -136,17 +106,16 @@ std::unique_ptr<Source> make_sim_source(const std::string& rest, const io::Sourc
     sc.duration_s = std::max(traj->duration_s(), need_s);
   }
   if (opt.rate_hz > 0.0) sc.timing.mean_interval_s = 1.0 / opt.rate_hz;
-  const sensor::TestBedConfig cfg = io::load_testbed(testbed);
+  const sensor::TestBedConfig cfg = load_testbed(testbed);
   RecordingInfo info;
   info.profile = cfg.name;
   info.device = "sim:" + scenario + " seed=" + std::to_string(opt.seed);
+  info.time_source = "simulator clock";
   try {
-    return std::make_unique<sim::TestBedSimulator>(cfg, std::move(traj), sc, info);
+    return std::make_unique<SimSource>(std::make_unique<sim::TestBedSimulator>(cfg, std::move(traj), sc, info));
   } catch (const std::invalid_argument& e) {
     throw InputError(spec, 0, "", e.what());
   }
 }
 
-const io::SourceSchemeRegistrar reg{"sim", make_sim_source};
-
-}  // namespace
+}  // namespace memsnav::io

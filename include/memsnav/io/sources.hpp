@@ -1,0 +1,74 @@
+#pragma once
+// The one reading path. Every command opens every recording with open_source(spec):
+//   "csv:FILE"           the project's CSV recording, or any numeric table (CSV ',' ';' tab, whitespace,
+//                        one number per line; plain or .xz): formats/csv.hpp
+//   "legacy:DIR"         the report's folder (timing/accelx/accely/gyro.txt): formats/legacy.hpp
+//   "imu_tk:ACC[,GYRO]"  imu_tk's whitespace .mat text pair (t, x, y, z counts): formats/imu_tk.hpp
+//   "mpu6050:FILE"       the MPU6050 CSV of sunsided/sensor-fusion (sec, acc_*_g, gyro_*_dps, temp_C)
+//   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
+//   bare path            an existing folder -> legacy; a file -> csv (an MPU6050 header -> mpu6050)
+//   "SCHEME:REST"        any scheme added with register_source_scheme()
+// The built-in schemes are registered by register_builtin_sources() (called by open_source and
+// source_schemes on first use), so library users and unit tests need no static registrars.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "memsnav/core/source.hpp"
+#include "memsnav/core/time_axis.hpp"
+
+namespace memsnav::io {
+
+/// Settings a source may use; each source ignores what it does not need.
+struct SourceOptions {
+  std::uint64_t seed = 1;                 ///< seed for sources that draw random numbers (simulator)
+  int adc_bits = 10;                      ///< ADC resolution for counts range checks of recordings
+                                          ///< and legacy folders, bits (a file's "# adc_bits:" must agree)
+  std::string testbed = "testbed-2007";   ///< test-bed profile name or path (profiles/)
+  std::size_t frames_hint = 0;            ///< frames the caller expects to consume (0 = unknown); a
+                                          ///< generated source may use it as its length
+  double rate_hz = 0.0;                   ///< wanted sample rate for generated sources, Hz (0 = default)
+
+  // --- tables (csv, mpu6050) ---
+  /// Sample rate of a table without a time column, Hz (or with time_column = "none": times are
+  /// index / table_rate_hz). Also accepted: the file's "# rate_hz:" line.
+  std::optional<double> table_rate_hz;
+  /// Time column: "" = the first of kTimeColumns present; "none" = ignore any time column and use
+  /// table_rate_hz; else that column's name (its unit from its name, seconds by default).
+  std::string time_column;
+  /// Units of columns whose names carry none: "gyro_x=dps,acc_x=g" (unit_from_string spellings), or
+  /// "*=g" for every channel without a unit. Overrides a unit parsed from the name.
+  std::string column_units;
+  /// Lines to skip at the very start of a table (a logger's truncated first line).
+  std::size_t skip_rows = 0;
+  /// Header line: nullopt = detect (a line with a non-number is a header), true / false to force.
+  std::optional<bool> header;
+  /// Time-axis policy (duplicates, gap threshold) of every file source.
+  TimeAxisOptions time;
+  /// Refuse a recording whose "# profile:" names no profile that resolve_profile_path() finds
+  /// (InputError naming the file and the line).
+  bool check_profile = true;
+};
+
+/// Makes a source from the part of the spec after "scheme:".
+using SourceFactoryFn = std::function<std::unique_ptr<Source>(const std::string& rest, const SourceOptions&)>;
+
+/// Register the built-in schemes (csv, legacy, imu_tk, mpu6050, sim). Idempotent and thread-safe.
+void register_builtin_sources();
+
+/// Add (or replace) a scheme. Scheme names: [a-z0-9_-]+, at least 2 characters (so that "C:" style
+/// drive letters are never taken for schemes). Throws std::invalid_argument on a bad name or empty fn.
+void register_source_scheme(std::string scheme, SourceFactoryFn fn);
+/// Registered scheme names, sorted.
+std::vector<std::string> source_schemes();
+
+/// Open a source from a spec (see the file comment). Throws InputError naming the spec when the scheme
+/// is unknown or the path does not exist, and whatever the source's constructor throws (InputError
+/// with file, line and field for bad content).
+std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& options = {});
+
+}  // namespace memsnav::io

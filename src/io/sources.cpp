@@ -1,0 +1,159 @@
+#include "memsnav/io/sources.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <system_error>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/imu_tk.hpp"
+#include "memsnav/io/formats/legacy.hpp"
+#include "memsnav/io/formats/sim.hpp"
+#include "memsnav/io/line_reader.hpp"
+#include "memsnav/io/parse.hpp"
+
+namespace memsnav::io {
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Registry {
+  std::mutex mu;
+  std::map<std::string, SourceFactoryFn> schemes;
+};
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+bool valid_scheme(const std::string& s) {
+  if (s.size() < 2) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+CsvRecordingOptions csv_options(const SourceOptions& o) {
+  CsvRecordingOptions co;
+  co.adc_bits = o.adc_bits;
+  co.table = o;
+  return co;
+}
+
+std::unique_ptr<Source> open_csv(const std::string& path, const SourceOptions& o) {
+  return std::make_unique<CsvRecordingSource>(path, csv_options(o));
+}
+
+// The first non-comment line of a file is the MPU6050 header (bare-path auto-detection).
+bool looks_like_mpu6050(const std::string& path) {
+  try {
+    LineReader r(path);
+    std::string_view line;
+    while (r.next(line)) {
+      const std::string_view t = trim(line);
+      if (t.empty() || t.front() == '#') continue;
+      std::vector<std::string_view> f;
+      split_fields(t, ',', f);
+      std::vector<std::string> cols(f.begin(), f.end());
+      return is_mpu6050_header(cols);
+    }
+  } catch (const InputError&) {
+  }
+  return false;
+}
+
+void check_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, 0, "", "is a directory, expected " + what);
+}
+
+void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
+  s.emplace("legacy", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    return std::make_unique<LegacyFolderSource>(rest, o.adc_bits);
+  });
+  s.emplace("csv", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    check_file(rest, "a CSV file");
+    return open_csv(rest, o);
+  });
+  s.emplace("mpu6050", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    check_file(rest, "an MPU6050 CSV file");
+    return open_mpu6050(rest, o);
+  });
+  s.emplace("imu_tk", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    const auto [acc, gyro] = parse_imu_tk_spec(rest);
+    if (!acc.empty()) check_file(acc.string(), "an imu_tk text file");
+    if (!gyro.empty()) check_file(gyro.string(), "an imu_tk text file");
+    return std::make_unique<ImuTkSource>(acc, gyro, o);
+  });
+  s.emplace("sim", open_sim_source);
+}
+}  // namespace
+
+void register_builtin_sources() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto& r = registry();
+    std::lock_guard lock(r.mu);
+    add_builtins(r.schemes);  // emplace: a scheme registered earlier by the user is kept
+  });
+}
+
+void register_source_scheme(std::string scheme, SourceFactoryFn fn) {
+  if (!valid_scheme(scheme)) throw std::invalid_argument("bad source scheme name '" + scheme + "'");
+  if (!fn) throw std::invalid_argument("empty factory for source scheme '" + scheme + "'");
+  register_builtin_sources();  // so that a user's replacement of a built-in is not overwritten later
+  auto& r = registry();
+  std::lock_guard lock(r.mu);
+  r.schemes[std::move(scheme)] = std::move(fn);
+}
+
+std::vector<std::string> source_schemes() {
+  register_builtin_sources();
+  auto& r = registry();
+  std::lock_guard lock(r.mu);
+  std::vector<std::string> out;
+  for (const auto& [k, v] : r.schemes) out.push_back(k);
+  return out;
+}
+
+std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& options) {
+  register_builtin_sources();
+  if (spec.empty()) throw InputError("<source>", 0, "", "empty source spec");
+  const auto colon = spec.find(':');
+  SourceFactoryFn fn;
+  std::string rest = spec;
+  if (colon != std::string::npos && valid_scheme(spec.substr(0, colon))) {
+    const std::string scheme = spec.substr(0, colon);
+    rest = spec.substr(colon + 1);
+    {
+      auto& r = registry();
+      std::lock_guard lock(r.mu);
+      const auto it = r.schemes.find(scheme);
+      if (it != r.schemes.end()) fn = it->second;
+    }
+    if (!fn) {
+      std::error_code ec;
+      if (!fs::exists(spec, ec)) {
+        std::string known;
+        for (const auto& s : source_schemes()) known += (known.empty() ? "" : ", ") + s + ":";
+        throw InputError(spec, 0, "", "unknown source scheme '" + scheme + ":' (known: " + known + ")");
+      }
+      rest = spec;  // a path that happens to contain ':'
+    }
+    if (fn && rest.empty()) throw InputError(spec, 0, "", "nothing after '" + scheme + ":'");
+  }
+  if (!fn) {
+    std::error_code ec;
+    if (fs::is_directory(rest, ec)) return std::make_unique<LegacyFolderSource>(rest, options.adc_bits);
+    if (!fs::exists(rest, ec))
+      throw InputError(rest, 0, "", "no such file or folder (source specs: legacy:DIR, csv:FILE, or a path)");
+    if (looks_like_mpu6050(rest)) return open_mpu6050(rest, options);
+    return open_csv(rest, options);
+  }
+  return fn(rest, options);
+}
+
+}  // namespace memsnav::io
