@@ -11,17 +11,18 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/atomic_file.hpp"
-#include "memsnav/io/csv_recording.hpp"
+#include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/legacy.hpp"
 #include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/source_factory.hpp"
+#include "memsnav/io/sources.hpp"
 #include "memsnav/legacy/params.hpp"
 
 namespace memsnav::app {
 
-using io::CsvRecordingWriter;
-using io::LegacyFolderWriter;
+// How long one poll of the source may wait before the loop looks at the interrupt counter again.
+constexpr std::chrono::milliseconds kPollTimeout{50};
 
 namespace fs = std::filesystem;
 
@@ -105,15 +106,25 @@ Folders make_folders(const RunSessionOptions& o) {
 
 std::int64_t to_count(double v) { return static_cast<std::int64_t>(std::llround(v)); }
 
+// The three counts channels of the report's layout: what the legacy sinks store for gathered samples.
+const Layout& counts_layout() {
+  static const Layout l{{{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_counts", Unit::counts}}};
+  return l;
+}
+
+// Writes the run folder through recording sinks: raw.csv (every frame after Start, the source's own
+// layout), the top-level legacy folder and one legacy folder per segment (gathered samples as counts).
 class Recorder : public run::RunObserver {
  public:
   Recorder(const fs::path& dir, const Source& src, const RunSessionOptions& o, const RunSessionHooks& h)
       : dir_(dir), opt_(o), hooks_(h), t0_(std::chrono::steady_clock::now()) {
-    RecordingInfo info = src.info();
-    info.extra.emplace_back("run_calibration_points", std::to_string(o.config.calibration_points));
-    if (info.profile.empty()) info.profile = o.testbed;
-    raw_.emplace(dir / "raw.csv", src.layout(), info, o.config.params.adc_bits);
-    legacy_.emplace(dir, o.config.params.adc_bits);
+    info_ = src.info();
+    info_.extra.emplace_back("run_calibration_points", std::to_string(o.config.calibration_points));
+    if (info_.profile.empty()) info_.profile = o.testbed;
+    raw_ = std::make_unique<io::CsvRecordingWriter>(dir / "raw.csv", o.config.params.adc_bits);
+    raw_->open(src.layout(), info_);
+    legacy_ = std::make_unique<io::LegacyFolderSink>(dir, o.config.params.adc_bits);
+    legacy_->open(counts_layout(), info_);
   }
 
   void on_transition(const run::Transition& t) override {
@@ -128,26 +139,32 @@ class Recorder : public run::RunObserver {
   }
   void on_frame(const Frame& f, run::State) override { raw_->write(f); }
   void on_calibrated(const run::Calibration& c) override {
-    if (calibrations_ == 0) legacy_->set_bias(c.bias);
+    if (calibrations_ == 0) legacy_->writer().set_bias(c.bias);
     ++calibrations_;
     // Segment folders are cheap and only kept when a recalibration happened.
-    auto w = std::make_unique<LegacyFolderWriter>(dir_ / ("segment-" + std::to_string(calibrations_)),
-                                                  opt_.config.params.adc_bits);
-    w->set_bias(c.bias);
+    auto w = std::make_unique<io::LegacyFolderSink>(dir_ / ("segment-" + std::to_string(calibrations_)),
+                                                    opt_.config.params.adc_bits);
+    w->open(counts_layout(), info_);
+    w->writer().set_bias(c.bias);
     segments_.push_back(std::move(w));
   }
   void on_sample(const run::GatheredSample& s) override {
     exact_ = exact_ && s.acc_x_counts == std::floor(s.acc_x_counts) && s.acc_y_counts == std::floor(s.acc_y_counts) &&
              s.gyro_counts == std::floor(s.gyro_counts);
-    const auto ax = to_count(s.acc_x_counts), ay = to_count(s.acc_y_counts), gz = to_count(s.gyro_counts);
-    legacy_->push(s.t_ns, ax, ay, gz);
-    segments_.at(s.segment)->push(s.t_ns, ax, ay, gz);
+    Frame f;
+    f.t_ns = s.t_ns;
+    f.seq = s.index;
+    f.value[0] = static_cast<double>(to_count(s.acc_x_counts));
+    f.value[1] = static_cast<double>(to_count(s.acc_y_counts));
+    f.value[2] = static_cast<double>(to_count(s.gyro_counts));
+    legacy_->write(f);
+    segments_.at(s.segment)->write(f);
     if (hooks_.progress && opt_.progress_every > 0 && (s.index + 1) % opt_.progress_every == 0) hooks_.progress(s);
   }
 
-  CsvRecordingWriter& raw() { return *raw_; }
-  LegacyFolderWriter& legacy_writer() { return *legacy_; }
-  std::vector<std::unique_ptr<LegacyFolderWriter>>& segment_writers() { return segments_; }
+  io::RecordingSink& raw() { return *raw_; }
+  io::RecordingSink& legacy_sink() { return *legacy_; }
+  std::vector<std::unique_ptr<io::LegacyFolderSink>>& segment_sinks() { return segments_; }
   nlohmann::json& log() { return log_; }
   bool exact_counts() const { return exact_; }
 
@@ -156,9 +173,10 @@ class Recorder : public run::RunObserver {
   const RunSessionOptions& opt_;
   const RunSessionHooks& hooks_;
   std::chrono::steady_clock::time_point t0_;
-  std::optional<CsvRecordingWriter> raw_;
-  std::optional<LegacyFolderWriter> legacy_;
-  std::vector<std::unique_ptr<LegacyFolderWriter>> segments_;
+  RecordingInfo info_;
+  std::unique_ptr<io::RecordingSink> raw_;
+  std::unique_ptr<io::LegacyFolderSink> legacy_;
+  std::vector<std::unique_ptr<io::LegacyFolderSink>> segments_;
   nlohmann::json log_ = nlohmann::json::array();
   std::size_t calibrations_ = 0;
   bool exact_ = true;
@@ -206,7 +224,10 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
         if (!flow.wants_frames()) break;
       }
     }
-    if (!source.next(f)) {
+    // A short wait, so that Ctrl-C is noticed while a device has nothing to deliver.
+    const PollStatus st = source.poll(f, kPollTimeout);
+    if (st == PollStatus::timeout) continue;
+    if (st == PollStatus::end) {
       flow.source_exhausted();
       break;
     }
@@ -235,7 +256,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
 
   // Processing: close the raw files, run the pipeline on the stored legacy folder(s).
   rec.raw().close();
-  rec.legacy_writer().close();
+  rec.legacy_sink().close();
   const run::Position pos = flow.position();
   const auto& segs = flow.segments();
   nlohmann::json legacy_json;
@@ -253,12 +274,12 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     const ProcessResult r = reprocess(folders.partial, segs[0].calibration.bias);
     matches = close_enough(r.x_m, pos.x_m) && close_enough(r.y_m, pos.y_m) && close_enough(r.heading_deg, pos.heading_deg);
     legacy_json = {{"folder", "."}, {"x_m", r.x_m}, {"y_m", r.y_m}, {"heading_deg", r.heading_deg}, {"samples", r.samples}};
-    rec.segment_writers().clear();
+    rec.segment_sinks().clear();
     std::error_code ec;
     fs::remove_all(folders.partial / "segment-1", ec);
   } else {
     legacy_json = nlohmann::json::array();
-    auto& writers = rec.segment_writers();
+    auto& writers = rec.segment_sinks();
     for (std::size_t k = 0; k < segs.size(); ++k) {
       const fs::path sd = folders.partial / ("segment-" + std::to_string(k + 1));
       nlohmann::json sj = {{"folder", sd.filename().string()}, {"samples", segs[k].samples}};
@@ -271,7 +292,8 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
         sj["y_m"] = r.y_m;
         sj["heading_deg"] = r.heading_deg;
       } else {
-        writers[k].reset();  // too short for the pipeline: no folder
+        writers[k]->abort();  // too short for the pipeline: no folder
+        writers[k].reset();
         std::error_code ec;
         fs::remove_all(sd, ec);
         sj["folder"] = nullptr;
@@ -302,7 +324,10 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   m["samples_requested"] = o.config.samples;
   m["samples_gathered"] = flow.samples_gathered();
   m["frames"] = {{"received", flow.frames_received()}, {"before_start", flow.frames_before_start()},
-                 {"stored_raw_csv", rec.raw().rows()}};
+                 {"stored_raw_csv", rec.raw().frames()}};
+  const SourceStats ss = source.stats();
+  m["source"]["stats"] = {{"frames", ss.frames}, {"sequence_gaps", ss.sequence_gaps},
+                          {"dropped_frames", ss.dropped_frames}, {"timeouts", ss.timeouts}, {"time_gaps", ss.time_gaps}};
   const auto& p = o.config.params;
   m["params"] = {{"adc_bits", p.adc_bits}, {"vref_V", p.vref_V}, {"acc_x_sf_V_per_g", p.acc_x_sf_V_per_g},
                  {"acc_y_sf_V_per_g", p.acc_y_sf_V_per_g}, {"gyro_sf_V_per_dps", p.gyro_sf_V_per_dps},
