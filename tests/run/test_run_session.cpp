@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -258,6 +259,42 @@ TEST(RunSession, PlanarMethodStoresItsTrackAndReproducesIt) {
   ASSERT_EQ(v.size(), 5U);
   EXPECT_DOUBLE_EQ(v[1], r.position.x_m);
   EXPECT_DOUBLE_EQ(v[2], r.position.y_m);
+}
+
+// A device-like source: the bundled recording, then nothing but timeouts (a blocked device read).
+class StallingSource : public Source {
+ public:
+  StallingSource() : inner_(bundled()) {}
+  const Layout& layout() const override { return inner_.layout(); }
+  const RecordingInfo& info() const override { return inner_.info(); }
+  bool next(Frame& out) override { return inner_.next(out); }
+  PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override {
+    if (!done_ && inner_.next(out)) return PollStatus::frame;
+    done_ = true;
+    ++timeouts_;
+    last_timeout_ = timeout;
+    return PollStatus::timeout;
+  }
+  int timeouts_ = 0;
+  std::chrono::nanoseconds last_timeout_{0};
+
+ private:
+  io::CsvRecordingSource inner_;
+  bool done_ = false;
+};
+
+TEST(RunSession, CtrlCIsNoticedWhileTheSourceTimesOut) {
+  const auto runs = fresh_dir("stall");
+  StallingSource src;
+  app::RunSessionHooks h;
+  h.interrupts = [&] { return src.timeouts_ >= 3 ? 1 : 0; };  // Ctrl-C pressed during the stall
+  const auto r = app::execute_run(src, options(runs), h);
+  EXPECT_EQ(src.timeouts_, 3);
+  EXPECT_GT(src.last_timeout_.count(), 0);
+  EXPECT_LE(src.last_timeout_, std::chrono::nanoseconds(std::chrono::milliseconds(200)));
+  EXPECT_EQ(r.position.samples, 120U);  // Stop processes everything gathered
+  EXPECT_EQ(r.manifest["state_log"].back()["event"], "processing_done");
+  EXPECT_EQ(r.manifest["source"]["stats"]["frames"], 0);  // the fake does not stamp frames
 }
 
 TEST(RunSession, UnknownMethodNamesTheRequestField) {
