@@ -68,7 +68,10 @@ TEST(CliMethod, ExperimentPlanarEqualsItsOldNameModern) {
   ASSERT_EQ(m.rc, 0) << m.out;
   auto l = run_memsnav("experiment stationary --runs 3 --seed 4 --json", Streams::stdout_only);
   ASSERT_EQ(l.rc, 0) << l.out;
-  const auto jp = nlohmann::json::parse(p.out), jm = nlohmann::json::parse(m.out), jl = nlohmann::json::parse(l.out);
+  auto jp = nlohmann::json::parse(p.out), jm = nlohmann::json::parse(m.out), jl = nlohmann::json::parse(l.out);
+  EXPECT_EQ(jp["summary"]["method"], "planar");
+  EXPECT_EQ(jm["summary"]["method"], "modern");
+  for (auto* j : {&jp, &jm, &jl}) (*j)["summary"].erase("method");
   EXPECT_EQ(jp["summary"], jm["summary"]);  // one navigator behind both names
   EXPECT_NE(jp["summary"], jl["summary"]);
   EXPECT_TRUE(jp["summary"]["mean_abs_x_m"].is_number());

@@ -147,7 +147,9 @@ TEST(LegacyNavigator, EqualsThePipelineBitForBitOnTheGoldenData) {
     EXPECT_EQ(k, 60U);
     EXPECT_EQ(n->state().samples, 60U);
     // And the independent Python value of docs/pipeline.md (float seconds: 15th digit).
-    if (threshold == 0.0) EXPECT_NEAR(n->state().p_nb_n.x(), 4.319301804467129, 1e-12);
+    if (threshold == 0.0) {
+      EXPECT_NEAR(n->state().p_nb_n.x(), 4.319301804467129, 1e-12);
+    }
   }
 }
 

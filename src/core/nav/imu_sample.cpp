@@ -51,9 +51,15 @@ constexpr std::array<std::string_view, 6> kStems{"acc_x", "acc_y", "acc_z", "gyr
 
 bool is_analog(Unit u) { return u == Unit::counts || u == Unit::V || u == Unit::mV; }
 
-// Physical units a channel of this kind may carry (accelerometer / gyro).
-bool physical_ok(std::size_t axis, Unit u) {
-  return axis < 3 ? (u == Unit::g || u == Unit::mps2) : (u == Unit::dps || u == Unit::radps);
+// Rank of a channel's unit for an axis (lower is preferred), or -1 when it cannot serve the axis:
+// raw counts, then volts, millivolts, then any physical unit of the axis's quantity (unit table).
+int rank(std::size_t axis, Unit u) {
+  if (u == Unit::counts) return 0;
+  if (u == Unit::V) return 1;
+  if (u == Unit::mV) return 2;
+  const UnitInfo ui = unit_info(u);
+  const Quantity q = axis < 3 ? Quantity::acceleration : Quantity::angular_rate;
+  return ui.physical && ui.quantity == q ? 3 : -1;
 }
 
 }  // namespace
@@ -68,13 +74,10 @@ double to_volts(Unit u, double v, const FrontEnd& fe) {
 }
 
 std::optional<double> to_si(Unit u, double v) {
-  switch (u) {
-    case Unit::g: return units::g_to_mps2(v);
-    case Unit::dps: return units::dps_to_radps(v);
-    case Unit::mps2:
-    case Unit::radps: return v;
-    default: return std::nullopt;
-  }
+  const UnitInfo ui = unit_info(u);
+  if (!ui.physical || (ui.quantity != Quantity::acceleration && ui.quantity != Quantity::angular_rate))
+    return std::nullopt;
+  return ui.si_factor * v + ui.si_offset;
 }
 
 ImuConverter::ImuConverter(const Layout& layout, const FrontEnd& fe, std::string where)
@@ -82,29 +85,31 @@ ImuConverter::ImuConverter(const Layout& layout, const FrontEnd& fe, std::string
   fe_.validate();
   const double vpc = fe_.volts_per_count();
   for (const auto& c : layout.channels) names_.push_back(c.name);
-  for (std::size_t a = 0; a < 6; ++a) {
-    // Prefer raw counts, then volts, millivolts, then physical units.
-    for (const Unit u : {Unit::counts, Unit::V, Unit::mV, Unit::g, Unit::mps2, Unit::dps, Unit::radps}) {
-      if (!is_analog(u) && !physical_ok(a, u)) continue;
-      const std::string name = std::string(kStems[a]) + "_" + std::string(unit_suffix(u));
-      const auto i = layout.find(name);
-      if (!i) continue;
-      ch_[a] = *i;
-      unit_[a] = u;
-      present_ = static_cast<AxisMask>(present_ | (1U << a));
-      if (is_analog(u)) {
-        analog_ = static_cast<AxisMask>(analog_ | (1U << a));
-        counts_per_unit_[a] = u == Unit::counts ? 1.0 : u == Unit::V ? 1.0 / vpc : units::mV_to_V(1.0) / vpc;
-      }
-      break;
+  std::array<int, 6> best{-1, -1, -1, -1, -1, -1};
+  for (std::size_t i = 0; i < layout.channels.size(); ++i) {
+    const ChannelInfo& c = layout.channels[i];
+    for (std::size_t a = 0; a < 6; ++a) {
+      const std::string prefix = std::string(kStems[a]) + "_";
+      // acc_x_<unit>: the rest of the name is the unit suffix (or an alias of it, "rad_s").
+      if (c.name.rfind(prefix, 0) != 0) continue;
+      const int r = rank(a, c.unit);
+      if (r < 0 || (best[a] >= 0 && r >= best[a])) continue;
+      best[a] = r;
+      ch_[a] = i;
+      unit_[a] = c.unit;
+    }
+    const UnitInfo ui = unit_info(c.unit);
+    if (!temp_ && c.name.rfind("temp_", 0) == 0 && ui.physical && ui.quantity == Quantity::temperature) {
+      temp_ = i;
+      temp_unit_ = c.unit;
     }
   }
-  if (auto i = layout.find("temp_degC")) {
-    temp_ = *i;
-    temp_unit_ = Unit::degC;
-  } else if (auto k = layout.find("temp_K")) {
-    temp_ = *k;
-    temp_unit_ = Unit::K;
+  for (std::size_t a = 0; a < 6; ++a) {
+    if (!ch_[a]) continue;
+    present_ = static_cast<AxisMask>(present_ | (1U << a));
+    if (!is_analog(unit_[a])) continue;
+    analog_ = static_cast<AxisMask>(analog_ | (1U << a));
+    counts_per_unit_[a] = unit_[a] == Unit::counts ? 1.0 : unit_[a] == Unit::V ? 1.0 / vpc : units::mV_to_V(1.0) / vpc;
   }
 }
 
@@ -152,7 +157,10 @@ void ImuConverter::convert(const Frame& f, ImuSample& s) const {
     }
   }
   s.temperature_K.reset();
-  if (temp_) s.temperature_K = temp_unit_ == Unit::degC ? units::degC_to_K(f.value[*temp_]) : f.value[*temp_];
+  if (temp_) {
+    const UnitInfo ui = unit_info(temp_unit_);
+    s.temperature_K = ui.si_factor * f.value[*temp_] + ui.si_offset;
+  }
   s.dtheta_b.reset();
   s.dv_b.reset();
 }
