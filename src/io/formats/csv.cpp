@@ -146,9 +146,15 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
   } else {
     t_col_ = find_time_column(cols);
   }
+  const auto mapping = parse_column_units(o.column_units, file);
+  if (t_col_)
+    for (const auto& [col, u] : mapping)
+      if (col == t_col_->name && unit_info(u).quantity == Quantity::time) t_col_->ns_per_unit = unit_info(u).si_factor * 1e9;
   if (t_col_) {
     time_ = TimeAxisCheck(file, t_col_->name, o.time);
     info_.time_source = "column " + t_col_->name;
+  } else if (recording_) {
+    // Refused after the channel names are checked (a misnamed time column is a channel without unit).
   } else {
     double rate = 0.0;
     if (o.table_rate_hz) {
@@ -156,11 +162,9 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
       if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "sample rate must be > 0 Hz");
       info_.time_source = "rate " + fmt_d(rate) + " Hz given";
       if (info_.rate_hz <= 0) info_.rate_hz = rate;
-    } else if (info_.rate_hz > 0 && !recording_) {
+    } else if (info_.rate_hz > 0) {
       rate = info_.rate_hz;
       info_.time_source = "rate " + fmt_d(rate) + " Hz of the file's '# rate_hz:' line";
-    } else if (recording_) {
-      throw InputError(file, header_line, "t_s", "no t_s column (time in seconds) in the header");
     } else {
       throw InputError(file, header_line, "t_s",
                        "no t_s column (time in seconds) in the header and no sample rate (time columns: " +
@@ -171,7 +175,6 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
     if (to.nominal_dt_ns <= 0) to.nominal_dt_ns = static_cast<std::int64_t>(std::llround(dt_ns_));
     time_ = TimeAxisCheck(file, "t_s", to);
   }
-  const auto mapping = parse_column_units(o.column_units, file);
   for (const auto& [col, unit] : mapping)
     if (col != "*" && std::find(cols.begin(), cols.end(), col) == cols.end()) (void)table_.require_column(col);
   for (std::size_t i = 0; i < cols.size(); ++i) {
@@ -190,6 +193,7 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
     layout_.channels.push_back(ChannelInfo{name, *unit});
     ch_col_.push_back(i);
   }
+  if (recording_ && !t_col_) throw InputError(file, header_line, "t_s", "no t_s column (time in seconds) in the header");
   if (layout_.channels.empty())
     throw InputError(file, header_line, "",
                      "no channel columns besides " + (t_col_ ? t_col_->name : std::string("the time")));

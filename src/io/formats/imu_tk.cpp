@@ -29,7 +29,7 @@ std::pair<std::filesystem::path, std::filesystem::path> parse_imu_tk_spec(const 
 
 ImuTkSource::ImuTkSource(const std::filesystem::path& acc, const std::filesystem::path& gyro,
                          const SourceOptions& options)
-    : time_(acc.empty() ? gyro.string() : acc.string(), "c0", options.time) {
+    : time_(acc.empty() ? gyro.string() : acc.string(), "t_s", options.time) {
   if (acc.empty() && gyro.empty()) throw InputError("imu_tk:", 0, "", "no file");
   if (!acc.empty()) {
     open_triad(acc_, acc);
