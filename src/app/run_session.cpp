@@ -184,24 +184,10 @@ class Recorder : public run::RunObserver {
 
 bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 + std::fabs(a) + std::fabs(b)); }
 
-}  // namespace
-
-RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
-  const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
-  try {
-    o.config.params.validate();
-  } catch (const std::invalid_argument& e) {
-    throw RequestError("config.params", e.what());
-  }
-  if (!nav::make_navigator(o.config.method, o.config.nav_config()))
-    throw RequestError("method", "unknown method '" + o.config.method + "' (navigators: " + nav::navigator_list() + ")");
-  if (o.config.calibration_points == 0) throw RequestError("config.calibration_points", "must be > 0");
-  nav::ImuConverter conv = run::converter_for(source.layout(), o.config, where);
-  const Folders folders = make_folders(o);
-  PartialGuard guard{folders.partial};
-
-  Recorder rec(folders.partial, source, o, hooks);
-  run::RunFlow flow(o.config, std::move(conv), &rec);
+// Feeds the flow from the source until it stops wanting frames: Start (at once or after the delay),
+// scripted Recalibrate, Stop on the first interrupt, abort on the second. Throws when the run failed.
+void drive(run::RunFlow& flow, Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks,
+           const std::string& where) {
   flow.source_ready();
   const bool delayed = o.start_delay_s > 0.0;
   if (!delayed) flow.start();  // replay: no button, the app presses Start (docs/run.md)
@@ -253,6 +239,27 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     flow.fail("fewer than 2 samples gathered");
     throw InputError(where, 0, "", "run failed: fewer than 2 samples gathered, no interval to integrate");
   }
+}
+
+}  // namespace
+
+RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
+  const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
+  try {
+    o.config.params.validate();
+  } catch (const std::invalid_argument& e) {
+    throw RequestError("config.params", e.what());
+  }
+  if (!nav::make_navigator(o.config.method, o.config.nav_config()))
+    throw RequestError("method", "unknown method '" + o.config.method + "' (navigators: " + nav::navigator_list() + ")");
+  if (o.config.calibration_points == 0) throw RequestError("config.calibration_points", "must be > 0");
+  nav::ImuConverter conv = run::converter_for(source.layout(), o.config, where);
+  const Folders folders = make_folders(o);
+  PartialGuard guard{folders.partial};
+
+  Recorder rec(folders.partial, source, o, hooks);
+  run::RunFlow flow(o.config, std::move(conv), &rec);
+  drive(flow, source, o, hooks, where);
 
   // Processing: close the raw files, run the pipeline on the stored legacy folder(s).
   rec.raw().close();

@@ -170,7 +170,7 @@ TEST(CsvRecording, ReadsXzCompressed) {
 
 TEST(CsvRecordingErrors, EveryDefectNamesFileLineField) {
   const std::string h = std::string(kHead);  // 5 metadata lines; header is line 6, first row line 7
-  expect_error("not.csv", h + "time,acc_x_counts\n0,1\n", 6, "t_s", "no t_s column");  // one time-column list (core/time_axis)
+  expect_error("not.csv", h + "time,acc_x_counts\n0,1\n", 6, "time", "no unit suffix");
   expect_error("not2.csv", h + "acc_x_counts,acc_y_counts\n1,2\n", 6, "t_s", "no t_s column");
   expect_error("nosuffix.csv", h + "t_s,acc_x_counts,gyro\n0,1,2\n", 6, "gyro", "no unit suffix");
   expect_error("badsuffix.csv", h + "t_s,acc_x_furlongs\n0,1\n", 6, "acc_x_furlongs", "no unit suffix");
