@@ -1,4 +1,4 @@
-#include "memsnav/io/run_session.hpp"
+#include "memsnav/app/run_session.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,10 +11,18 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/atomic_file.hpp"
-#include "memsnav/io/csv_recording.hpp"
+#include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/legacy.hpp"
+#include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/sources.hpp"
+#include "memsnav/legacy/params.hpp"
 
-namespace memsnav::io {
+namespace memsnav::app {
+
+// How long one poll of the source may wait before the loop looks at the interrupt counter again.
+constexpr std::chrono::milliseconds kPollTimeout{50};
 
 namespace fs = std::filesystem;
 
@@ -74,7 +82,7 @@ Folders make_folders(const RunSessionOptions& o) {
   if (o.out) {
     f.final_dir = *o.out;
     if (fs::exists(f.final_dir, ec) && !(fs::is_directory(f.final_dir, ec) && fs::is_empty(f.final_dir, ec)))
-      throw InputError(f.final_dir.string(), 0, "--out", "exists and is not an empty folder; choose another --out");
+      throw RequestError("out", f.final_dir.string() + " exists and is not an empty folder");
     f.partial = f.final_dir;
     f.partial += ".partial";
     fs::remove_all(f.partial, ec);  // leftover of a crashed run with the same --out
@@ -98,15 +106,25 @@ Folders make_folders(const RunSessionOptions& o) {
 
 std::int64_t to_count(double v) { return static_cast<std::int64_t>(std::llround(v)); }
 
+// The three counts channels of the report's layout: what the legacy sinks store for gathered samples.
+const Layout& counts_layout() {
+  static const Layout l{{{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_counts", Unit::counts}}};
+  return l;
+}
+
+// Writes the run folder through recording sinks: raw.csv (every frame after Start, the source's own
+// layout), the top-level legacy folder and one legacy folder per segment (gathered samples as counts).
 class Recorder : public run::RunObserver {
  public:
   Recorder(const fs::path& dir, const Source& src, const RunSessionOptions& o, const RunSessionHooks& h)
       : dir_(dir), opt_(o), hooks_(h), t0_(std::chrono::steady_clock::now()) {
-    RecordingInfo info = src.info();
-    info.extra.emplace_back("run_calibration_points", std::to_string(o.config.calibration_points));
-    if (info.profile.empty()) info.profile = o.testbed;
-    raw_.emplace(dir / "raw.csv", src.layout(), info, o.config.params.adc_bits);
-    legacy_.emplace(dir, o.config.params.adc_bits);
+    info_ = src.info();
+    info_.extra.emplace_back("run_calibration_points", std::to_string(o.config.calibration_points));
+    if (info_.profile.empty()) info_.profile = o.testbed;
+    raw_ = std::make_unique<io::CsvRecordingWriter>(dir / "raw.csv", o.config.params.adc_bits);
+    raw_->open(src.layout(), info_);
+    legacy_ = std::make_unique<io::LegacyFolderSink>(dir, o.config.params.adc_bits);
+    legacy_->open(counts_layout(), info_);
   }
 
   void on_transition(const run::Transition& t) override {
@@ -121,26 +139,32 @@ class Recorder : public run::RunObserver {
   }
   void on_frame(const Frame& f, run::State) override { raw_->write(f); }
   void on_calibrated(const run::Calibration& c) override {
-    if (calibrations_ == 0) legacy_->set_bias(c.bias);
+    if (calibrations_ == 0) legacy_->writer().set_bias(c.bias);
     ++calibrations_;
     // Segment folders are cheap and only kept when a recalibration happened.
-    auto w = std::make_unique<LegacyFolderWriter>(dir_ / ("segment-" + std::to_string(calibrations_)),
-                                                  opt_.config.params.adc_bits);
-    w->set_bias(c.bias);
+    auto w = std::make_unique<io::LegacyFolderSink>(dir_ / ("segment-" + std::to_string(calibrations_)),
+                                                    opt_.config.params.adc_bits);
+    w->open(counts_layout(), info_);
+    w->writer().set_bias(c.bias);
     segments_.push_back(std::move(w));
   }
   void on_sample(const run::GatheredSample& s) override {
     exact_ = exact_ && s.acc_x_counts == std::floor(s.acc_x_counts) && s.acc_y_counts == std::floor(s.acc_y_counts) &&
              s.gyro_counts == std::floor(s.gyro_counts);
-    const auto ax = to_count(s.acc_x_counts), ay = to_count(s.acc_y_counts), gz = to_count(s.gyro_counts);
-    legacy_->push(s.t_ns, ax, ay, gz);
-    segments_.at(s.segment)->push(s.t_ns, ax, ay, gz);
+    Frame f;
+    f.t_ns = s.t_ns;
+    f.seq = s.index;
+    f.value[0] = static_cast<double>(to_count(s.acc_x_counts));
+    f.value[1] = static_cast<double>(to_count(s.acc_y_counts));
+    f.value[2] = static_cast<double>(to_count(s.gyro_counts));
+    legacy_->write(f);
+    segments_.at(s.segment)->write(f);
     if (hooks_.progress && opt_.progress_every > 0 && (s.index + 1) % opt_.progress_every == 0) hooks_.progress(s);
   }
 
-  CsvRecordingWriter& raw() { return *raw_; }
-  LegacyFolderWriter& legacy_writer() { return *legacy_; }
-  std::vector<std::unique_ptr<LegacyFolderWriter>>& segment_writers() { return segments_; }
+  io::RecordingSink& raw() { return *raw_; }
+  io::RecordingSink& legacy_sink() { return *legacy_; }
+  std::vector<std::unique_ptr<io::LegacyFolderSink>>& segment_sinks() { return segments_; }
   nlohmann::json& log() { return log_; }
   bool exact_counts() const { return exact_; }
 
@@ -149,9 +173,10 @@ class Recorder : public run::RunObserver {
   const RunSessionOptions& opt_;
   const RunSessionHooks& hooks_;
   std::chrono::steady_clock::time_point t0_;
-  std::optional<CsvRecordingWriter> raw_;
-  std::optional<LegacyFolderWriter> legacy_;
-  std::vector<std::unique_ptr<LegacyFolderWriter>> segments_;
+  RecordingInfo info_;
+  std::unique_ptr<io::RecordingSink> raw_;
+  std::unique_ptr<io::LegacyFolderSink> legacy_;
+  std::vector<std::unique_ptr<io::LegacyFolderSink>> segments_;
   nlohmann::json log_ = nlohmann::json::array();
   std::size_t calibrations_ = 0;
   bool exact_ = true;
@@ -159,16 +184,10 @@ class Recorder : public run::RunObserver {
 
 bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 + std::fabs(a) + std::fabs(b)); }
 
-}  // namespace
-
-RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
-  const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
-  const run::ChannelMap map = run::map_channels(source.layout(), o.config.params, where);
-  const Folders folders = make_folders(o);
-  PartialGuard guard{folders.partial};
-
-  Recorder rec(folders.partial, source, o, hooks);
-  run::RunFlow flow(o.config, map, &rec);
+// Feeds the flow from the source until it stops wanting frames: Start (at once or after the delay),
+// scripted Recalibrate, Stop on the first interrupt, abort on the second. Throws when the run failed.
+void drive(run::RunFlow& flow, Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks,
+           const std::string& where) {
   flow.source_ready();
   const bool delayed = o.start_delay_s > 0.0;
   if (!delayed) flow.start();  // replay: no button, the app presses Start (docs/run.md)
@@ -191,7 +210,10 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
         if (!flow.wants_frames()) break;
       }
     }
-    if (!source.next(f)) {
+    // A short wait, so that Ctrl-C is noticed while a device has nothing to deliver.
+    const PollStatus st = source.poll(f, kPollTimeout);
+    if (st == PollStatus::timeout) continue;
+    if (st == PollStatus::end) {
       flow.source_exhausted();
       break;
     }
@@ -217,41 +239,68 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     flow.fail("fewer than 2 samples gathered");
     throw InputError(where, 0, "", "run failed: fewer than 2 samples gathered, no interval to integrate");
   }
+}
+
+}  // namespace
+
+RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks) {
+  const std::string where = source.info().device.empty() ? o.source_spec : source.info().device;
+  try {
+    o.config.params.validate();
+  } catch (const std::invalid_argument& e) {
+    throw RequestError("config.params", e.what());
+  }
+  if (!nav::make_navigator(o.config.method, o.config.nav_config()))
+    throw RequestError("method", "unknown method '" + o.config.method + "' (navigators: " + nav::navigator_list() + ")");
+  if (o.config.calibration_points == 0) throw RequestError("config.calibration_points", "must be > 0");
+  nav::ImuConverter conv = run::converter_for(source.layout(), o.config, where);
+  const Folders folders = make_folders(o);
+  PartialGuard guard{folders.partial};
+
+  Recorder rec(folders.partial, source, o, hooks);
+  run::RunFlow flow(o.config, std::move(conv), &rec);
+  drive(flow, source, o, hooks, where);
 
   // Processing: close the raw files, run the pipeline on the stored legacy folder(s).
   rec.raw().close();
-  rec.legacy_writer().close();
+  rec.legacy_sink().close();
   const run::Position pos = flow.position();
   const auto& segs = flow.segments();
   nlohmann::json legacy_json;
-  LegacyProcessOptions po;
-  po.params = o.config.params;
+  // The stored folder, processed again by the same navigator, must reproduce the streaming result.
+  const auto reprocess = [&](const fs::path& dir, const legacy::Bias& bias) {
+    ProcessRequest pr;
+    pr.dir = dir;
+    pr.out = dir;
+    pr.method = o.config.method;
+    pr.bias = bias;
+    return process(pr, o.config.params);
+  };
   bool matches = true;
   if (segs.size() == 1) {
-    po.bias = segs[0].calibration.bias;
-    const legacy::Result r = process_legacy_folder(folders.partial, folders.partial, po);
+    const ProcessResult r = reprocess(folders.partial, segs[0].calibration.bias);
     matches = close_enough(r.x_m, pos.x_m) && close_enough(r.y_m, pos.y_m) && close_enough(r.heading_deg, pos.heading_deg);
     legacy_json = {{"folder", "."}, {"x_m", r.x_m}, {"y_m", r.y_m}, {"heading_deg", r.heading_deg}, {"samples", r.samples}};
-    rec.segment_writers().clear();
+    rec.segment_sinks().clear();
     std::error_code ec;
     fs::remove_all(folders.partial / "segment-1", ec);
   } else {
     legacy_json = nlohmann::json::array();
-    auto& writers = rec.segment_writers();
+    auto& writers = rec.segment_sinks();
     for (std::size_t k = 0; k < segs.size(); ++k) {
       const fs::path sd = folders.partial / ("segment-" + std::to_string(k + 1));
       nlohmann::json sj = {{"folder", sd.filename().string()}, {"samples", segs[k].samples}};
       if (segs[k].samples >= 2) {
         writers[k]->close();
-        po.bias = segs[k].calibration.bias;
-        const legacy::Result r = process_legacy_folder(sd, sd, po);
+        const ProcessResult r = reprocess(sd, segs[k].calibration.bias);
         matches = matches && close_enough(r.x_m, segs[k].local.x_m) && close_enough(r.y_m, segs[k].local.y_m) &&
                   close_enough(r.heading_deg, segs[k].local.heading_deg);
         sj["x_m"] = r.x_m;
         sj["y_m"] = r.y_m;
         sj["heading_deg"] = r.heading_deg;
       } else {
-        writers[k].reset();  // too short for the pipeline: no folder
+        writers[k]->abort();  // too short for the pipeline: no folder
+        writers[k].reset();
         std::error_code ec;
         fs::remove_all(sd, ec);
         sj["folder"] = nullptr;
@@ -275,13 +324,17 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   for (const auto& c : source.layout().channels) chans.push_back(c.name);
   m["source"]["channels"] = chans;
   m["testbed"] = o.testbed;
+  m["method"] = o.config.method;
   m["mode"] = o.mode;
   m["seed"] = o.seed;
   m["points"] = o.config.calibration_points;
   m["samples_requested"] = o.config.samples;
   m["samples_gathered"] = flow.samples_gathered();
   m["frames"] = {{"received", flow.frames_received()}, {"before_start", flow.frames_before_start()},
-                 {"stored_raw_csv", rec.raw().rows()}};
+                 {"stored_raw_csv", rec.raw().frames()}};
+  const SourceStats ss = source.stats();
+  m["source"]["stats"] = {{"frames", ss.frames}, {"sequence_gaps", ss.sequence_gaps},
+                          {"dropped_frames", ss.dropped_frames}, {"timeouts", ss.timeouts}, {"time_gaps", ss.time_gaps}};
   const auto& p = o.config.params;
   m["params"] = {{"adc_bits", p.adc_bits}, {"vref_V", p.vref_V}, {"acc_x_sf_V_per_g", p.acc_x_sf_V_per_g},
                  {"acc_y_sf_V_per_g", p.acc_y_sf_V_per_g}, {"gyro_sf_V_per_dps", p.gyro_sf_V_per_dps},
@@ -306,14 +359,14 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
                   {"local", {{"x_m", s.local.x_m}, {"y_m", s.local.y_m}, {"heading_deg", s.local.heading_deg}}}});
   m["segments"] = sj;
   m["result"] = position_json(pos);
-  m["legacy_processing"] = {{"results", legacy_json}, {"matches_streaming", matches},
+  m["legacy_processing"] = {{"method", o.config.method}, {"results", legacy_json}, {"matches_streaming", matches},
                             {"exact_counts", rec.exact_counts()}};
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(folders.partial)) files.push_back(e.path().filename().string());
   files.push_back("run.json");
   std::sort(files.begin(), files.end());
   m["files"] = files;
-  write_file_atomic(folders.partial / "run.json", m.dump(2) + "\n");
+  io::write_file_atomic(folders.partial / "run.json", m.dump(2) + "\n");
 
   std::error_code ec;
   if (fs::exists(folders.final_dir, ec)) fs::remove(folders.final_dir, ec);  // an empty --out folder
@@ -325,4 +378,43 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   return RunOutcome{pos, folders.final_dir, std::move(m)};
 }
 
-}  // namespace memsnav::io
+RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks) {
+  if (q.mode != "tethered" && q.mode != "standalone") throw RequestError("mode", "must be tethered or standalone, got '" + q.mode + "'");
+  if (!(q.start_delay_s >= 0.0)) throw RequestError("start_delay_s", "must be >= 0");
+  if (!(q.threshold_mps2 >= 0.0)) throw RequestError("threshold_mps2", "must be >= 0");
+  if (q.source_spec.empty()) throw RequestError("source_spec", "no source given");
+  const auto tb = io::load_testbed(q.testbed);
+  RunSessionOptions o;
+  try {
+    o.config.params = legacy::params_from_testbed(tb);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(tb.source_file, 0, "", e.what());
+  }
+  o.config.params.threshold_mps2 = q.threshold_mps2;
+  o.config.calibration_points = q.points > 0 ? q.points : static_cast<std::size_t>(tb.calibration_points);
+  o.config.samples = q.samples;
+  o.config.method = q.method;
+  if (!nav::make_navigator(q.method, o.config.nav_config()))
+    throw RequestError("method", "unknown method '" + q.method + "' (navigators: " + nav::navigator_list() + ")");
+  o.source_spec = q.source_spec;
+  o.testbed = tb.name.empty() ? q.testbed : tb.name;
+  o.runs_dir = q.runs_dir;
+  o.out = q.out;
+  o.mode = q.mode;
+  o.progress_every = q.progress_every;
+  o.start_delay_s = q.start_delay_s;
+  o.recalibrate_every = q.recalibrate_every;
+  o.seed = q.seed;
+  o.version = MEMSNAV_VERSION;
+
+  io::SourceOptions so;
+  so.seed = q.seed;
+  so.adc_bits = o.config.params.adc_bits;
+  so.testbed = q.testbed;
+  so.frames_hint = q.samples > 0 ? 2 * o.config.calibration_points + q.samples : 0;
+  if (tb.sample_interval_s > 0) so.rate_hz = 1.0 / tb.sample_interval_s;
+  auto source = io::open_source(o.source_spec, so);
+  return execute_run(*source, o, hooks);
+}
+
+}  // namespace memsnav::app
