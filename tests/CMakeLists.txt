@@ -17,13 +17,18 @@ foreach(dir ${MEMSNAV_TEST_DIRS})
 endforeach()
 
 # Label `long`: the slow statistical tests (Monte Carlo, multi-seed noise fits, big Allan runs), chosen
-# by measured Release time (> ~20 s each on the 2-core CI machine). scripts/test.sh runs them once in
-# the Release pass and skips them in the sanitizer pass (ctest -LE long). A test is long when its
-# full name "Suite.Test" matches one of these regular expressions; the convention for new tests is a
-# suite or test name ending in "Long" (e.g. MonteCarloLong.ErrorGrowth), which the first pattern
-# catches without editing this list.
+# by measured time: `ctest -j2 -O log` on the 2-core machine (Release, loaded by other builds) showed the
+# whole suite at 56 s with these the slowest statistical ones (10.6 s, 3.6 s, 2.3 s; every other test
+# under 2 s apart from gnuplot and install checks). scripts/test.sh runs them once in the Release pass
+# and skips them in the sanitizer pass (ctest -LE long). A test is long when its full name
+# "Suite.Test" matches one of these regular expressions; the convention for new slow tests is a suite
+# or test name ending in "Long" (e.g. MonteCarloLong.ErrorGrowth), caught by the first pattern
+# without editing this list.
 set(MEMSNAV_LONG_TESTS
   "Long\\.|Long$"
+  "^AllanNoiseFit\\.BiasInstabilityFromFlickerApproximation$"
+  "^AllanNoiseFit\\.RecoversArwAndRrwOverSeeds$"
+  "^NoiseModel\\.AllanSlopesWhiteMinusHalfRandomWalkPlusHalf$"
 )
 memsnav_label_tests(LABEL long LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_LONG_TESTS})
 
