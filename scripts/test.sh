@@ -4,7 +4,7 @@
 #     statistical tests (Monte Carlo, multi-seed noise fits, big Allan runs), the structure check and
 #     the install check; then the Debian package is built and checked (scripts/check_package.sh);
 #  2. ASan+UBSan build, every test except the `long` ones (ctest -LE long): they exercise the same
-#     code as the short tests, only with more seeds and samples, and cost 10x more under the sanitizers.
+#     code as the short tests, only with more seeds and samples, and are the slowest under the sanitizers.
 # Usage: scripts/test.sh   (env: JOBS=N, MEMSNAV_SKIP_SANITIZE=1 to run only pass 1,
 #                           MEMSNAV_STRUCTURE_STRICT=1 to make file/function lengths fail the structure check)
 set -euo pipefail
