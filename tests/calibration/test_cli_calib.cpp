@@ -67,10 +67,10 @@ TEST(CliCalib, XsensMultiPositionStoreAndApply) {
   fs::remove_all(d);
 }
 
-TEST(CliCalib, Mpu6050TurnCheckAfterStillBias) {
+TEST(CliCalib, Mpu6050TurnCheckAfterBias) {
   const fs::path d = scratch();
   const std::string m = kData + "/mpu6050-set2/";
-  const CmdResult s = run("calib still-bias " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --store " +
+  const CmdResult s = run("calib bias " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --store " +
                     (d / "store").string() + " --serial mpu");
   ASSERT_EQ(s.rc, 0) << s.out;
   std::smatch sm;

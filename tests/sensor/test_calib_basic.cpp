@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "memsnav/calib/basic.hpp"
+#include "memsnav/calib/tumble.hpp"
+#include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/sensor/adc.hpp"
@@ -81,15 +83,14 @@ TEST(CalibBasic, NyquistReportFinding) {
 
 TEST(CalibBasic, TumbleReportTables) {
   // Table 12, accelerometer 2 X: -1 g 1.48 V, +1 g 3.48 V -> SF 1.00 V/g, B 2.48 V.
-  const auto r = calib::tumble_1g(3.48, 1.48);
-  EXPECT_NEAR(r.sf_V_per_g, 1.00, 1e-12);
-  EXPECT_NEAR(r.bias_V, 2.48, 1e-12);
-  EXPECT_NEAR(r.sf_V_per_mps2(), 1.0 / units::kStandardGravity, 1e-12);
+  const auto r = calib::tumble_axis(3.48, 1.48);
+  EXPECT_NEAR(r.scale_per_g, 1.00, 1e-12);
+  EXPECT_NEAR(r.bias, 2.48, 1e-12);
   // Table 11, accelerometer 1 X is mounted reversed: +1 g reads 1.5 V -> negative SF.
-  const auto rev = calib::tumble_1g(1.5, 3.49);
-  EXPECT_NEAR(rev.sf_V_per_g, -0.995, 1e-12);
-  EXPECT_NEAR(rev.bias_V, 2.495, 1e-12);
-  EXPECT_THROW(calib::tumble_1g(2.5, 2.5), std::invalid_argument);
+  const auto rev = calib::tumble_axis(1.5, 3.49);
+  EXPECT_NEAR(rev.scale_per_g, -0.995, 1e-12);
+  EXPECT_NEAR(rev.bias, 2.495, 1e-12);
+  EXPECT_THROW(calib::tumble_axis(2.5, 2.5), InputError);
 }
 
 TEST(CalibBasic, ReportBiasGyroFirstThenAccelerometers) {

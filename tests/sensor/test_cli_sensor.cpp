@@ -1,4 +1,5 @@
-// CLI smoke tests for `memsnav profile` and `memsnav calibrate` through the built executable.
+// CLI smoke tests for `memsnav profile` and the report's calibration steps under `memsnav calib`
+// through the built executable.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -36,7 +37,7 @@ Run run(const std::string& args) {
 
 fs::path dir() {
   static const fs::path d = [] {
-    auto p = fs::temp_directory_path() / ("memsnav_h1_cli_" + std::to_string(::getpid()));
+    auto p = fs::temp_directory_path() / ("memsnav_cli_sensor_" + std::to_string(::getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
     return p;
@@ -63,9 +64,9 @@ fs::path const_csv(const std::string& name, const std::string& channel, double v
 }  // namespace
 
 TEST(CliSensor, Help) {
-  for (const char* c : {"profile --help", "calibrate --help", "calibrate bias --help", "calibrate tumble --help",
-                        "calibrate gyro-rate --help", "calibrate rnull --help", "calibrate capacitor --help",
-                        "calibrate nyquist --help", "profile show --help"}) {
+  for (const char* c : {"profile --help", "calib --help", "calib bias --help", "calib tumble --help",
+                        "calib gyro-rate --help", "calib rnull --help", "calib capacitor --help",
+                        "calib nyquist --help", "profile show --help"}) {
     const auto r = run(c);
     EXPECT_EQ(r.rc, 0) << c << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
@@ -104,7 +105,7 @@ TEST(CliSensor, BadProfileExit2NamesFileLineField) {
 
 TEST(CliSensor, BiasGyroFirstAndStore) {
   const auto store = dir() / "store";
-  const auto r = run("calibrate bias " + still_csv().string() + " --json --store " + store.string() + " --serial u1");
+  const auto r = run("calib bias " + still_csv().string() + " --json --store " + store.string() + " --serial u1");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["channels"].size(), 3U);
@@ -123,20 +124,20 @@ TEST(CliSensor, BiasGyroFirstAndStore) {
   EXPECT_NE(text.find("still.csv"), std::string::npos);
   EXPECT_NE(text.find("gyro_z_bias_V"), std::string::npos);
   // Points beyond the recording: exit 2.
-  const auto few = run("calibrate bias " + still_csv().string() + " --points 70");
+  const auto few = run("calib bias " + still_csv().string() + " --points 70");
   EXPECT_EQ(few.rc, 2) << few.out;
 }
 
 TEST(CliSensor, BadCountsExit2NamesLineAndColumn) {
   const auto p = dir() / "badcounts.csv";
   std::ofstream(p) << "t_s,acc_x_counts,acc_y_counts,gyro_z_counts\n0,512,512,512\n0.165,512,1024,512\n";
-  const auto r = run("calibrate bias " + p.string());
+  const auto r = run("calib bias " + p.string());
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.out.find(p.string() + ":3: field 'acc_y_counts'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("above full scale"), std::string::npos) << r.out;
   const auto q = dir() / "backwards.csv";
   std::ofstream(q) << "t_s,gyro_z_counts\n0,512\n0.2,512\n0.1,512\n";
-  const auto r2 = run("calibrate tumble --plus " + q.string() + " --minus " + q.string() + " --channel gyro_z_counts");
+  const auto r2 = run("calib tumble --plus-file " + q.string() + " --minus-file " + q.string() + " --channel gyro_z_counts");
   EXPECT_EQ(r2.rc, 2);
   EXPECT_NE(r2.out.find(":4: field 't_s'"), std::string::npos) << r2.out;
 }
@@ -147,7 +148,7 @@ TEST(CliSensor, LegacyOneNumberPerLine) {
     std::ofstream f(p);
     for (int i = 0; i < 60; ++i) f << (i % 2 ? 532 : 534) << "\n";
   }
-  const auto r = run("calibrate bias " + p.string() + " --points 50 --json");
+  const auto r = run("calib bias " + p.string() + " --points 50 --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["channels"][0]["mean"].get<double>(), 533.0);
@@ -157,7 +158,7 @@ TEST(CliSensor, TumbleAndGyroRate) {
   // +1 g at 3.48 V and -1 g at 1.48 V expressed in volts directly (report Table 12).
   const auto plus = const_csv("plus.csv", "acc_x_V", 3.48);
   const auto minus = const_csv("minus.csv", "acc_x_V", 1.48);
-  auto r = run("calibrate tumble --plus " + plus.string() + " --minus " + minus.string() + " --channel acc_x_V --json");
+  auto r = run("calib tumble --plus-file " + plus.string() + " --minus-file " + minus.string() + " --channel acc_x_V --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["sf_V_per_g"].get<double>(), 1.0, 1e-12);
@@ -166,7 +167,7 @@ TEST(CliSensor, TumbleAndGyroRate) {
   // Table 13 in volts.
   const auto still = const_csv("gstill.csv", "gyro_z_V", 2.603519);
   const auto rot = const_csv("grot.csv", "gyro_z_V", 2.580146);
-  r = run("calibrate gyro-rate --still " + still.string() + " --rotating " + rot.string() +
+  r = run("calib gyro-rate --still " + still.string() + " --rotating " + rot.string() +
           " --rate-dps -2 --channel gyro_z_V --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   j = nlohmann::json::parse(r.out);
@@ -175,20 +176,20 @@ TEST(CliSensor, TumbleAndGyroRate) {
 }
 
 TEST(CliSensor, RnullCapacitorNyquist) {
-  auto r = run("calibrate rnull --null0-V 2.57 --json");
+  auto r = run("calib rnull --null0-V 2.57 --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["R_null_ohm"].get<double>(), 2.5 * 180e3 / 0.07, 1e-3);
   EXPECT_EQ(j["connect_to"], "supply");
-  r = run("calibrate capacitor --profile adxrs150 --bandwidth-hz 1 --json");
+  r = run("calib capacitor --profile adxrs150 --bandwidth-hz 1 --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NEAR(nlohmann::json::parse(r.out)["C_F"].get<double>(), 0.8842e-6, 1e-10);
-  r = run("calibrate nyquist --testbed testbed-2007");
+  r = run("calib nyquist --testbed testbed-2007");
   EXPECT_EQ(r.rc, 0) << r.out;
-  r = run("calibrate nyquist --testbed testbed-2007-initial");
+  r = run("calib nyquist --testbed testbed-2007-initial");
   EXPECT_EQ(r.rc, 1) << r.out;
   EXPECT_NE(r.out.find("EXCEEDS"), std::string::npos) << r.out;
-  r = run("calibrate nyquist --profile adxl203 --C-uF 4.7 --rate-hz 6.06");
+  r = run("calib nyquist --profile adxl203 --C-uF 4.7 --rate-hz 6.06");
   EXPECT_EQ(r.rc, 0) << r.out;
 }
 
@@ -221,7 +222,7 @@ TEST(CliSensor, TumbleRefersRatiometricResultToNominalSupply) {
     return p;
   };
   const auto plus = write("splus.csv", 3.36), minus = write("sminus.csv", 1.44);
-  const auto r = run("calibrate tumble --plus " + plus.string() + " --minus " + minus.string() + " --channel acc_y_V --json");
+  const auto r = run("calib tumble --plus-file " + plus.string() + " --minus-file " + minus.string() + " --channel acc_y_V --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["sf_V_per_g"].get<double>(), 1.0, 1e-12);

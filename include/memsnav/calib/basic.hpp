@@ -1,7 +1,8 @@
 #pragma once
 // Calibration exactly as the 2007 report does it (5.2.1, 5.3, 6.2, 6.7): bias by averaging the first N
-// still samples (gyro first, then the accelerometers), +-1 g scale factor and bias, gyro sensitivity from
-// a rate-table recording, the null-adjust resistor, the bandwidth capacitor and the Nyquist check.
+// still samples (gyro first, then the accelerometers), gyro sensitivity from a rate-table recording, the
+// null-adjust resistor, the bandwidth capacitor and the Nyquist check. The +-1 g tumble formula is
+// calib::tumble_axis (tumble.hpp), shared with the multi-axis tumble.
 // Pure functions; units in names (V, V/g, ohm, F, Hz); inputs in volts unless stated.
 #include <cstddef>
 #include <span>
@@ -55,16 +56,6 @@ ChannelBias average_channel(std::span<const Frame> frames, const Layout& layout,
 /// Throws std::invalid_argument when fewer than 2N (N) frames are available or n_points < 1.
 ReportBias report_bias(std::span<const Frame> frames, const Layout& layout, int n_points = 50,
                        bool sequential = true, const BiasChannels& channels = {}, const sensor::AdcConfig& adc = {});
-
-/// Report 5.2.1 +-1 g tumble: SF = (V+g - V-g)/2 (V/g), B = (V+g + V-g)/2 (V).
-struct TumbleResult {
-  double sf_V_per_g = 0.0;
-  double bias_V = 0.0;
-  double sf_V_per_mps2() const;
-};
-/// v_plus_g_V: mean output with the axis along +1 g (up, reading +1 g); v_minus_g_V: turned 180 deg.
-/// Throws std::invalid_argument when the two are equal (no sensitivity) or not finite.
-TumbleResult tumble_1g(double v_plus_g_V, double v_minus_g_V);
 
 /// Report 6.7.5: gyro sensitivity from a still and a rotating recording at a known rate:
 /// S = (V_rot - V_still) / rate. Returns V per (rad/s); Table 13 gives 11.687 mV/deg/s.

@@ -61,15 +61,6 @@ ReportBias report_bias(std::span<const Frame> frames, const Layout& layout, int 
   return r;
 }
 
-double TumbleResult::sf_V_per_mps2() const { return sf_V_per_g / units::kStandardGravity; }
-
-TumbleResult tumble_1g(double v_plus_g_V, double v_minus_g_V) {
-  if (!std::isfinite(v_plus_g_V) || !std::isfinite(v_minus_g_V))
-    throw std::invalid_argument("tumble_1g: voltages must be finite");
-  if (v_plus_g_V == v_minus_g_V) throw std::invalid_argument("tumble_1g: +1 g and -1 g outputs are equal (no sensitivity)");
-  return TumbleResult{(v_plus_g_V - v_minus_g_V) / 2.0, (v_plus_g_V + v_minus_g_V) / 2.0};
-}
-
 double gyro_sensitivity_V_per_radps(double v_still_V, double v_rotating_V, double rate_radps) {
   if (!std::isfinite(rate_radps) || rate_radps == 0.0)
     throw std::invalid_argument("gyro sensitivity: the table rate must be finite and non-zero");

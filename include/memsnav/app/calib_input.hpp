@@ -1,0 +1,56 @@
+#pragma once
+// Reading the recordings the calibration jobs take, in one place: the IMU formats (imu_tk .mat text,
+// the MPU6050 CSV, a generic CSV with named columns) and the test bed's own recordings (the project's
+// CSV with unit-suffixed channels, or a legacy file with one number per line). Request errors name the
+// request fields of ImuInput ("format", "acc_cols"); bad data in files stays an InputError.
+#include <string>
+#include <vector>
+
+#include "memsnav/calib/basic.hpp"
+#include "memsnav/core/sample.hpp"
+#include "memsnav/io/calib_readers.hpp"
+#include "memsnav/sensor/profile.hpp"
+
+namespace memsnav::app {
+
+/// Which IMU recording and how to read it.
+struct ImuInput {
+  std::string file;                    ///< accelerometer (or combined) recording
+  std::string gyro_file;               ///< imu_tk gyro .mat text (same timestamps); may be empty
+  std::string format = "auto";         ///< imu_tk | mpu6050 | csv | auto (.mat -> imu_tk, acc_x_g column -> mpu6050)
+  std::string t_col = "t_s";           ///< csv: time column, s
+  std::vector<std::string> acc_cols;   ///< csv: accelerometer columns x,y,z
+  std::vector<std::string> gyro_cols;  ///< csv: gyro columns x,y,z (or none)
+};
+
+/// The format `auto` resolves to for `file` (imu_tk, mpu6050 or csv); other values are returned as given.
+std::string resolve_imu_format(const std::string& format, const std::string& file);
+
+/// Reads `in` in its (resolved) format. RequestError("acc_cols") for csv without columns,
+/// RequestError("format") for an unknown format.
+io::ImuRecording read_imu(const ImuInput& in);
+
+/// A test-bed recording in memory: the project's CSV (t_s + unit-suffixed channels, '#' metadata) or
+/// a legacy file with one number per line (one channel named `legacy_channel`, counts, timed by the
+/// test bed's sample interval). Counts are checked against the ADC and flagged when saturated.
+struct ChannelRecording {
+  std::string file;
+  Layout layout;
+  std::vector<Frame> frames;
+};
+ChannelRecording read_channel_recording(const std::string& path, const sensor::TestBedConfig& tb,
+                                        const std::string& legacy_channel);
+
+/// Mean of one channel (volts in mean_V) over the first `points` frames (0 = all); InputError when the
+/// channel is missing, not a voltage, or the recording is shorter.
+calib::ChannelBias channel_mean(const ChannelRecording& rec, const std::string& channel, int points,
+                                const sensor::AdcConfig& adc);
+
+/// Mean of the measured supply (channel supply_V) over the first `points` frames (0 = all), V; NaN
+/// when the recording has no supply_V channel.
+double mean_supply_V(const ChannelRecording& rec, int points);
+
+/// "gyro_z_counts" -> "gyro_z": the channel without its unit suffix, as used in record parameter names.
+std::string axis_of(const std::string& channel);
+
+}  // namespace memsnav::app
