@@ -1,14 +1,17 @@
 // `memsnav allan FILE --channel NAME`: Allan-family deviations, confidence intervals, noise fits,
-// imu.yaml and figure. Thin: everything is in memsnav::io::run_allan and memsnav::allan.
+// imu.yaml and figure. Parses options -> app::AllanRequest -> app::allan -> prints and writes.
 #include <chrono>
 #include <fmt/format.h>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "command.hpp"
+#include "memsnav/app/allan.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/allan_io.hpp"
+#include "request_error.hpp"
 
 namespace {
 
@@ -17,19 +20,20 @@ struct AllanArgs {
   std::vector<std::string> channels;
   std::string kind = "oadev";
   std::string taus = "octave";
-  int per_decade = 0;
-  double rate_hz = 0.0;
+  std::optional<int> per_decade;
+  std::optional<double> rate_hz;
   bool integrated = false;
   bool json = false;
   std::string plot;
   std::string imu_yaml;
-  double max_gap_s = 0.0;
+  std::optional<double> max_gap_s;
   std::string time_col;
   std::string unit;
   std::size_t max_exact_m = 0;  // 0 = automatic (see allan::StreamOptions)
   bool quiet = false;
 };
 
+// "0.1,1,10" -> seconds; a token that is no number is a usage error naming --taus.
 std::vector<double> parse_tau_list(const std::string& s) {
   std::vector<double> out;
   std::stringstream ss(s);
@@ -42,45 +46,51 @@ std::vector<double> parse_tau_list(const std::string& s) {
     } catch (const std::exception&) {
       pos = 0;
     }
-    if (pos != tok.size() || !(v > 0.0) || !std::isfinite(v))
-      throw memsnav::InputError("<command line>", 0, "--taus", "'" + tok + "' is not a positive number of seconds");
+    if (pos != tok.size() || tok.empty())
+      throw CLI::ValidationError("--taus", "'" + tok + "' is not a number of seconds (or octave, all)");
     out.push_back(v);
   }
   return out;
 }
 
+const memsnav::cli::OptionNames kOptions = {
+    {"file", "file"},          {"channels", "--channel"},   {"time_column", "--time"},  {"rate_hz", "--rate"},
+    {"kind", "--kind"},        {"taus", "--taus"},          {"taus_s", "--taus"},       {"per_decade", "--per-decade"},
+    {"max_gap_s", "--max-gap-s"}, {"max_exact_m", "--max-exact-m"}, {"unit", "--unit"}};
+
 void run(const AllanArgs& a) {
   using namespace memsnav;
-  io::AllanRunOptions o;
+  app::AllanRequest o;
+  o.file = a.file;
   o.channels = a.channels;
   const auto kind = allan::parse_kind(a.kind);
-  if (!kind) throw InputError("<command line>", 0, "--kind", "unknown kind '" + a.kind + "' (oadev adev mdev hdev ohdev tdev)");
+  if (!kind) throw CLI::ValidationError("--kind", "unknown kind '" + a.kind + "' (oadev adev mdev hdev ohdev tdev)");
   o.kind = *kind;
-  if (a.per_decade > 0) {
-    o.mode = io::TauMode::per_decade;
-    o.per_decade = a.per_decade;
+  if (a.per_decade) {
+    o.taus = app::TauGrid::per_decade;
+    o.per_decade = *a.per_decade;
   } else if (a.taus == "octave") {
-    o.mode = io::TauMode::octave;
+    o.taus = app::TauGrid::octave;
   } else if (a.taus == "all") {
-    o.mode = io::TauMode::all;
+    o.taus = app::TauGrid::all;
   } else {
-    o.mode = io::TauMode::list;
+    o.taus = app::TauGrid::list;
     o.taus_s = parse_tau_list(a.taus);
   }
-  if (a.rate_hz != 0.0) o.rate_hz = a.rate_hz;
-  if (a.max_gap_s > 0.0) o.max_gap_s = a.max_gap_s;
+  o.rate_hz = a.rate_hz;
+  o.max_gap_s = a.max_gap_s;
   o.integrated = a.integrated;
   o.time_column = a.time_col;
-  o.unit_override = a.unit;
+  o.unit = a.unit;
   o.max_exact_m = a.max_exact_m;
   const auto t_start = std::chrono::steady_clock::now();
   if (!a.quiet)
-    o.progress = [t_start](std::uint64_t rows) {
+    o.progress = [t_start](const std::string&, std::uint64_t rows, std::uint64_t) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       std::cerr << fmt::format("\rallan: {:.1f} M rows read ({:.1f} s)", static_cast<double>(rows) * 1e-6, s)
                 << std::flush;
     };
-  const io::AllanRun r = io::run_allan(a.file, o);
+  const app::AllanResult r = cli::with_option_names(kOptions, [&] { return app::allan(o); });
   if (!a.quiet && r.rows >= (std::uint64_t{1} << 20)) std::cerr << "\n";
   for (const auto& n : r.notes) std::cerr << "allan: note: " << n << "\n";
   for (const auto& g : r.gaps)

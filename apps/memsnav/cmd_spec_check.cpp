@@ -11,20 +11,27 @@
 #include <vector>
 
 #include "command.hpp"
-#include "memsnav/core/error.hpp"
+#include "memsnav/app/spec_check.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/plot.hpp"
-#include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
-#include "memsnav/io/speccheck_recordings.hpp"
+#include "option_parse.hpp"
+#include "request_error.hpp"
 
 namespace {
+
+// The recordings as given on the command line ("[x=|y=]FILE", "DPS=FILE", "PIN=LOW,HIGH").
+struct RecordingArgs {
+  std::string zero_g, still, temp_sweep;
+  std::vector<std::string> plus_g, minus_g, rate_table, self_test;
+  std::optional<double> supply_V;
+};
 
 struct Opts {
   std::vector<std::string> profiles;
   std::string measurements;
   std::string testbed;
-  memsnav::io::RecordingInputs rec;
+  RecordingArgs rec;
   std::string band;
   bool json = false;
   std::string out;
@@ -74,56 +81,73 @@ void write_figure(const std::string& path, const std::vector<memsnav::speccheck:
   io::write_plot(path, p);
 }
 
+const memsnav::cli::OptionNames kOptions = {
+    {"profiles", "--profile"}, {"measurements", "--measurements"}, {"testbed", "--testbed"},
+    {"zero_g", "--zero-g"},    {"plus_g", "--plus-g"},             {"minus_g", "--minus-g"},
+    {"still", "--still"},      {"rate_table", "--rate-table"},     {"self_test", "--self-test"},
+    {"temp_sweep", "--temp-sweep"}, {"noise_band_hz", "--noise-band"}, {"supply_V", "--supply"}};
+
+std::vector<memsnav::app::OneGFile> one_g_files(const std::vector<std::string>& args, const std::string& option) {
+  using memsnav::app::OneGFile;
+  std::vector<OneGFile> out;
+  for (const auto& a : args) {
+    auto [axis, file] = memsnav::cli::split_key_option(a, option, false);
+    OneGFile f;
+    f.file = file;
+    if (axis == "x") f.axis = OneGFile::Axis::x;
+    else if (axis == "y") f.axis = OneGFile::Axis::y;
+    else if (!axis.empty()) throw CLI::ValidationError(option, "axis must be x or y, got '" + axis + "'");
+    out.push_back(f);
+  }
+  return out;
+}
+
+memsnav::app::SpecCheckRequest request(const Opts& o) {
+  using namespace memsnav;
+  app::SpecCheckRequest q;
+  q.profiles = o.profiles;
+  q.measurements = o.measurements;
+  q.testbed = o.testbed;
+  q.zero_g = o.rec.zero_g;
+  q.still = o.rec.still;
+  q.temp_sweep = o.rec.temp_sweep;
+  q.supply_V = o.rec.supply_V;
+  q.plus_g = one_g_files(o.rec.plus_g, "--plus-g");
+  q.minus_g = one_g_files(o.rec.minus_g, "--minus-g");
+  for (const auto& a : o.rec.rate_table) {
+    auto [rate, file] = cli::split_key_option(a, "--rate-table", true, "DPS=FILE");
+    std::size_t pos = 0;
+    double dps = 0.0;
+    try {
+      dps = std::stod(rate, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (rate.empty() || pos != rate.size()) throw CLI::ValidationError("--rate-table", "'" + rate + "' is not a rate in deg/s");
+    q.rate_table.push_back({dps, file});
+  }
+  for (const auto& a : o.rec.self_test) {
+    auto [pin, files] = cli::split_key_option(a, "--self-test", true, "PIN=LOWFILE,HIGHFILE");
+    const auto c = files.find(',');
+    if (c == std::string::npos) throw CLI::ValidationError("--self-test", "expected PIN=LOWFILE,HIGHFILE");
+    q.self_test.push_back({pin, files.substr(0, c), files.substr(c + 1)});
+  }
+  if (!o.band.empty()) q.noise_band_hz = cli::parse_band_option(o.band, "--noise-band");
+  q.progress = [](const std::string& msg, std::uint64_t, std::uint64_t) { std::cerr << "spec-check: " << msg << "\n"; };
+  return q;
+}
+
 void run(const Opts& o) {
   using namespace memsnav;
-  std::optional<sensor::AnalogSensorProfile> accel, gyro;
-  auto take_profile = [&](const std::string& name) {
-    const std::string type = io::profile_type(name);
-    if (type == "accelerometer") accel = io::load_profile(name);
-    else if (type == "gyroscope") gyro = io::load_profile(name);
-    else if (type == "testbed") {
-      const auto tb = io::load_testbed(name);
-      accel = tb.accelerometer;
-      gyro = tb.gyroscope;
-    } else {
-      throw InputError(name, 0, "type", "not a sensor profile or test bed: '" + type + "'");
-    }
-  };
-  speccheck::SpecMeasurements m;
-  if (!o.measurements.empty()) {
-    if (!o.testbed.empty()) throw InputError("<command line>", 0, "--testbed", "use either --measurements or --testbed");
-    const auto f = io::load_spec_measurements(o.measurements);
-    m = f.measurements;
-    // Profiles named in the file first; --profile overrides.
-    if (!f.accelerometer_profile.empty()) accel = io::load_profile(f.accelerometer_profile);
-    if (!f.gyroscope_profile.empty()) gyro = io::load_profile(f.gyroscope_profile);
-    for (const auto& p : o.profiles) take_profile(p);
-  } else {
-    if (o.testbed.empty())
-      throw InputError("<command line>", 0, "--measurements", "give --measurements FILE or --testbed NAME with recordings");
-    const auto tb = io::load_testbed(o.testbed);
-    accel = tb.accelerometer;
-    gyro = tb.gyroscope;
-    for (const auto& p : o.profiles) take_profile(p);
-    io::RecordingInputs rec = o.rec;
-    m = io::measure_from_recordings(tb, rec, [](const std::string& msg) { std::cerr << "spec-check: " << msg << "\n"; });
-  }
-  std::vector<speccheck::CheckLine> lines;
-  try {
-    lines = speccheck::evaluate(m, accel ? &*accel : nullptr, gyro ? &*gyro : nullptr);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(o.measurements.empty() ? "<recordings>" : o.measurements, 0, "", e.what());
-  }
-  const std::string text = o.json ? io::spec_to_json(lines).dump(2) + "\n" : io::format_spec_table(lines);
+  const app::SpecCheckResult r = cli::with_option_names(kOptions, [&] { return app::spec_check(request(o)); });
+  const std::string text = o.json ? io::spec_to_json(r.lines).dump(2) + "\n" : io::format_spec_table(r.lines);
   if (!o.plot.empty()) {
-    write_figure(o.plot, lines, o.measurements.empty() ? "recordings" : std::filesystem::path(o.measurements).filename().string());
+    write_figure(o.plot, r.lines, r.source);
     std::cerr << "spec-check: wrote " << o.plot << "\n";
   }
   if (!o.out.empty()) io::write_file_atomic(o.out, text);
   else std::cout << text;
-  const auto s = speccheck::summarize(lines);
-  if (lines.empty()) throw InputError("<input>", 0, "", "no measurement to check");
-  cli::set_exit_code(s.fail == 0 ? cli::kExitOk : cli::kExitFailure);
+  cli::set_exit_code(r.summary.fail == 0 ? cli::kExitOk : cli::kExitFailure);
 }
 
 const memsnav::cli::Registrar reg{"spec-check", [](CLI::App& root) {
@@ -153,10 +177,7 @@ const memsnav::cli::Registrar reg{"spec-check", [](CLI::App& root) {
   cmd->add_flag("--json", o->json, "Write JSON instead of the table");
   cmd->add_option("--plot", o->plot, "Figure (.png/.svg): every check with both limits, scaled so min/typ/max = -1/0/+1");
   cmd->add_option("--out", o->out, "Write the table/JSON to this file (atomically) instead of stdout");
-  cmd->callback([o] {
-    if (!o->band.empty()) o->rec.noise_band = memsnav::io::parse_band(o->band, "--noise-band");
-    run(*o);
-  });
+  cmd->callback([o] { run(*o); });
 }};
 
 }  // namespace

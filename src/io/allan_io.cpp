@@ -1,4 +1,4 @@
-// `memsnav allan` file side: input streaming with clock/gap handling, JSON, imu.yaml, figure.
+// `memsnav allan` file side: channel units, JSON, fit table, imu.yaml, figure (the run is app::allan).
 #include "memsnav/io/allan_io.hpp"
 
 #include <algorithm>
@@ -11,7 +11,6 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/plot.hpp"
-#include "memsnav/io/table_reader.hpp"
 
 namespace memsnav::io {
 
@@ -25,7 +24,7 @@ bool ends_with(const std::string& s, const std::string& suf) {
 }
 }  // namespace
 
-AllanUnit allan_unit(const std::string& column, const std::string& ov) {
+std::optional<AllanUnit> allan_unit(const std::string& column, const std::string& ov) {
   const auto pick = [](const std::string& u) -> std::optional<AllanUnit> {
     if (u == "dps") return AllanUnit{"deg/s", "gyro", units::deg_to_rad(1.0)};
     if (u == "radps" || u == "rad_s") return AllanUnit{"rad/s", "gyro", 1.0};
@@ -37,313 +36,11 @@ AllanUnit allan_unit(const std::string& column, const std::string& ov) {
     if (u == "mV") return AllanUnit{"mV", "other", 0.0};
     return std::nullopt;
   };
-  if (!ov.empty()) {
-    if (auto u = pick(ov)) return *u;
-    throw InputError("<command line>", 0, "--unit", "unknown unit '" + ov + "' (dps, radps, g, mg, mps2, counts, V, mV)");
-  }
+  if (!ov.empty()) return pick(ov);
   for (const char* suf : {"dps", "radps", "rad_s", "mps2", "mg", "g", "counts", "mV", "V"}) {
     if (ends_with(column, std::string("_") + suf)) return *pick(suf);
   }
   return AllanUnit{};
-}
-
-namespace {
-
-std::optional<std::size_t> find_time_column(const TableReader& r, const std::string& requested, double& scale) {
-  scale = 1.0;
-  if (!requested.empty()) {
-    if (ends_with(requested, "_ns")) scale = 1e-9;
-    return r.require_column(requested);
-  }
-  for (const char* name : {"t_s", "sec", "time", "time_s", "timestamp", "t"})
-    if (auto i = r.column_index(name)) return i;
-  if (auto i = r.column_index("t_ns")) {
-    scale = 1e-9;
-    return i;
-  }
-  return std::nullopt;
-}
-
-struct Clock {
-  bool use_time = false;
-  double tau0 = 0.0;  // initial estimate
-  double gap_s = 0.0;
-  bool bursty = false;
-  std::string source;
-};
-
-// A look at the first rows: median and mean time step.
-Clock probe_clock(const std::filesystem::path& path, std::size_t ti, double tscale, const AllanRunOptions& opt) {
-  TableReader r(path);
-  std::vector<double> row, dts;
-  double prev = 0.0;
-  bool first = true;
-  while (dts.size() < 20000 && r.next(row)) {
-    const double t = row[ti] * tscale;
-    if (!first) {
-      const double dt = t - prev;
-      if (!(dt > 0.0))
-        throw InputError(r.file(), r.line_number(), r.columns()[ti],
-                         fmt::format("time does not increase (step {:.9g} s)", dt));
-      dts.push_back(dt);
-    }
-    prev = t;
-    first = false;
-  }
-  if (dts.size() < 2) throw InputError(r.file(), 0, r.columns()[ti], "fewer than 3 rows: no sample interval");
-  double mean = 0.0;
-  for (double d : dts) mean += d;
-  mean /= static_cast<double>(dts.size());
-  std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
-  const double median = dts[dts.size() / 2];
-  Clock c;
-  c.use_time = true;
-  c.bursty = median < 0.5 * mean;
-  c.tau0 = c.bursty ? mean : median;
-  // Bursty clocks (buffered reads): a long step followed by a catch-up is delivery jitter, not lost
-  // samples (mpu6050-set2: steps up to 0.5 s, then 104-110 Hz for the next 500 samples), so only
-  // steps above 100 mean intervals count as gaps there.
-  c.gap_s = opt.max_gap_s ? *opt.max_gap_s : (c.bursty ? 100.0 * mean : opt.gap_factor * median);
-  return c;
-}
-
-std::size_t cap_factor(std::uint64_t n_phase) { return n_phase > 1 ? static_cast<std::size_t>((n_phase - 1) / 4) : 0; }
-
-// --taus all: exact per-m sums on the whole record (in memory), pooled over segments.
-std::vector<TauPoint> all_taus(const std::vector<std::vector<double>>& segs, bool integrated, Kind kind,
-                               double tau0, const std::vector<TauPoint>& octave_ref, const std::string& file,
-                               double confidence) {
-  std::vector<std::vector<double>> phase;
-  std::uint64_t ntot = 0;
-  for (const auto& s : segs) {
-    phase.push_back(integrated ? s : allan::rate_to_phase(s, tau0, s.empty() ? 0.0 : s.front()));
-    ntot += phase.back().size();
-  }
-  std::size_t top = 0;
-  for (const auto& x : phase) top = std::max(top, allan::all_factors(kind, x.size()).size());
-  const bool quadratic = kind == Kind::mdev || kind == Kind::tdev || kind == Kind::ohdev;
-  if (quadratic && static_cast<double>(ntot) * static_cast<double>(top) > 2e10)
-    throw InputError(file, 0, "", fmt::format("--taus all with {} costs N^2 ({} points): use --per-decade",
-                                              allan::kind_name(kind), ntot));
-  std::vector<double> sum(top + 1, 0.0);
-  std::vector<std::uint64_t> terms(top + 1, 0);
-  for (const auto& x : phase) {
-    const std::size_t tm = allan::all_factors(kind, x.size()).size();
-    std::vector<double> dev;
-    if (kind == Kind::oadev) dev = allan::oadev_all_taus(x, tau0);
-    for (std::size_t m = 1; m <= tm; ++m) {
-      const double d = kind == Kind::oadev ? dev[m - 1] : allan::deviation_phase(x, tau0, kind, m).value_or(0.0);
-      const auto t = allan::n_terms(kind, x.size(), m);
-      sum[m] += d * d * static_cast<double>(t);
-      terms[m] += t;
-    }
-  }
-  // Noise type and EDF: from the octave estimator's alpha (nearest octave); EDF exact for m <= 64 and at
-  // octaves, log-log interpolated in between (the EDF is smooth in m).
-  const auto alpha_at = [&](std::size_t m) {
-    int a = 0;
-    double best = 1e300;
-    for (const auto& p : octave_ref) {
-      const double d = std::fabs(std::log(static_cast<double>(p.m) / static_cast<double>(m)));
-      if (d < best) { best = d; a = p.alpha; }
-    }
-    return a;
-  };
-  const int dd = allan::kind_diff_order(kind);
-  const auto edf_at = [&](std::size_t m) {
-    return allan::edf_greenhall(alpha_at(m), dd, m, ntot, allan::kind_overlapping(kind), allan::kind_modified(kind));
-  };
-  std::vector<TauPoint> out;
-  for (std::size_t m = 1; m <= top; ++m) {
-    if (terms[m] == 0) continue;
-    TauPoint p;
-    p.m = m;
-    p.tau_s = static_cast<double>(m) * tau0;
-    p.dev = std::sqrt(sum[m] / static_cast<double>(terms[m]));
-    p.n_terms = terms[m];
-    p.alpha = alpha_at(m);
-    if (m <= 64) {
-      p.edf = edf_at(m);
-    } else {
-      std::size_t lo = 64;
-      while (lo * 2 <= m) lo *= 2;
-      const std::size_t hi = lo * 2;
-      const double el = edf_at(lo), eh = edf_at(std::min(hi, top));
-      if (lo == m || el <= 0 || eh <= 0) {
-        p.edf = edf_at(m);
-      } else {
-        const double f = std::log(static_cast<double>(m) / static_cast<double>(lo)) / std::log(2.0);
-        p.edf = std::exp(std::log(el) + f * (std::log(eh) - std::log(el)));
-      }
-    }
-    allan::chi2_bounds(p.dev, p.edf, confidence, p.lo, p.hi);
-    out.push_back(p);
-  }
-  return out;
-}
-
-}  // namespace
-
-AllanRun run_allan(const std::filesystem::path& path, const AllanRunOptions& opt) {
-  TableReader r(path);
-  AllanRun run;
-  run.file = path.string();
-  run.kind = opt.kind;
-  run.integrated = opt.integrated;
-  double tscale = 1.0;
-  const auto ti = find_time_column(r, opt.time_column, tscale);
-  std::vector<std::size_t> ci;
-  std::vector<std::string> names = opt.channels;
-  if (names.empty()) {
-    for (std::size_t i = 0; i < r.columns().size(); ++i)
-      if (!ti || i != *ti) { names.push_back(r.columns()[i]); break; }
-    if (names.empty()) throw InputError(r.file(), 0, "", "no data column");
-    if (r.columns().size() > (ti ? 2u : 1u))
-      run.notes.push_back("no --channel given: using column '" + names.front() + "'");
-  }
-  for (const auto& n : names) ci.push_back(r.require_column(n));
-
-  Clock clk;
-  if (opt.rate_hz) {
-    if (!(*opt.rate_hz > 0.0) || !std::isfinite(*opt.rate_hz))
-      throw InputError("<command line>", 0, "--rate", "must be a positive number (Hz)");
-    clk.tau0 = 1.0 / *opt.rate_hz;
-    clk.source = "--rate";
-    if (ti) run.notes.push_back("--rate given: time column '" + r.columns()[*ti] + "' ignored (no gap detection)");
-  } else if (ti) {
-    clk = probe_clock(path, *ti, tscale, opt);
-    clk.source = clk.bursty ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
-                            : "time column, mean interval within segments";
-  } else {
-    throw InputError(r.file(), 0, "", "no time column (t_s, sec, time, timestamp, t_ns): give --rate HZ or --time COL");
-  }
-  run.bursty_time = clk.bursty;
-  const bool use_time = ti.has_value() && !opt.rate_hz;
-
-  // Requested factors (the largest ones are dropped at the end when the record is too short for them).
-  std::vector<std::size_t> factors;
-  switch (opt.mode) {
-    case TauMode::octave:
-    case TauMode::all:  // the octave estimator also provides the noise type for --taus all
-      factors = allan::octave_factors(opt.kind, std::size_t{1} << 42);
-      break;
-    case TauMode::per_decade: factors = allan::decade_factors(opt.kind, std::size_t{1} << 42, opt.per_decade); break;
-    case TauMode::list:
-      for (double t : opt.taus_s) {
-        const double m = std::round(t / clk.tau0);
-        if (!(m >= 1.0)) {
-          run.notes.push_back(fmt::format("tau {:g} s is shorter than one sample ({:g} s): omitted", t, clk.tau0));
-          continue;
-        }
-        factors.push_back(static_cast<std::size_t>(m));
-      }
-      break;
-  }
-  allan::StreamOptions so;
-  so.kind = opt.kind;
-  so.tau0_s = clk.tau0;
-  so.factors = factors;
-  so.max_exact_m = opt.max_exact_m;
-  if (so.max_exact_m == 0 && ci.size() > 1 && !allan::kind_modified(opt.kind)) {
-    // Several channels share a 40 MB budget for their exact rings ((d m + 1) doubles each); larger
-    // factors use the strided (subset) estimator, which only matters for records longer than ~4 m.
-    const std::size_t d = static_cast<std::size_t>(allan::kind_diff_order(opt.kind));
-    std::size_t m = std::size_t{1} << 21;
-    while (m > 4096 && (d * m + 1) * sizeof(double) * ci.size() > (std::size_t{40} << 20)) m /= 2;
-    so.max_exact_m = m;
-  }
-  std::vector<StreamingAllan> est;
-  for (std::size_t c = 0; c < ci.size(); ++c) est.emplace_back(so);
-
-  const bool keep_all = opt.mode == TauMode::all;
-  std::vector<std::vector<std::vector<double>>> segs(ci.size(), std::vector<std::vector<double>>(1));
-  constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
-  std::vector<std::vector<double>> buf(ci.size());
-  for (auto& b : buf) b.reserve(kBlock);
-  const auto flush = [&] {
-    for (std::size_t c = 0; c < ci.size(); ++c) {
-      if (buf[c].empty()) continue;
-      if (opt.integrated) est[c].push_phase(buf[c]);
-      else est[c].push_rate(buf[c]);
-      if (keep_all) segs[c].back().insert(segs[c].back().end(), buf[c].begin(), buf[c].end());
-      buf[c].clear();
-    }
-  };
-
-  std::vector<double> row;
-  double t_prev = 0.0, seg_t0 = 0.0;
-  std::uint64_t seg_rows = 0, intervals = 0;
-  double duration = 0.0;
-  while (r.next(row)) {
-    if (use_time) {
-      const double t = row[*ti] * tscale;
-      if (seg_rows > 0 || run.rows > 0) {
-        const double dt = t - t_prev;
-        if (!(dt > 0.0))
-          throw InputError(r.file(), r.line_number(), r.columns()[*ti],
-                           fmt::format("time does not increase (step {:.9g} s after t = {:.9g} s)", dt, t_prev));
-        if (dt > clk.gap_s) {
-          flush();
-          run.gaps.push_back({t, dt, r.line_number()});
-          if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
-          for (auto& e : est) e.break_segment();
-          if (keep_all)
-            for (auto& s : segs) s.emplace_back();
-          seg_rows = 0;
-          ++run.segments;
-        }
-      }
-      if (seg_rows == 0) seg_t0 = t;
-      t_prev = t;
-    }
-    for (std::size_t c = 0; c < ci.size(); ++c) buf[c].push_back(row[ci[c]]);
-    ++seg_rows;
-    ++run.rows;
-    if (buf[0].size() >= kBlock) flush();
-    if (opt.progress && (run.rows & ((std::uint64_t{1} << 20) - 1)) == 0) opt.progress(run.rows);
-  }
-  flush();
-  if (run.rows < 2) throw InputError(r.file(), 0, names.front(), "fewer than 2 samples");
-  double tau0 = clk.tau0;
-  if (use_time) {
-    if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
-    if (intervals > 0 && duration > 0.0) tau0 = duration / static_cast<double>(intervals);
-  }
-  run.rate_hz = 1.0 / tau0;
-  run.rate_source = clk.source;
-  if (!run.gaps.empty())
-    run.notes.push_back(fmt::format("{} gap(s) in time (step > {:.6g} s): the record was split into {} segments; "
-                                    "no difference spans a gap, the sums of the segments are combined",
-                                    run.gaps.size(), clk.gap_s, run.segments));
-
-  for (std::size_t c = 0; c < ci.size(); ++c) {
-    est[c].set_tau0(tau0);
-    AllanChannelResult ch;
-    ch.name = names[c];
-    ch.unit = allan_unit(names[c], opt.unit_override);
-    ch.n = run.rows;
-    const std::uint64_t nph = est[c].phase_points();
-    auto pts = est[c].results(opt.confidence);
-    if (opt.mode == TauMode::list) {
-      for (std::size_t m : est[c].skipped()) {
-        const double t = static_cast<double>(m) * tau0;
-        ch.skipped_tau_s.push_back(t);
-        if (c == 0)
-          run.notes.push_back(fmt::format("tau {:g} s omitted: needs at least {} samples per segment, the record has {}",
-                                          t, allan::min_phase_points(opt.kind, m), nph));
-      }
-    } else {
-      const std::size_t cap = cap_factor(nph);
-      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const TauPoint& p) { return p.m > cap; }), pts.end());
-      if (pts.empty() && c == 0)
-        run.notes.push_back(fmt::format("record too short for any tau ({} samples)", run.rows));
-    }
-    if (keep_all) pts = all_taus(segs[c], opt.integrated, opt.kind, tau0, pts, r.file(), opt.confidence);
-    ch.points = std::move(pts);
-    ch.fit = allan::fit_noise(ch.points);
-    run.channels.push_back(std::move(ch));
-  }
-  return run;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -519,7 +216,7 @@ void write_imu_yaml(const std::filesystem::path& out, const AllanRun& run) {
     if (ch.unit.quantity == "accel") { an = std::max(an, n); ak = std::max(ak, k); have_a = true; }
   }
   if (!have_g && !have_a)
-    throw InputError(run.file, 0, "", "imu.yaml needs a gyro (_dps/_radps) or accelerometer (_g/_mg/_mps2) channel; use --unit");
+    throw InputError(run.file, 0, "", "imu.yaml needs a gyro (_dps/_radps) or accelerometer (_g/_mg/_mps2) channel, or a unit given for the channel");
   std::ostringstream y;
   y << "# Kalibr IMU noise model, written by memsnav allan from " << run.file << "\n"
     << "# Allan " << allan::kind_name(run.kind) << ", N at tau = 1 s (-1/2 line), K at tau = 3 s (+1/2 line), "

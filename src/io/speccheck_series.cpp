@@ -12,8 +12,6 @@
 namespace memsnav::io {
 namespace {
 
-bool is_time_column(const std::string& c) { return c == "t_s" || c == "sec" || c == "time_s"; }
-
 std::string fmt(double v, int prec) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", prec, v);
@@ -21,6 +19,40 @@ std::string fmt(double v, int prec) {
 }
 
 }  // namespace
+
+std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s) {
+  const auto ns = [](const std::string& n) { return n.size() >= 3 && n.compare(n.size() - 3, 3, "_ns") == 0; };
+  to_s = 1.0;
+  if (!requested.empty()) {
+    if (ns(requested)) to_s = 1e-9;
+    return table.require_column(requested);
+  }
+  for (const char* name : {"t_s", "sec", "time", "time_s", "timestamp", "t", "t_ns"}) {
+    if (auto i = table.column_index(name)) {
+      if (ns(name)) to_s = 1e-9;
+      return i;
+    }
+  }
+  return std::nullopt;
+}
+
+double physical_limit(const AllanUnit& unit) {
+  if (unit.quantity == "gyro" && unit.to_si > 0.0) return 1e5 / unit.to_si;
+  if (unit.quantity == "accel" && unit.to_si > 0.0) return 1e6 / unit.to_si;
+  if (unit.label == "counts") return 4294967296.0;
+  if (unit.label == "V") return 1e4;
+  if (unit.label == "mV") return 1e7;
+  return 1e100;
+}
+
+void check_physical(double v, double limit, const AllanUnit& unit, const std::string& file, std::size_t line,
+                    const std::string& field) {
+  if (std::fabs(v) <= limit) return;
+  char b[160];
+  std::snprintf(b, sizeof b, "value %.6g %s is not physical (|value| > %.6g %s): a corrupt line?", v,
+                unit.label.c_str(), limit, unit.label.c_str());
+  throw InputError(file, line, field, b);
+}
 
 std::string unit_suffix_of(const std::string& channel) {
   static const char* const known[] = {"counts", "mps2", "radps", "dps", "mg", "g", "V", "mV", "degC", "K", "C"};
@@ -44,15 +76,110 @@ Quantity quantity_of(const std::string& channel) {
   return Quantity::unknown;
 }
 
+namespace {
+
+// One pass over the table for the chosen columns (slot -> column index, nullopt = absent).
+std::vector<std::optional<Series>> read_columns(TableReader& table, const std::vector<std::optional<std::size_t>>& cols_of,
+                                                const SeriesReadOptions& options) {
+  const std::string file = table.file();
+  const auto& cols = table.columns();
+  double to_s = 1.0;
+  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
+  std::optional<int> bits = options.adc_bits;
+  if (!bits) {
+    if (auto b = table.meta("adc_bits")) bits = static_cast<int>(parse_integer(*b, file, 0, "adc_bits"));
+  }
+  struct Slot {
+    std::size_t col;
+    double limit;
+    AllanUnit unit;
+    bool counts;
+  };
+  std::vector<std::optional<Series>> out(cols_of.size());
+  std::vector<std::pair<std::size_t, Slot>> slots;  // slot index, column
+  for (std::size_t k = 0; k < cols_of.size(); ++k) {
+    if (!cols_of[k]) continue;
+    Series s;
+    s.file = file;
+    s.metadata = table.metadata();
+    s.channel = cols[*cols_of[k]];
+    if (tcol) s.time_column = cols[*tcol];
+    s.unit_suffix = options.unit.empty() ? unit_suffix_of(s.channel) : options.unit;
+    s.quantity = quantity_of(s.channel);
+    if (!options.unit.empty() && s.quantity == Quantity::unknown) s.quantity = quantity_of("x_" + options.unit);
+    const auto unit = allan_unit(s.channel, options.unit);
+    if (!unit) throw InputError(file, 0, s.channel, "unknown unit '" + options.unit + "'");
+    slots.push_back({k, Slot{*cols_of[k], physical_limit(*unit), *unit, s.unit_suffix == "counts"}});
+    out[k] = std::move(s);
+  }
+  std::vector<double> row, t_s;
+  std::vector<std::size_t> t_line;
+  std::size_t rows = 0;
+  while (table.next(row)) {
+    const std::size_t line = table.line_number();
+    for (auto& [k, sl] : slots) {
+      const double v = row[sl.col];
+      const std::string& name = out[k]->channel;
+      if (!std::isfinite(v)) throw InputError(file, line, name, "value is not a finite number");
+      check_physical(v, sl.limit, sl.unit, file, line, name);
+      if (sl.counts) {
+        if (v != std::floor(v)) throw InputError(file, line, name, "ADC counts must be integers");
+        if (v < 0.0 || (bits && v > static_cast<double>((1LL << *bits) - 1)))
+          throw InputError(file, line, name,
+                           "ADC count " + fmt(v, 0) + " outside 0.." + (bits ? std::to_string((1LL << *bits) - 1) : "inf"));
+      }
+      out[k]->values.push_back(v);
+    }
+    if (tcol) {
+      const double t = row[*tcol] * to_s;
+      if (!std::isfinite(t)) throw InputError(file, line, cols[*tcol], "time is not a finite number");
+      if (!t_s.empty() && !(t > t_s.back()))
+        throw InputError(file, line, cols[*tcol],
+                         t == t_s.back() ? "duplicated timestamp " + fmt(t, 9) + " s"
+                                         : "timestamp goes backwards (" + fmt(t, 9) + " s after " + fmt(t_s.back(), 9) +
+                                               " s)");
+      t_s.push_back(t);
+      t_line.push_back(line);
+    }
+    ++rows;
+  }
+  double rate = 0.0;
+  std::string note;
+  if (options.rate_hz) {
+    rate = *options.rate_hz;
+    note = "rate " + fmt(rate, 4) + " Hz as given";
+  } else if (t_s.empty()) {
+    if (auto r = table.meta("rate_hz")) {
+      rate = parse_double(*r, file, 0, "rate_hz");
+      if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "rate must be > 0");
+      note = "rate " + fmt(rate, 4) + " Hz from the file's '# rate_hz:' line";
+    } else if (options.default_rate_hz) {
+      rate = *options.default_rate_hz;
+      note = "rate " + fmt(rate, 4) + " Hz (no time column: nominal rate)";
+    }
+  }
+  for (auto& [k, sl] : slots) {
+    Series& s = *out[k];
+    if (rows < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
+    if (rate == 0.0 && t_s.empty())
+      throw InputError(file, 0, "",
+                       "no time column (t_s, sec, time, time_s, timestamp, t, t_ns) and no '# rate_hz:' line: "
+                       "the sample rate must be given");
+    s.rate_hz = rate;
+    s.rate_note = note;
+    s.t_s = t_s;
+    s.t_line = t_line;
+  }
+  return out;
+}
+
+}  // namespace
+
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options) {
   TableReader table(path);
-  Series s;
-  s.file = table.file();
-  s.metadata = table.metadata();
   const auto& cols = table.columns();
-  std::optional<std::size_t> tcol;
-  for (std::size_t i = 0; i < cols.size(); ++i)
-    if (is_time_column(cols[i])) tcol = i;
+  double to_s = 1.0;
+  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
   std::size_t ccol = 0;
   if (options.channel.empty()) {
     std::vector<std::size_t> cands;
@@ -61,71 +188,27 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
     if (cands.size() != 1) {
       std::string list;
       for (const auto& c : cols) list += (list.empty() ? "" : ", ") + c;
-      throw InputError(s.file, 0, "", "several channels in the file, choose one with --channel (columns: " + list + ")");
+      throw InputError(table.file(), 0, "", "several channels in the file, choose one (columns: " + list + ")");
     }
     ccol = cands[0];
   } else {
     ccol = table.require_column(options.channel);
   }
-  s.channel = cols[ccol];
-  s.unit_suffix = unit_suffix_of(s.channel);
-  s.quantity = quantity_of(s.channel);
-  const bool counts = s.unit_suffix == "counts";
-  std::optional<int> bits = options.adc_bits;
-  if (!bits) {
-    if (auto b = table.meta("adc_bits")) bits = static_cast<int>(parse_integer(*b, s.file, 0, "adc_bits"));
-  }
-  std::vector<double> row;
-  while (table.next(row)) {
-    const std::size_t line = table.line_number();
-    const double v = row[ccol];
-    if (!std::isfinite(v)) throw InputError(s.file, line, s.channel, "value is not a finite number");
-    if (counts) {
-      if (v != std::floor(v)) throw InputError(s.file, line, s.channel, "ADC counts must be integers");
-      if (v < 0.0 || (bits && v > static_cast<double>((1LL << *bits) - 1)))
-        throw InputError(s.file, line, s.channel,
-                         "ADC count " + fmt(v, 0) + " outside 0.." + (bits ? std::to_string((1LL << *bits) - 1) : "inf"));
-    }
-    if (tcol) {
-      const double t = row[*tcol];
-      if (!std::isfinite(t)) throw InputError(s.file, line, cols[*tcol], "time is not a finite number");
-      if (!s.t_s.empty() && !(t > s.t_s.back()))
-        throw InputError(s.file, line, cols[*tcol],
-                         t == s.t_s.back() ? "duplicated timestamp " + fmt(t, 9) + " s"
-                                           : "timestamp goes backwards (" + fmt(t, 9) + " s after " +
-                                                 fmt(s.t_s.back(), 9) + " s)");
-      s.t_s.push_back(t);
-    }
-    s.values.push_back(v);
-  }
-  if (s.values.size() < 2) throw InputError(s.file, 0, s.channel, "fewer than 2 samples");
+  return *read_columns(table, {ccol}, options).front();
+}
 
-  if (options.rate_hz) {
-    if (!(*options.rate_hz > 0.0) || !std::isfinite(*options.rate_hz))
-      throw InputError("<command line>", 0, "--rate", "sample rate must be a positive number of Hz");
-    s.rate_hz = *options.rate_hz;
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";
-  } else if (!s.t_s.empty()) {
-    const double span = s.t_s.back() - s.t_s.front();
-    s.rate_hz = static_cast<double>(s.t_s.size() - 1) / span;
-    std::vector<double> dt(s.t_s.size() - 1);
-    for (std::size_t i = 1; i < s.t_s.size(); ++i) dt[i - 1] = s.t_s[i] - s.t_s[i - 1];
-    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-    const double median = dt[dt.size() / 2];
-    const double mean = span / static_cast<double>(s.t_s.size() - 1);
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the mean interval " + fmt(mean * 1e3, 3) + " ms of column " +
-                  cols[*tcol];
-    if (std::fabs(median - mean) > 0.2 * mean)
-      s.rate_note += " (timestamps are bursty: median interval " + fmt(median * 1e3, 3) +
-                     " ms; samples are treated as uniformly spaced at the mean rate)";
-  } else if (auto r = table.meta("rate_hz")) {
-    s.rate_hz = parse_double(*r, s.file, 0, "rate_hz");
-    if (!(s.rate_hz > 0.0)) throw InputError(s.file, 0, "rate_hz", "rate must be > 0");
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the file's '# rate_hz:' line";
-  } else {
-    throw InputError(s.file, 0, "", "no time column (t_s/sec), no '# rate_hz:' line: give the rate with --rate HZ");
+std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& path,
+                                                   const std::vector<std::vector<std::string>>& wanted,
+                                                   const SeriesReadOptions& options) {
+  TableReader table(path);
+  std::vector<std::optional<std::size_t>> cols_of;
+  for (const auto& names : wanted) {
+    std::optional<std::size_t> c;
+    for (const auto& n : names)
+      if ((c = table.column_index(n))) break;
+    cols_of.push_back(c);
   }
-  return s;
+  return read_columns(table, cols_of, options);
 }
 
 std::optional<double> si_scale(const Series& s, const sensor::AnalogSensorProfile* sensor,

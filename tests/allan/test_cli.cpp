@@ -249,3 +249,45 @@ TEST(AllanCli, AllTausInMemory) {
   EXPECT_EQ(j["tau_s"].size(), 750u);  // m = 1 .. (N-1)/4 with N = 3001 phase points
   fs::remove_all(d);
 }
+
+TEST(AllanCli, BadCountsAndSizesAreUsageErrorsNamingTheOption) {
+  const fs::path d = tmpdir();
+  {
+    std::ofstream f(d / "y.txt");
+    for (int i = 0; i < 500; ++i) f << (i % 5) * 0.1 << '\n';
+  }
+  const std::string y = (d / "y.txt").string();
+  struct Case {
+    std::string args, option;
+  };
+  for (const Case& c : {Case{"--per-decade 0", "--per-decade"}, Case{"--per-decade -3", "--per-decade"},
+                        Case{"--max-gap-s -1", "--max-gap-s"}, Case{"--max-gap-s 0", "--max-gap-s"},
+                        Case{"--rate 0", "--rate"}, Case{"--rate -5", "--rate"}, Case{"--taus 0.1,-2", "--taus"},
+                        Case{"--taus abc", "--taus"}, Case{"--unit furlongs", "--unit"}}) {
+    const auto o = run(y + " --rate 10 " + c.args);
+    EXPECT_EQ(o.rc, 64) << c.args << ": " << err_text();
+    EXPECT_EQ(err_text().rfind(c.option + ":", 0), 0u) << c.args << ": " << err_text();
+  }
+  fs::remove_all(d);
+}
+
+TEST(AllanCli, TauNotAMultipleOfTheIntervalSaysWhatWasUsed) {
+  const fs::path d = tmpdir();
+  {
+    std::ofstream f(d / "k.txt");
+    auto eng = memsnav::sim::make_engine(4, 0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < 20000; ++i) f << g(eng) << '\n';
+  }
+  const auto o = run((d / "k.txt").string() + " --rate 1000 --taus 0.0015,0.01 --json --quiet");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out);
+  ASSERT_EQ(j["tau_s"].size(), 2u);
+  EXPECT_NEAR(j["tau_s"][0].get<double>(), 0.002, 1e-12);  // m = 2 (0.0015 s is 1.5 samples)
+  EXPECT_NEAR(j["tau_s"][1].get<double>(), 0.01, 1e-12);
+  bool said = false;
+  for (const auto& n : j["notes"]) said = said || (n.get<std::string>().find("used m = 2, tau = 0.002 s") != std::string::npos);
+  EXPECT_TRUE(said) << j["notes"].dump();
+  EXPECT_NE(err_text().find("0.0015"), std::string::npos) << err_text();
+  fs::remove_all(d);
+}

@@ -14,11 +14,12 @@
 #include <random>
 #include <string>
 
+#include "cli_run.hpp"
+#include "memsnav/app/spec_check.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
-#include "memsnav/io/speccheck_recordings.hpp"
 #include "memsnav/io/speccheck_series.hpp"
 #include "memsnav/speccheck/speccheck.hpp"
 
@@ -237,13 +238,14 @@ TEST(SpecCheckRecordings, SimulatedTestBedRecoversWhatWasPutIn) {
   write_rec(d / "rate.csv", u, 0, 0, 30.0, 1000, 6);
   write_rec(d / "sweep.csv", u, 0, 0, 0, 3000, 7, 20.0, 45.0, 0.0004, true);
   const auto tb = memsnav::io::load_testbed("testbed-2007");
-  memsnav::io::RecordingInputs in;
-  in.zero_g = (d / "zero.csv").string();
-  in.plus_g = {(d / "px.csv").string(), "y=" + (d / "py.csv").string()};  // x detected, y given
-  in.minus_g = {"x=" + (d / "mx.csv").string(), (d / "my.csv").string()};
-  in.rate_table = {"30=" + (d / "rate.csv").string()};
-  in.temp_sweep = (d / "sweep.csv").string();
-  const auto m = memsnav::io::measure_from_recordings(tb, in, nullptr);
+  using memsnav::app::OneGFile;
+  memsnav::app::SpecCheckRequest in;
+  in.zero_g = d / "zero.csv";
+  in.plus_g = {{OneGFile::Axis::detect, d / "px.csv"}, {OneGFile::Axis::y, d / "py.csv"}};  // x detected, y given
+  in.minus_g = {{OneGFile::Axis::x, d / "mx.csv"}, {OneGFile::Axis::detect, d / "my.csv"}};
+  in.rate_table = {{30.0, d / "rate.csv"}};
+  in.temp_sweep = d / "sweep.csv";
+  const auto m = memsnav::app::measure_from_recordings(tb, in);
   ASSERT_EQ(m.zero_g.size(), 2u);
   // 0 g means within their 95 % intervals (+ half an LSB of quantisation bias allowance).
   EXPECT_NEAR(m.zero_g[0].mean_V, 2.51, m.zero_g[0].conf_V + 0.0025);
@@ -291,9 +293,11 @@ TEST(SpecCheckRecordings, LowSensitivityFailsAndBadInputsAreNamed) {
   for (const auto& l : j["lines"])
     if (l["test"] == "sensitivity, scale factor (5.2.1)" && l["axis"] == "X") sf_fail = l["verdict"] == "FAIL";
   EXPECT_TRUE(sf_fail);
-  // +1 g without -1 g, and a malformed count.
-  run("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() + " --plus-g x=" + (d / "px.csv").string(), rc);
-  EXPECT_EQ(rc, 2);
+  // +1 g without -1 g (a usage error naming the missing option), and a malformed count.
+  const auto lone = memsnav::test::run_memsnav("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() +
+                                               " --plus-g x=" + (d / "px.csv").string());
+  EXPECT_EQ(lone.rc, 64);
+  EXPECT_NE(lone.out.find("--minus-g: axis x has only one of +1 g / -1 g"), std::string::npos) << lone.out;
   {
     std::ofstream f(d / "broken.csv");
     f << "t_s,acc_x_counts,acc_y_counts,gyro_z_counts\n0,512,512,512\n0.165,51x,512,512\n";

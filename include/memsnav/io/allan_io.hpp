@@ -1,10 +1,8 @@
 #pragma once
-// File side of `memsnav allan`: streams a table (plain/xz CSV, whitespace text, one number per line,
-// project recordings) through the streaming Allan estimator, detects gaps, and writes the JSON result,
-// the Kalibr-style imu.yaml and the log-log figure.
+// File side of `memsnav allan`: the result of a run (computed by app::allan) and its writers: the JSON
+// result, the human fit table, the Kalibr-style imu.yaml and the log-log figure.
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,27 +17,9 @@ struct AllanUnit {
   std::string quantity = "other";  ///< "gyro" (angular rate), "accel" (acceleration) or "other"
   double to_si = 0.0;            ///< factor to rad/s or m/s^2; 0 when there is no SI meaning (counts)
 };
-/// unit_override: one of dps, radps, g, mg, mps2, counts (else the suffix of `column` decides).
-AllanUnit allan_unit(const std::string& column, const std::string& unit_override = "");
-
-enum class TauMode { octave, per_decade, all, list };
-
-struct AllanRunOptions {
-  std::vector<std::string> channels;    ///< column names; empty = the only/first non-time column
-  std::string time_column;              ///< empty = auto (t_s, sec, time, time_s, timestamp, t; t_ns in ns)
-  std::optional<double> rate_hz;        ///< sample rate when there is no time column (overrides it)
-  bool integrated = false;              ///< samples are phase/angle (integrated) rather than rate
-  allan::Kind kind = allan::Kind::oadev;
-  TauMode mode = TauMode::octave;
-  int per_decade = 10;
-  std::vector<double> taus_s;           ///< TauMode::list, seconds
-  std::optional<double> max_gap_s;      ///< a time step above this is a gap (default: see docs)
-  double gap_factor = 3.0;              ///< regular clocks: gap when dt > gap_factor * median dt
-  std::size_t max_exact_m = 0;  // 0 = automatic (see allan::StreamOptions)
-  std::string unit_override;
-  double confidence = allan::kOneSigmaConfidence;  // 1 sigma, as Stable32 computes its "0.683"
-  std::function<void(std::uint64_t rows)> progress;  ///< called every 2^20 rows
-};
+/// Unit of a column from its name's suffix, or from `unit_override` when given (one of dps, radps,
+/// g, mg, mps2, counts, V, mV). An override that names no known unit gives nullopt.
+std::optional<AllanUnit> allan_unit(const std::string& column, const std::string& unit_override = "");
 
 struct AllanGap {
   double t_s = 0.0;   ///< time of the sample after the gap
@@ -69,10 +49,6 @@ struct AllanRun {
   std::vector<std::string> notes;  ///< messages for the user (skipped taus, rounding, ...)
   std::vector<AllanChannelResult> channels;
 };
-
-/// Reads `path` once (plus a short look at the first rows for the clock) and computes the deviations.
-/// Throws InputError for bad input (missing column, non-monotonic/duplicated time, non-finite values).
-AllanRun run_allan(const std::filesystem::path& path, const AllanRunOptions& opt);
 
 /// {"channel", "unit", "kind", "rate_hz", "n", "tau_s", "adev", "adev_lo", "adev_hi", "n_terms",
 ///  "alpha", "edf", "exact", "fit", "gaps", "skipped_tau_s"} as one JSON text.

@@ -9,9 +9,27 @@
 #include <string>
 #include <vector>
 
+#include "memsnav/io/allan_io.hpp"
+#include "memsnav/io/table_reader.hpp"
 #include "memsnav/sensor/profile.hpp"
 
 namespace memsnav::io {
+
+/// The time column of a table: `requested` when given (InputError listing the columns when absent),
+/// else the first of t_s, sec, time, time_s, timestamp, t, t_ns present. to_s receives the factor to
+/// seconds (1e-9 for a name ending in "_ns", else 1). nullopt when there is none. allan, psd and
+/// spec-check all use this list, so a file one of them reads is read by the others.
+std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s);
+
+/// Largest magnitude a sample of a channel in `unit` can physically have, in the channel's unit:
+/// 1e5 rad/s for angular rates, 1e6 m/s^2 for accelerations (1e5 g), 2^32 for counts, 1e4 V for
+/// voltages, 1e100 for unknown units (keeps squared sums of any length finite). A larger finite value
+/// (e.g. 1e308 from a corrupt line) is refused rather than turned into inf by the estimators.
+double physical_limit(const AllanUnit& unit);
+/// InputError(file, line, field, ...) when |v| > limit (values are finite here: the table reader
+/// refuses NaN/inf).
+void check_physical(double v, double limit, const AllanUnit& unit, const std::string& file, std::size_t line,
+                    const std::string& field);
 
 enum class Quantity { acceleration, angular_rate, temperature, voltage, unknown };
 
@@ -19,6 +37,9 @@ struct SeriesReadOptions {
   std::string channel;             ///< column name; empty = the only non-time column
   std::optional<double> rate_hz;   ///< overrides the rate from timestamps/metadata, Hz
   std::optional<int> adc_bits;     ///< for the counts range check (0 .. 2^bits - 1)
+  std::string time_column;         ///< empty = find_time_column's list
+  std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
+  std::optional<double> default_rate_hz;  ///< Hz, used when there is neither a time column nor '# rate_hz:'
 };
 
 struct Series {
@@ -28,15 +49,25 @@ struct Series {
   Quantity quantity = Quantity::unknown;
   std::vector<double> values;      ///< as in the file (unit of the suffix)
   std::vector<double> t_s;         ///< timestamps, s (empty when the file has none)
+  std::vector<std::size_t> t_line; ///< file line of each timestamp (for gap messages)
+  std::string time_column;         ///< column the timestamps came from ("" when none)
   double rate_hz = 0.0;            ///< sample rate used, Hz
   std::string rate_note;           ///< how the rate was found (and whether timestamps are bursty)
   std::vector<std::pair<std::string, std::string>> metadata;  ///< '#' key: value lines
 };
 
-/// Read one channel. Errors (InputError naming file, line, field): unknown channel (lists the
-/// columns), non-finite values, timestamps not strictly increasing, counts out of range or not
-/// integral, no rate (no time column, no "# rate_hz:", no rate_hz option), fewer than 2 rows.
+/// Read one channel into memory. Errors (InputError naming file, line, field): unknown channel (lists
+/// the columns), non-finite or unphysical values (physical_limit), timestamps not strictly increasing,
+/// counts out of range or not integral, fewer than 2 rows. The rate is not decided here (see
+/// app::psd): rate_hz stays 0 unless options.rate_hz or a "# rate_hz:" line gives it.
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options);
+
+/// Several channels of one file in one pass (the file is opened once). wanted[k]: candidate column
+/// names for slot k, the first present is read; the slot is nullopt when none is. options.channel is
+/// not used. Same checks as read_series.
+std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& path,
+                                                   const std::vector<std::vector<std::string>>& wanted,
+                                                   const SeriesReadOptions& options);
 
 /// Quantity implied by a channel name: acc_* or _g/_mg/_mps2 -> acceleration, gyro_*_{dps,radps,counts}
 /// or _dps/_radps -> angular rate, *temp* -> temperature, else from the suffix.

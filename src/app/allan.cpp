@@ -1,0 +1,361 @@
+// The `allan` job: request checks, clock and gap policy, tau grid, memory budget, streaming the file
+// through allan::StreamingAllan, and the per-channel fits. Formats and writers are in io/allan_io.
+#include "memsnav/app/allan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "clock.hpp"
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/speccheck_series.hpp"
+#include "memsnav/io/table_reader.hpp"
+
+namespace memsnav::app {
+
+using allan::Kind;
+using allan::StreamingAllan;
+using allan::TauPoint;
+using io::AllanRun;
+
+namespace {
+
+void check_request(const AllanRequest& q) {
+  if (q.file.empty()) throw RequestError("file", "no input file");
+  if (q.rate_hz && (!(*q.rate_hz > 0.0) || !std::isfinite(*q.rate_hz)))
+    throw RequestError("rate_hz", "must be a positive number (Hz)");
+  if (q.taus == TauGrid::per_decade && (q.per_decade < 1 || q.per_decade > 1000))
+    throw RequestError("per_decade", fmt::format("must be 1..1000 averaging times per decade, got {}", q.per_decade));
+  if (q.taus == TauGrid::list) {
+    if (q.taus_s.empty()) throw RequestError("taus_s", "no averaging time given");
+    for (double t : q.taus_s)
+      if (!(t > 0.0) || !std::isfinite(t))
+        throw RequestError("taus_s", fmt::format("{:g} is not a positive number of seconds", t));
+  }
+  if (q.max_gap_s && (!(*q.max_gap_s > 0.0) || !std::isfinite(*q.max_gap_s)))
+    throw RequestError("max_gap_s", fmt::format("must be a positive number of seconds, got {:g}", *q.max_gap_s));
+  if (!(q.gap_factor > 1.0) || !std::isfinite(q.gap_factor))
+    throw RequestError("gap_factor", "must be a number > 1");
+  if (!(q.confidence > 0.0 && q.confidence < 1.0)) throw RequestError("confidence", "must be in (0, 1)");
+  if (!q.unit.empty() && !io::allan_unit("", q.unit))
+    throw RequestError("unit", "unknown unit '" + q.unit + "' (dps, radps, g, mg, mps2, counts, V, mV)");
+}
+
+struct Clock {
+  double tau0 = 0.0;  // initial estimate
+  double gap_s = 0.0;
+  bool bursty = false;
+  std::string source;
+};
+
+// A look at the first rows: median and mean time step.
+Clock probe_clock(const std::filesystem::path& path, std::size_t ti, double tscale, const AllanRequest& q) {
+  io::TableReader r(path);
+  std::vector<double> row, dts;
+  double prev = 0.0;
+  bool first = true;
+  while (dts.size() < detail::kClockProbeSteps && r.next(row)) {
+    const double t = row[ti] * tscale;
+    if (!first) {
+      const double dt = t - prev;
+      if (!(dt > 0.0))
+        throw InputError(r.file(), r.line_number(), r.columns()[ti],
+                         fmt::format("time does not increase (step {:.9g} s)", dt));
+      dts.push_back(dt);
+    }
+    prev = t;
+    first = false;
+  }
+  if (dts.size() < 2) throw InputError(r.file(), 0, r.columns()[ti], "fewer than 3 rows: no sample interval");
+  const detail::ClockRule rule = detail::clock_rule(dts, q.max_gap_s, q.gap_factor);
+  Clock c;
+  c.bursty = rule.bursty;
+  c.tau0 = rule.tau0_s;
+  c.gap_s = rule.gap_s;
+  return c;
+}
+
+std::size_t cap_factor(std::uint64_t n_phase) { return n_phase > 1 ? static_cast<std::size_t>((n_phase - 1) / 4) : 0; }
+
+// TauGrid::all: exact per-m sums on the whole record (in memory), pooled over segments.
+std::vector<TauPoint> all_taus(const std::vector<std::vector<double>>& segs, bool integrated, Kind kind,
+                               double tau0, const std::vector<TauPoint>& octave_ref, double confidence) {
+  std::vector<std::vector<double>> phase;
+  std::uint64_t ntot = 0;
+  for (const auto& s : segs) {
+    phase.push_back(integrated ? s : allan::rate_to_phase(s, tau0, s.empty() ? 0.0 : s.front()));
+    ntot += phase.back().size();
+  }
+  std::size_t top = 0;
+  for (const auto& x : phase) top = std::max(top, allan::all_factors(kind, x.size()).size());
+  const bool quadratic = kind == Kind::mdev || kind == Kind::tdev || kind == Kind::ohdev;
+  if (quadratic && static_cast<double>(ntot) * static_cast<double>(top) > 2e10)
+    throw RequestError("taus", fmt::format("every tau ('all') with {} costs N^2 ({} points): use a per-decade grid",
+                                           allan::kind_name(kind), ntot));
+  std::vector<double> sum(top + 1, 0.0);
+  std::vector<std::uint64_t> terms(top + 1, 0);
+  for (const auto& x : phase) {
+    const std::size_t tm = allan::all_factors(kind, x.size()).size();
+    std::vector<double> dev;
+    if (kind == Kind::oadev) dev = allan::oadev_all_taus(x, tau0);
+    for (std::size_t m = 1; m <= tm; ++m) {
+      const double d = kind == Kind::oadev ? dev[m - 1] : allan::deviation_phase(x, tau0, kind, m).value_or(0.0);
+      const auto t = allan::n_terms(kind, x.size(), m);
+      sum[m] += d * d * static_cast<double>(t);
+      terms[m] += t;
+    }
+  }
+  // Noise type and EDF: from the octave estimator's alpha (nearest octave); EDF exact for m <= 64 and at
+  // octaves, log-log interpolated in between (the EDF is smooth in m).
+  const auto alpha_at = [&](std::size_t m) {
+    int a = 0;
+    double best = 1e300;
+    for (const auto& p : octave_ref) {
+      const double d = std::fabs(std::log(static_cast<double>(p.m) / static_cast<double>(m)));
+      if (d < best) { best = d; a = p.alpha; }
+    }
+    return a;
+  };
+  const int dd = allan::kind_diff_order(kind);
+  const auto edf_at = [&](std::size_t m) {
+    return allan::edf_greenhall(alpha_at(m), dd, m, ntot, allan::kind_overlapping(kind), allan::kind_modified(kind));
+  };
+  std::vector<TauPoint> out;
+  for (std::size_t m = 1; m <= top; ++m) {
+    if (terms[m] == 0) continue;
+    TauPoint p;
+    p.m = m;
+    p.tau_s = static_cast<double>(m) * tau0;
+    p.dev = std::sqrt(sum[m] / static_cast<double>(terms[m]));
+    p.n_terms = terms[m];
+    p.alpha = alpha_at(m);
+    if (m <= 64) {
+      p.edf = edf_at(m);
+    } else {
+      std::size_t lo = 64;
+      while (lo * 2 <= m) lo *= 2;
+      const std::size_t hi = lo * 2;
+      const double el = edf_at(lo), eh = edf_at(std::min(hi, top));
+      if (lo == m || el <= 0 || eh <= 0) {
+        p.edf = edf_at(m);
+      } else {
+        const double f = std::log(static_cast<double>(m) / static_cast<double>(lo)) / std::log(2.0);
+        p.edf = std::exp(std::log(el) + f * (std::log(eh) - std::log(el)));
+      }
+    }
+    allan::chi2_bounds(p.dev, p.edf, confidence, p.lo, p.hi);
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Averaging factors of the request's grid (the largest are dropped at the end when the record is too
+// short for them). A listed tau that is not a whole number of sample intervals is rounded to the
+// nearest one, and a note says so.
+std::vector<std::size_t> tau_factors(const AllanRequest& q, double tau0, std::vector<std::string>& notes) {
+  std::vector<std::size_t> factors;
+  switch (q.taus) {
+    case TauGrid::octave:
+    case TauGrid::all:  // the octave estimator also provides the noise type for every-tau runs
+      factors = allan::octave_factors(q.kind, std::size_t{1} << 42);
+      break;
+    case TauGrid::per_decade: factors = allan::decade_factors(q.kind, std::size_t{1} << 42, q.per_decade); break;
+    case TauGrid::list:
+      for (double t : q.taus_s) {
+        const double m = std::round(t / tau0);
+        if (!(m >= 1.0)) {
+          notes.push_back(fmt::format("tau {:g} s is shorter than one sample ({:g} s): omitted", t, tau0));
+          continue;
+        }
+        // 0.1 % tolerance: timestamps give tau0 only to the clock's jitter.
+        if (std::fabs(m * tau0 - t) > 1e-3 * t)
+          notes.push_back(fmt::format("tau {:g} s is not a whole number of sample intervals ({:g} s): used m = {:g}, "
+                                      "tau = {:g} s",
+                                      t, tau0, m, m * tau0));
+        if (std::find(factors.begin(), factors.end(), static_cast<std::size_t>(m)) != factors.end())
+          notes.push_back(fmt::format("tau {:g} s gives the same m = {:g} as an earlier tau: computed once", t, m));
+        factors.push_back(static_cast<std::size_t>(m));
+      }
+      break;
+  }
+  return factors;
+}
+
+// Several channels share a 40 MB budget for their exact rings ((d m + 1) doubles each); larger factors
+// use the strided (subset) estimator, which only matters for records longer than ~4 m.
+std::size_t exact_budget_m(const AllanRequest& q, std::size_t channels) {
+  if (q.max_exact_m != 0 || channels <= 1 || allan::kind_modified(q.kind)) return q.max_exact_m;
+  const std::size_t d = static_cast<std::size_t>(allan::kind_diff_order(q.kind));
+  std::size_t m = std::size_t{1} << 21;
+  while (m > 4096 && (d * m + 1) * sizeof(double) * channels > (std::size_t{40} << 20)) m /= 2;
+  return m;
+}
+
+// The sample clock: the request's rate, the time column (probed), or the file's '# rate_hz:' line.
+Clock decide_clock(const io::TableReader& r, std::optional<std::size_t> ti, double tscale, const AllanRequest& q,
+                   std::vector<std::string>& notes) {
+  Clock clk;
+  if (q.rate_hz) {
+    clk.tau0 = 1.0 / *q.rate_hz;
+    clk.source = "rate as given";
+    if (ti) notes.push_back("sample rate given: time column '" + r.columns()[*ti] + "' ignored (no gap detection)");
+  } else if (ti) {
+    clk = probe_clock(q.file, *ti, tscale, q);
+    clk.source = clk.bursty ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
+                            : "time column, mean interval within segments";
+  } else if (auto meta = r.meta("rate_hz")) {
+    // The project's recordings without a time column carry their rate as metadata (psd reads it too).
+    double hz = 0.0;
+    try {
+      hz = std::stod(*meta);
+    } catch (const std::exception&) {
+      hz = 0.0;
+    }
+    if (!(hz > 0.0) || !std::isfinite(hz)) throw InputError(r.file(), 0, "rate_hz", "rate must be a positive number (Hz)");
+    clk.tau0 = 1.0 / hz;
+    clk.source = "the file's '# rate_hz:' line";
+  } else {
+    throw InputError(r.file(), 0, "",
+                     "no time column (t_s, sec, time, time_s, timestamp, t, t_ns) and no '# rate_hz:' line: "
+                     "the sample rate or the time column must be given");
+  }
+  return clk;
+}
+
+}  // namespace
+
+AllanResult allan(const AllanRequest& q) {
+  check_request(q);
+  io::TableReader r(q.file);
+  AllanRun run;
+  run.file = q.file.string();
+  run.kind = q.kind;
+  run.integrated = q.integrated;
+  double tscale = 1.0;
+  const auto ti = io::find_time_column(r, q.time_column, tscale);
+  std::vector<std::size_t> ci;
+  std::vector<std::string> names = q.channels;
+  if (names.empty()) {
+    for (std::size_t i = 0; i < r.columns().size(); ++i)
+      if (!ti || i != *ti) { names.push_back(r.columns()[i]); break; }
+    if (names.empty()) throw InputError(r.file(), 0, "", "no data column");
+    if (r.columns().size() > (ti ? 2u : 1u))
+      run.notes.push_back("no channel named: using column '" + names.front() + "'");
+  }
+  for (const auto& n : names) ci.push_back(r.require_column(n));
+  std::vector<io::AllanUnit> unit;
+  std::vector<double> limit;
+  for (const auto& n : names) {
+    unit.push_back(*io::allan_unit(n, q.unit));
+    // Integrated input is an angle/phase: only the unit-free bound applies.
+    limit.push_back(q.integrated ? io::physical_limit(io::AllanUnit{}) : io::physical_limit(unit.back()));
+  }
+
+  const Clock clk = decide_clock(r, ti, tscale, q, run.notes);
+  run.bursty_time = clk.bursty;
+  const bool use_time = ti.has_value() && !q.rate_hz;
+
+  allan::StreamOptions so;
+  so.kind = q.kind;
+  so.tau0_s = clk.tau0;
+  so.factors = tau_factors(q, clk.tau0, run.notes);
+  so.max_exact_m = exact_budget_m(q, ci.size());
+  std::vector<StreamingAllan> est;
+  for (std::size_t c = 0; c < ci.size(); ++c) est.emplace_back(so);
+
+  const bool keep_all = q.taus == TauGrid::all;
+  std::vector<std::vector<std::vector<double>>> segs(ci.size(), std::vector<std::vector<double>>(1));
+  constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
+  std::vector<std::vector<double>> buf(ci.size());
+  for (auto& b : buf) b.reserve(kBlock);
+  const auto flush = [&] {
+    for (std::size_t c = 0; c < ci.size(); ++c) {
+      if (buf[c].empty()) continue;
+      if (q.integrated) est[c].push_phase(buf[c]);
+      else est[c].push_rate(buf[c]);
+      if (keep_all) segs[c].back().insert(segs[c].back().end(), buf[c].begin(), buf[c].end());
+      buf[c].clear();
+    }
+  };
+
+  std::vector<double> row;
+  double t_prev = 0.0, seg_t0 = 0.0;
+  std::uint64_t seg_rows = 0, intervals = 0;
+  double duration = 0.0;
+  while (r.next(row)) {
+    if (use_time) {
+      const double t = row[*ti] * tscale;
+      if (seg_rows > 0 || run.rows > 0) {
+        const double dt = t - t_prev;
+        if (!(dt > 0.0))
+          throw InputError(r.file(), r.line_number(), r.columns()[*ti],
+                           fmt::format("time does not increase (step {:.9g} s after t = {:.9g} s)", dt, t_prev));
+        if (dt > clk.gap_s) {
+          flush();
+          run.gaps.push_back({t, dt, r.line_number()});
+          if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
+          for (auto& e : est) e.break_segment();
+          if (keep_all)
+            for (auto& s : segs) s.emplace_back();
+          seg_rows = 0;
+          ++run.segments;
+        }
+      }
+      if (seg_rows == 0) seg_t0 = t;
+      t_prev = t;
+    }
+    for (std::size_t c = 0; c < ci.size(); ++c) {
+      const double v = row[ci[c]];
+      if (!(std::fabs(v) <= limit[c])) io::check_physical(v, limit[c], unit[c], r.file(), r.line_number(), names[c]);
+      buf[c].push_back(v);
+    }
+    ++seg_rows;
+    ++run.rows;
+    if (buf[0].size() >= kBlock) flush();
+    if (q.progress && (run.rows & ((std::uint64_t{1} << 20) - 1)) == 0) q.progress("rows", run.rows, 0);
+  }
+  flush();
+  if (run.rows < 2) throw InputError(r.file(), 0, names.front(), "fewer than 2 samples");
+  double tau0 = clk.tau0;
+  if (use_time) {
+    if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
+    if (intervals > 0 && duration > 0.0) tau0 = duration / static_cast<double>(intervals);
+  }
+  run.rate_hz = 1.0 / tau0;
+  run.rate_source = clk.source;
+  if (!run.gaps.empty())
+    run.notes.push_back(fmt::format("{} gap(s) in time (step > {:.6g} s): the record was split into {} segments; "
+                                    "no difference spans a gap, the sums of the segments are combined",
+                                    run.gaps.size(), clk.gap_s, run.segments));
+
+  for (std::size_t c = 0; c < ci.size(); ++c) {
+    est[c].set_tau0(tau0);
+    io::AllanChannelResult ch;
+    ch.name = names[c];
+    ch.unit = unit[c];
+    ch.n = run.rows;
+    const std::uint64_t nph = est[c].phase_points();
+    auto pts = est[c].results(q.confidence);
+    if (q.taus == TauGrid::list) {
+      for (std::size_t m : est[c].skipped()) {
+        const double t = static_cast<double>(m) * tau0;
+        ch.skipped_tau_s.push_back(t);
+        if (c == 0)
+          run.notes.push_back(fmt::format("tau {:g} s omitted: needs at least {} samples per segment, the record has {}",
+                                          t, allan::min_phase_points(q.kind, m), nph));
+      }
+    } else {
+      const std::size_t cap = cap_factor(nph);
+      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const TauPoint& p) { return p.m > cap; }), pts.end());
+      if (pts.empty() && c == 0)
+        run.notes.push_back(fmt::format("record too short for any tau ({} samples)", run.rows));
+    }
+    if (keep_all) pts = all_taus(segs[c], q.integrated, q.kind, tau0, pts, q.confidence);
+    ch.points = std::move(pts);
+    ch.fit = allan::fit_noise(ch.points);
+    run.channels.push_back(std::move(ch));
+  }
+  return run;
+}
+
+}  // namespace memsnav::app
