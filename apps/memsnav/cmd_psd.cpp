@@ -132,7 +132,7 @@ void run(const Opts& o) {
   const auto& nd = r.density;
   const auto& wo = r.welch;
   const bool si = r.si;
-  const bool acc = r.quantity == io::Quantity::acceleration;
+  const bool acc = r.quantity == Quantity::acceleration;
   const double dk = r.display_factor;
   const std::string& du = r.display_unit;
   const std::string& si_u = r.si_unit;

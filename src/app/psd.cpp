@@ -43,11 +43,11 @@ PsdResult psd(const PsdRequest& q) {
   if (!q.profile.empty()) {
     if (io::profile_type(q.profile) == "testbed") {
       const auto tb = io::load_testbed(q.profile);
-      const auto qty = io::quantity_of(q.channel);
-      if (qty != io::Quantity::acceleration && qty != io::Quantity::angular_rate)
+      const auto qty = channel_quantity(q.channel, unit_from_channel_name(q.channel).value_or(Unit::unitless));
+      if (qty != Quantity::acceleration && qty != Quantity::angular_rate)
         throw RequestError("channel", "with a test bed, name an acc_* or gyro_* channel so its sensor is known (got '" +
                                           q.channel + "')");
-      const bool acc = qty == io::Quantity::acceleration;
+      const bool acc = qty == Quantity::acceleration;
       r.sensor = acc ? tb.accelerometer : tb.gyroscope;
       adc = tb.adc;
       so.adc_bits = tb.adc.bits;
@@ -78,8 +78,8 @@ PsdResult psd(const PsdRequest& q) {
     r.notes.push_back(fmt::format("gap: {:.6g} s without samples before t = {:.6f} s (line {}): no segment spans it",
                                   g.dt_s, g.t_s, g.line));
   const std::optional<double> k = io::si_scale(s, r.sensor ? &*r.sensor : nullptr, adc, r.conversion);
-  const bool acc = s.quantity == io::Quantity::acceleration;
-  const bool gyro = s.quantity == io::Quantity::angular_rate;
+  const bool acc = s.quantity == Quantity::acceleration;
+  const bool gyro = s.quantity == Quantity::angular_rate;
   std::vector<double> x(s.values.size());
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = s.values[i] * k.value_or(1.0);
 

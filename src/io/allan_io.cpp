@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/sample.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/plot.hpp"
@@ -18,29 +19,20 @@ using allan::Kind;
 using allan::StreamingAllan;
 using allan::TauPoint;
 
-namespace {
-bool ends_with(const std::string& s, const std::string& suf) {
-  return s.size() >= suf.size() && s.compare(s.size() - suf.size(), suf.size(), suf) == 0;
-}
-}  // namespace
-
 std::optional<AllanUnit> allan_unit(const std::string& column, const std::string& ov) {
-  const auto pick = [](const std::string& u) -> std::optional<AllanUnit> {
-    if (u == "dps") return AllanUnit{"deg/s", "gyro", units::deg_to_rad(1.0)};
-    if (u == "radps" || u == "rad_s") return AllanUnit{"rad/s", "gyro", 1.0};
-    if (u == "g") return AllanUnit{"g", "accel", units::kStandardGravity};
-    if (u == "mg") return AllanUnit{"mg", "accel", units::mg_to_mps2(1.0)};
-    if (u == "mps2") return AllanUnit{"m/s^2", "accel", 1.0};
-    if (u == "counts") return AllanUnit{"counts", "other", 0.0};
-    if (u == "V") return AllanUnit{"V", "other", 0.0};
-    if (u == "mV") return AllanUnit{"mV", "other", 0.0};
-    return std::nullopt;
-  };
-  if (!ov.empty()) return pick(ov);
-  for (const char* suf : {"dps", "radps", "rad_s", "mps2", "mg", "g", "counts", "mV", "V"}) {
-    if (ends_with(column, std::string("_") + suf)) return *pick(suf);
+  // The one unit parser (core/sample.hpp); this only adds the Allan tables' view of it.
+  const std::optional<Unit> u = ov.empty() ? unit_from_channel_name(column) : unit_from_string(ov);
+  if (!u) {
+    if (!ov.empty()) return std::nullopt;
+    return AllanUnit{};
   }
-  return AllanUnit{};
+  const UnitInfo info = unit_info(*u);
+  AllanUnit a;
+  a.label = info.unit == Unit::unitless ? "units" : std::string(info.label);
+  if (info.physical && info.quantity == Quantity::angular_rate) a.quantity = "gyro";
+  if (info.physical && info.quantity == Quantity::acceleration) a.quantity = "accel";
+  a.to_si = a.quantity == "other" ? 0.0 : info.si_factor;
+  return a;
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/parse.hpp"
 #include "memsnav/io/table_reader.hpp"
@@ -21,19 +22,14 @@ std::string fmt(double v, int prec) {
 }  // namespace
 
 std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s) {
-  const auto ns = [](const std::string& n) { return n.size() >= 3 && n.compare(n.size() - 3, 3, "_ns") == 0; };
   to_s = 1.0;
-  if (!requested.empty()) {
-    if (ns(requested)) to_s = 1e-9;
-    return table.require_column(requested);
+  const auto tc = memsnav::find_time_column(table.columns(), requested);
+  if (!tc) {
+    if (!requested.empty()) return table.require_column(requested);  // throws, listing the columns
+    return std::nullopt;
   }
-  for (const char* name : {"t_s", "sec", "time", "time_s", "timestamp", "t", "t_ns"}) {
-    if (auto i = table.column_index(name)) {
-      if (ns(name)) to_s = 1e-9;
-      return i;
-    }
-  }
-  return std::nullopt;
+  to_s = tc->ns_per_unit / 1e9;  // exactly 1 for seconds
+  return tc->index;
 }
 
 double physical_limit(const AllanUnit& unit) {
@@ -52,28 +48,6 @@ void check_physical(double v, double limit, const AllanUnit& unit, const std::st
   std::snprintf(b, sizeof b, "value %.6g %s is not physical (|value| > %.6g %s): a corrupt line?", v,
                 unit.label.c_str(), limit, unit.label.c_str());
   throw InputError(file, line, field, b);
-}
-
-std::string unit_suffix_of(const std::string& channel) {
-  static const char* const known[] = {"counts", "mps2", "radps", "dps", "mg", "g", "V", "mV", "degC", "K", "C"};
-  const auto p = channel.rfind('_');
-  if (p == std::string::npos) return "";
-  const std::string suf = channel.substr(p + 1);
-  for (const char* k : known)
-    if (suf == k) return suf;
-  return "";
-}
-
-Quantity quantity_of(const std::string& channel) {
-  const std::string suf = unit_suffix_of(channel);
-  if (channel.find("temp") != std::string::npos || suf == "degC" || suf == "K" || suf == "C")
-    return Quantity::temperature;
-  if (suf == "g" || suf == "mg" || suf == "mps2") return Quantity::acceleration;
-  if (suf == "dps" || suf == "radps") return Quantity::angular_rate;
-  if (channel.rfind("acc", 0) == 0) return Quantity::acceleration;
-  if (channel.rfind("gyro", 0) == 0) return Quantity::angular_rate;
-  if (suf == "V" || suf == "mV") return Quantity::voltage;
-  return Quantity::unknown;
 }
 
 namespace {
@@ -104,11 +78,13 @@ std::vector<std::optional<Series>> read_columns(TableReader& table, const std::v
     s.metadata = table.metadata();
     s.channel = cols[*cols_of[k]];
     if (tcol) s.time_column = cols[*tcol];
-    s.unit_suffix = options.unit.empty() ? unit_suffix_of(s.channel) : options.unit;
-    s.quantity = quantity_of(s.channel);
-    if (!options.unit.empty() && s.quantity == Quantity::unknown) s.quantity = quantity_of("x_" + options.unit);
+    const std::optional<Unit> u =
+        options.unit.empty() ? unit_from_channel_name(s.channel) : unit_from_string(options.unit);
+    if (!u && !options.unit.empty()) throw InputError(file, 0, s.channel, "unknown unit '" + options.unit + "'");
+    s.unit = u.value_or(Unit::unitless);
+    s.unit_suffix = std::string(unit_suffix(s.unit));
+    s.quantity = channel_quantity(s.channel, s.unit);
     const auto unit = allan_unit(s.channel, options.unit);
-    if (!unit) throw InputError(file, 0, s.channel, "unknown unit '" + options.unit + "'");
     slots.push_back({k, Slot{*cols_of[k], physical_limit(*unit), *unit, s.unit_suffix == "counts"}});
     out[k] = std::move(s);
   }
@@ -213,34 +189,24 @@ std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& 
 
 std::optional<double> si_scale(const Series& s, const sensor::AnalogSensorProfile* sensor,
                                const std::optional<sensor::AdcConfig>& adc, std::string& why) {
-  const std::string& u = s.unit_suffix;
-  if (u == "mps2" || u == "radps") {
-    why = "channel already in SI";
-    return 1.0;
-  }
-  if (u == "g") {
-    why = "g -> m/s^2 (x 9.80665)";
-    return units::g_to_mps2(1.0);
-  }
-  if (u == "mg") {
-    why = "mg -> m/s^2";
-    return units::mg_to_mps2(1.0);
-  }
-  if (u == "dps") {
-    why = "deg/s -> rad/s";
-    return units::dps_to_radps(1.0);
+  const UnitInfo info = unit_info(s.unit);
+  if (info.physical && (info.quantity == Quantity::acceleration || info.quantity == Quantity::angular_rate)) {
+    if (info.si_factor == 1.0) why = "channel already in SI";
+    else if (s.unit == Unit::g) why = "g -> m/s^2 (x 9.80665)";
+    else why = std::string(info.label) + " -> " + std::string(info.si_label);
+    return info.si_factor;
   }
   double v_per_unit = 0.0;
-  if (u == "counts") {
+  if (s.unit == Unit::counts) {
     if (!adc) {
       why = "counts: no test-bed profile, spectrum left in counts^2/Hz";
       return std::nullopt;
     }
     v_per_unit = adc->volts_per_count();
     why = "counts -> V (x " + fmt(v_per_unit * 1e3, 4) + " mV/count, " + std::to_string(adc->bits) + "-bit ADC)";
-  } else if (u == "V" || u == "mV") {
-    v_per_unit = u == "V" ? 1.0 : 1e-3;
-    why = u;
+  } else if (s.unit == Unit::V || s.unit == Unit::mV) {
+    v_per_unit = info.si_factor;
+    why = std::string(info.label);
   } else {
     why = "unit of channel unknown: spectrum left in (file unit)^2/Hz";
     return std::nullopt;

@@ -38,7 +38,7 @@ struct PsdRequest {
 struct PsdResult {
   std::string file, channel;
   std::string unit_suffix;                   ///< "g", "dps", "counts", ... ("" when none)
-  io::Quantity quantity = io::Quantity::unknown;
+  Quantity quantity = Quantity::unknown;        ///< channel_quantity of the channel
   double rate_hz = 0.0;                      ///< Hz
   std::string rate_note;                     ///< how the rate was found
   std::size_t samples = 0;                   ///< samples in the spectrum (all segments)

@@ -11,14 +11,14 @@
 
 namespace memsnav::io {
 
-/// Channel unit read from the column-name suffix (_dps, _radps, _g, _mg, _mps2, _counts, ...).
+/// A channel's unit as the Allan tables use it (from the core unit table, unit_info).
 struct AllanUnit {
   std::string label = "units";   ///< e.g. "deg/s"
   std::string quantity = "other";  ///< "gyro" (angular rate), "accel" (acceleration) or "other"
   double to_si = 0.0;            ///< factor to rad/s or m/s^2; 0 when there is no SI meaning (counts)
 };
-/// Unit of a column from its name's suffix, or from `unit_override` when given (one of dps, radps,
-/// g, mg, mps2, counts, V, mV). An override that names no known unit gives nullopt.
+/// Unit of a column from its name (unit_from_channel_name), or from `unit_override` when given
+/// (unit_from_string: dps, radps, g, mg, mps2, counts, V, mV, ...). An unknown override gives nullopt.
 std::optional<AllanUnit> allan_unit(const std::string& column, const std::string& unit_override = "");
 
 struct AllanGap {

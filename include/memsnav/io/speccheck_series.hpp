@@ -9,16 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "memsnav/core/sample.hpp"
 #include "memsnav/io/allan_io.hpp"
 #include "memsnav/io/table_reader.hpp"
 #include "memsnav/sensor/profile.hpp"
 
 namespace memsnav::io {
 
-/// The time column of a table: `requested` when given (InputError listing the columns when absent),
-/// else the first of t_s, sec, time, time_s, timestamp, t, t_ns present. to_s receives the factor to
-/// seconds (1e-9 for a name ending in "_ns", else 1). nullopt when there is none. allan, psd and
-/// spec-check all use this list, so a file one of them reads is read by the others.
+/// The time column of a table by the one list (core find_time_column, kTimeColumns): `requested` when
+/// given (InputError listing the columns when absent), else the first accepted name present. to_s
+/// receives the factor to seconds from the column's unit (1 for seconds, 1e-9 for t_ns). nullopt when
+/// there is none.
 std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s);
 
 /// Largest magnitude a sample of a channel in `unit` can physically have, in the channel's unit:
@@ -30,8 +31,6 @@ double physical_limit(const AllanUnit& unit);
 /// refuses NaN/inf).
 void check_physical(double v, double limit, const AllanUnit& unit, const std::string& file, std::size_t line,
                     const std::string& field);
-
-enum class Quantity { acceleration, angular_rate, temperature, voltage, unknown };
 
 struct SeriesReadOptions {
   std::string channel;             ///< column name; empty = the only non-time column
@@ -45,8 +44,9 @@ struct SeriesReadOptions {
 struct Series {
   std::string file;
   std::string channel;             ///< column read
-  std::string unit_suffix;         ///< "g", "dps", "counts", "V", ... ("" when none)
-  Quantity quantity = Quantity::unknown;
+  Unit unit = Unit::unitless;      ///< from the name (unit_from_channel_name) or SeriesReadOptions::unit
+  std::string unit_suffix;         ///< unit_suffix(unit): "g", "dps", "counts", "V", ... ("" when none)
+  Quantity quantity = Quantity::unknown;  ///< channel_quantity(channel, unit)
   std::vector<double> values;      ///< as in the file (unit of the suffix)
   std::vector<double> t_s;         ///< timestamps, s (empty when the file has none)
   std::vector<std::size_t> t_line; ///< file line of each timestamp (for gap messages)
@@ -68,12 +68,6 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
 std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& path,
                                                    const std::vector<std::vector<std::string>>& wanted,
                                                    const SeriesReadOptions& options);
-
-/// Quantity implied by a channel name: acc_* or _g/_mg/_mps2 -> acceleration, gyro_*_{dps,radps,counts}
-/// or _dps/_radps -> angular rate, *temp* -> temperature, else from the suffix.
-Quantity quantity_of(const std::string& channel);
-/// Unit suffix of a channel name (text after the last '_' when it is a known unit), else "".
-std::string unit_suffix_of(const std::string& channel);
 
 /// Scale from the file's unit to SI (m/s^2 or rad/s) for a series. _counts: volts per count from adc,
 /// then 1/sensitivity; _V: 1/sensitivity (needs `sensor`). Returns nullopt when no SI scale is known
