@@ -9,8 +9,10 @@
 #include "clock.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
+#include "memsnav/io/channels.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
+#include "memsnav/io/sources.hpp"
 #include "memsnav/io/speccheck_series.hpp"
 #include "memsnav/spectral/welch.hpp"
 
@@ -53,25 +55,80 @@ class Recordings {
   }
 
  private:
+  // One open_source per file: the layout says which channels it has, one stream reads them all.
   std::vector<std::optional<Volts>> read(const std::filesystem::path& file) const {
-    std::vector<std::vector<std::string>> wanted;
-    for (const char* b : kBase) wanted.push_back({std::string(b) + "_counts", std::string(b) + "_V"});
-    io::SeriesReadOptions so;
+    io::SourceOptions so;
     so.adc_bits = tb_.adc.bits;
-    so.default_rate_hz = 1.0 / tb_.sample_interval_s;  // without a time column: the test bed's nominal interval
-    auto set = io::read_series_set(file, wanted, so);
-    std::vector<std::optional<Volts>> out(kSlots);
+    // Without a time column: the file's '# rate_hz:' line, else the test bed's nominal interval.
+    const double nominal_hz = 1.0 / tb_.sample_interval_s;
+    so.table_rate_hz = nominal_hz;
+    std::unique_ptr<Source> src = io::open_source(file.string(), so);
+    const Layout& lay = src->layout();
+    io::ChannelSelection sel;
+    std::vector<std::size_t> slot_of;
+    std::vector<bool> is_counts;
     for (std::size_t k = 0; k < kSlots; ++k) {
-      if (!set[k]) continue;
-      const io::Series& s = *set[k];
+      for (const char* suf : {"_counts", "_V"}) {
+        const std::string name = std::string(kBase[k]) + suf;
+        if (!lay.find(name)) continue;
+        sel.channels.push_back(name);
+        slot_of.push_back(k);
+        is_counts.push_back(std::string(suf) == "_counts");
+        break;
+      }
+    }
+    std::vector<std::optional<Volts>> out(kSlots);
+    if (sel.channels.empty()) return out;
+    const bool from_time_column = src->info().time_source.rfind("column", 0) == 0;
+    const double meta_hz = src->info().rate_hz;
+    io::ChannelStream stream(std::move(src), sel);
+    io::ChannelColumns all, block;
+    all.values.resize(sel.channels.size());
+    while (stream.next_block(block)) {
+      const std::size_t base = all.rows();
+      all.t_ns.insert(all.t_ns.end(), block.t_ns.begin(), block.t_ns.end());
+      all.line.insert(all.line.end(), block.line.begin(), block.line.end());
+      for (std::size_t c = 0; c < sel.channels.size(); ++c)
+        all.values[c].insert(all.values[c].end(), block.values[c].begin(), block.values[c].end());
+      for (std::size_t g : block.gap_before) all.gap_before.push_back(base + g);
+    }
+    const std::string fname = stream.source().position().file;
+    if (all.rows() < 2) throw InputError(fname, 0, sel.channels.front(), "fewer than 2 samples");
+    // Pieces between gaps, and the rate: mean interval within the pieces (or the nominal rate).
+    detail::Pieces pieces;
+    std::size_t begin = 0;
+    for (std::size_t g : all.gap_before) {
+      pieces.ranges.push_back({begin, g});
+      pieces.gaps.push_back({1e-9 * static_cast<double>(all.t_ns[g]),
+                             1e-9 * static_cast<double>(all.t_ns[g] - all.t_ns[g - 1]), all.line[g]});
+      begin = g;
+    }
+    pieces.ranges.push_back({begin, all.rows()});
+    if (from_time_column) {
+      std::int64_t span = 0;
+      std::size_t intervals = 0;
+      for (const auto& [b, e] : pieces.ranges)
+        if (e - b > 1) { span += all.t_ns[e - 1] - all.t_ns[b]; intervals += e - b - 1; }
+      if (intervals == 0 || span <= 0) throw InputError(fname, 0, "t_s", "no two consecutive samples without a gap");
+      pieces.rate_hz = static_cast<double>(intervals) / (1e-9 * static_cast<double>(span));
+    } else {
+      pieces.rate_hz = meta_hz > 0.0 ? meta_hz : nominal_hz;
+    }
+    for (std::size_t c = 0; c < sel.channels.size(); ++c) {
       Volts v;
-      v.file = s.file;
-      v.counts = s.unit_suffix == "counts";
-      v.pieces = detail::cut_at_gaps(s, std::nullopt);
+      v.file = fname;
+      v.counts = is_counts[c];
+      v.pieces = pieces;
       const double scale = v.counts ? tb_.adc.volts_per_count() : 1.0;
-      v.v.reserve(s.values.size());
-      for (double x : s.values) v.v.push_back(x * scale);
-      out[k] = std::move(v);
+      const double limit = io::physical_limit(*io::allan_unit(sel.channels[c]));
+      v.v.reserve(all.rows());
+      for (std::size_t i = 0; i < all.rows(); ++i) {
+        const double x = all.values[c][i];
+        if (!(std::fabs(x) <= limit))
+          io::check_physical(x, limit, *io::allan_unit(sel.channels[c]), fname, all.line[i], sel.channels[c]);
+        v.v.push_back(x * scale);
+      }
+      out[slot_of[c]] = std::move(v);
     }
     return out;
   }
