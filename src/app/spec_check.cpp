@@ -62,7 +62,8 @@ class Recordings {
     // Without a time column: the file's '# rate_hz:' line, else the test bed's nominal interval.
     const double nominal_hz = 1.0 / tb_.sample_interval_s;
     so.table_rate_hz = nominal_hz;
-    std::unique_ptr<Source> src = io::open_source(file.string(), so);
+    // "csv:" names the format (test-bed recordings are CSV tables): no sniffing of the file first.
+    std::unique_ptr<Source> src = io::open_source("csv:" + file.string(), so);
     const Layout& lay = src->layout();
     io::ChannelSelection sel;
     std::vector<std::size_t> slot_of;

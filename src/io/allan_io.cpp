@@ -257,7 +257,7 @@ void write_allan_plot(const std::filesystem::path& out, const AllanRun& run) {
       l.x.push_back(p.tau_s);
       l.y.push_back(p.dev);
     }
-    // error bars thinned for --taus all so the figure stays readable
+    // error bars thinned for every-tau runs so the figure stays readable
     const std::size_t step = dense ? ch.points.size() / 60 : 1;
     for (std::size_t i = 0; i < ch.points.size(); i += std::max<std::size_t>(step, 1)) {
       const auto& p = ch.points[i];
