@@ -8,6 +8,7 @@
 
 #include "clock.hpp"
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/speccheck_series.hpp"
 #include "memsnav/io/table_reader.hpp"
 
@@ -48,13 +49,19 @@ struct Clock {
   std::string source;
 };
 
+// Rows read ahead to judge the clock, processed afterwards (the file is read once).
+struct Held {
+  std::vector<double> row;
+  std::size_t line = 0;
+};
+
 // A look at the first rows: median and mean time step.
-Clock probe_clock(const std::filesystem::path& path, std::size_t ti, double tscale, const AllanRequest& q) {
-  io::TableReader r(path);
+Clock probe_clock(io::TableReader& r, std::size_t ti, double tscale, const AllanRequest& q, std::vector<Held>& held) {
   std::vector<double> row, dts;
   double prev = 0.0;
   bool first = true;
   while (dts.size() < detail::kClockProbeSteps && r.next(row)) {
+    held.push_back({row, r.line_number()});
     const double t = row[ti] * tscale;
     if (!first) {
       const double dt = t - prev;
@@ -192,15 +199,15 @@ std::size_t exact_budget_m(const AllanRequest& q, std::size_t channels) {
 }
 
 // The sample clock: the request's rate, the time column (probed), or the file's '# rate_hz:' line.
-Clock decide_clock(const io::TableReader& r, std::optional<std::size_t> ti, double tscale, const AllanRequest& q,
-                   std::vector<std::string>& notes) {
+Clock decide_clock(io::TableReader& r, std::optional<std::size_t> ti, double tscale, const AllanRequest& q,
+                   std::vector<std::string>& notes, std::vector<Held>& held) {
   Clock clk;
   if (q.rate_hz) {
     clk.tau0 = 1.0 / *q.rate_hz;
     clk.source = "rate as given";
     if (ti) notes.push_back("sample rate given: time column '" + r.columns()[*ti] + "' ignored (no gap detection)");
   } else if (ti) {
-    clk = probe_clock(q.file, *ti, tscale, q);
+    clk = probe_clock(r, *ti, tscale, q, held);
     clk.source = clk.bursty ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
                             : "time column, mean interval within segments";
   } else if (auto meta = r.meta("rate_hz")) {
@@ -216,7 +223,7 @@ Clock decide_clock(const io::TableReader& r, std::optional<std::size_t> ti, doub
     clk.source = "the file's '# rate_hz:' line";
   } else {
     throw InputError(r.file(), 0, "",
-                     "no time column (t_s, sec, time, time_s, timestamp, t, t_ns) and no '# rate_hz:' line: "
+                     "no time column (" + time_column_names() + ") and no '# rate_hz:' line: "
                      "the sample rate or the time column must be given");
   }
   return clk;
@@ -251,7 +258,8 @@ AllanResult allan(const AllanRequest& q) {
     limit.push_back(q.integrated ? io::physical_limit(io::AllanUnit{}) : io::physical_limit(unit.back()));
   }
 
-  const Clock clk = decide_clock(r, ti, tscale, q, run.notes);
+  std::vector<Held> held;
+  const Clock clk = decide_clock(r, ti, tscale, q, run.notes, held);
   run.bursty_time = clk.bursty;
   const bool use_time = ti.has_value() && !q.rate_hz;
 
@@ -279,20 +287,32 @@ AllanResult allan(const AllanRequest& q) {
   };
 
   std::vector<double> row;
+  std::size_t line = 0, next_held = 0;
+  const auto next_row = [&] {
+    if (next_held < held.size()) {
+      row.swap(held[next_held].row);
+      line = held[next_held++].line;
+      if (next_held == held.size()) std::vector<Held>().swap(held);
+      return true;
+    }
+    if (!r.next(row)) return false;
+    line = r.line_number();
+    return true;
+  };
   double t_prev = 0.0, seg_t0 = 0.0;
   std::uint64_t seg_rows = 0, intervals = 0;
   double duration = 0.0;
-  while (r.next(row)) {
+  while (next_row()) {
     if (use_time) {
       const double t = row[*ti] * tscale;
       if (seg_rows > 0 || run.rows > 0) {
         const double dt = t - t_prev;
         if (!(dt > 0.0))
-          throw InputError(r.file(), r.line_number(), r.columns()[*ti],
+          throw InputError(r.file(), line, r.columns()[*ti],
                            fmt::format("time does not increase (step {:.9g} s after t = {:.9g} s)", dt, t_prev));
         if (dt > clk.gap_s) {
           flush();
-          run.gaps.push_back({t, dt, r.line_number()});
+          run.gaps.push_back({t, dt, line});
           if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
           for (auto& e : est) e.break_segment();
           if (keep_all)
@@ -306,7 +326,7 @@ AllanResult allan(const AllanRequest& q) {
     }
     for (std::size_t c = 0; c < ci.size(); ++c) {
       const double v = row[ci[c]];
-      if (!(std::fabs(v) <= limit[c])) io::check_physical(v, limit[c], unit[c], r.file(), r.line_number(), names[c]);
+      if (!(std::fabs(v) <= limit[c])) io::check_physical(v, limit[c], unit[c], r.file(), line, names[c]);
       buf[c].push_back(v);
     }
     ++seg_rows;

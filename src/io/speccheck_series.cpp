@@ -139,7 +139,7 @@ std::vector<std::optional<Series>> read_columns(TableReader& table, const std::v
     if (rows < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
     if (rate == 0.0 && t_s.empty())
       throw InputError(file, 0, "",
-                       "no time column (t_s, sec, time, time_s, timestamp, t, t_ns) and no '# rate_hz:' line: "
+                       "no time column (" + time_column_names() + ") and no '# rate_hz:' line: "
                        "the sample rate must be given");
     s.rate_hz = rate;
     s.rate_note = note;
