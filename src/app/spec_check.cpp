@@ -215,6 +215,41 @@ void check_request(const SpecCheckRequest& q) {
   }
 }
 
+// Tempcos of every channel of the temperature sweep against the gyro's TEMP channel.
+void add_tempcos(Recordings& rec, const std::filesystem::path& sweep, const sensor::TestBedConfig& tb,
+                 speccheck::SpecMeasurements& m) {
+  const std::string acc_dev = "accelerometer", gyro_dev = "gyroscope";
+  const Volts* tv = rec.get(sweep, kGyroTemp, true);
+  if (!tb.gyroscope.temperature_sensor)
+    throw InputError(tb.source_file, 0, "temperature_sensor", "the gyro profile has no temperature sensor scale");
+  const auto& ts = *tb.gyroscope.temperature_sensor;
+  std::vector<double> T(tv->v.size());
+  double tlo = 1e300, thi = -1e300;
+  for (std::size_t i = 0; i < T.size(); ++i) {
+    T[i] = ts.T_ref_K + (tv->v[i] - ts.V_at_ref) / ts.scale_V_per_K;
+    tlo = std::min(tlo, T[i]);
+    thi = std::max(thi, T[i]);
+  }
+  if (thi - tlo < 1.0)
+    throw InputError(tv->file, 0, "gyro_temp_counts",
+                     "temperature varies by only " + fmt(thi - tlo, 2) + " K: a tempco needs a sweep of >= 1 K");
+  for (const Ch& ch : kNoiseChannels) {
+    const Volts* v = rec.get(sweep, ch.slot, false);
+    if (!v) continue;
+    const auto fit = speccheck::fit_line(T, v->v);
+    speccheck::TempcoMeasurement t;
+    t.device = ch.acc ? acc_dev : gyro_dev;
+    t.axis = ch.axis;
+    t.kind = ch.acc ? sensor::SensorKind::accelerometer : sensor::SensorKind::gyroscope;
+    t.slope_V_per_K = fit.slope;
+    t.conf_V_per_K = fit.slope_half_width_95;
+    t.T_lo_K = tlo;
+    t.T_hi_K = thi;
+    t.source = v->file;
+    m.tempco.push_back(t);
+  }
+  }
+
 }  // namespace
 
 speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig& tb, const SpecCheckRequest& in) {
@@ -344,35 +379,7 @@ speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig&
   }
 
   if (!in.temp_sweep.empty()) {
-    const Volts* tv = rec.get(in.temp_sweep, kGyroTemp, true);
-    if (!tb.gyroscope.temperature_sensor)
-      throw InputError(tb.source_file, 0, "temperature_sensor", "the gyro profile has no temperature sensor scale");
-    const auto& ts = *tb.gyroscope.temperature_sensor;
-    std::vector<double> T(tv->v.size());
-    double tlo = 1e300, thi = -1e300;
-    for (std::size_t i = 0; i < T.size(); ++i) {
-      T[i] = ts.T_ref_K + (tv->v[i] - ts.V_at_ref) / ts.scale_V_per_K;
-      tlo = std::min(tlo, T[i]);
-      thi = std::max(thi, T[i]);
-    }
-    if (thi - tlo < 1.0)
-      throw InputError(tv->file, 0, "gyro_temp_counts",
-                       "temperature varies by only " + fmt(thi - tlo, 2) + " K: a tempco needs a sweep of >= 1 K");
-    for (const Ch& ch : kNoiseChannels) {
-      const Volts* v = rec.get(in.temp_sweep, ch.slot, false);
-      if (!v) continue;
-      const auto fit = speccheck::fit_line(T, v->v);
-      speccheck::TempcoMeasurement t;
-      t.device = ch.acc ? acc_dev : gyro_dev;
-      t.axis = ch.axis;
-      t.kind = ch.acc ? sensor::SensorKind::accelerometer : sensor::SensorKind::gyroscope;
-      t.slope_V_per_K = fit.slope;
-      t.conf_V_per_K = fit.slope_half_width_95;
-      t.T_lo_K = tlo;
-      t.T_hi_K = thi;
-      t.source = v->file;
-      m.tempco.push_back(t);
-    }
+    add_tempcos(rec, in.temp_sweep, tb, m);
     note("temperature sweep: " + in.temp_sweep.string());
   }
   return m;
