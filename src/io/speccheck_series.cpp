@@ -129,9 +129,6 @@ std::vector<std::optional<Series>> read_columns(TableReader& table, const std::v
       rate = parse_double(*r, file, 0, "rate_hz");
       if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "rate must be > 0");
       note = "rate " + fmt(rate, 4) + " Hz from the file's '# rate_hz:' line";
-    } else if (options.default_rate_hz) {
-      rate = *options.default_rate_hz;
-      note = "rate " + fmt(rate, 4) + " Hz (no time column: nominal rate)";
     }
   }
   for (auto& [k, sl] : slots) {
@@ -171,20 +168,6 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
     ccol = table.require_column(options.channel);
   }
   return *read_columns(table, {ccol}, options).front();
-}
-
-std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& path,
-                                                   const std::vector<std::vector<std::string>>& wanted,
-                                                   const SeriesReadOptions& options) {
-  TableReader table(path);
-  std::vector<std::optional<std::size_t>> cols_of;
-  for (const auto& names : wanted) {
-    std::optional<std::size_t> c;
-    for (const auto& n : names)
-      if ((c = table.column_index(n))) break;
-    cols_of.push_back(c);
-  }
-  return read_columns(table, cols_of, options);
 }
 
 std::optional<double> si_scale(const Series& s, const sensor::AnalogSensorProfile* sensor,

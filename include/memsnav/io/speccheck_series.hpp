@@ -38,7 +38,6 @@ struct SeriesReadOptions {
   std::optional<int> adc_bits;     ///< for the counts range check (0 .. 2^bits - 1)
   std::string time_column;         ///< empty = find_time_column's list
   std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
-  std::optional<double> default_rate_hz;  ///< Hz, used when there is neither a time column nor '# rate_hz:'
 };
 
 struct Series {
@@ -61,13 +60,6 @@ struct Series {
 /// counts out of range or not integral, fewer than 2 rows. The rate is not decided here (see
 /// app::psd): rate_hz stays 0 unless options.rate_hz or a "# rate_hz:" line gives it.
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options);
-
-/// Several channels of one file in one pass (the file is opened once). wanted[k]: candidate column
-/// names for slot k, the first present is read; the slot is nullopt when none is. options.channel is
-/// not used. Same checks as read_series.
-std::vector<std::optional<Series>> read_series_set(const std::filesystem::path& path,
-                                                   const std::vector<std::vector<std::string>>& wanted,
-                                                   const SeriesReadOptions& options);
 
 /// Scale from the file's unit to SI (m/s^2 or rad/s) for a series. _counts: volts per count from adc,
 /// then 1/sensitivity; _V: 1/sensitivity (needs `sensor`). Returns nullopt when no SI scale is known
