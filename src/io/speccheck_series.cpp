@@ -5,14 +5,13 @@
 #include <cstdio>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/parse.hpp"
 #include "memsnav/io/table_reader.hpp"
 
 namespace memsnav::io {
 namespace {
-
-bool is_time_column(const std::string& c) { return c == "t_s" || c == "sec" || c == "time_s"; }
 
 std::string fmt(double v, int prec) {
   char b[64];
@@ -22,37 +21,138 @@ std::string fmt(double v, int prec) {
 
 }  // namespace
 
-std::string unit_suffix_of(const std::string& channel) {
-  static const char* const known[] = {"counts", "mps2", "radps", "dps", "mg", "g", "V", "mV", "degC", "K", "C"};
-  const auto p = channel.rfind('_');
-  if (p == std::string::npos) return "";
-  const std::string suf = channel.substr(p + 1);
-  for (const char* k : known)
-    if (suf == k) return suf;
-  return "";
+std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s) {
+  to_s = 1.0;
+  const auto tc = memsnav::find_time_column(table.columns(), requested);
+  if (!tc) {
+    if (!requested.empty()) return table.require_column(requested);  // throws, listing the columns
+    return std::nullopt;
+  }
+  to_s = tc->ns_per_unit / 1e9;  // exactly 1 for seconds
+  return tc->index;
 }
 
-Quantity quantity_of(const std::string& channel) {
-  const std::string suf = unit_suffix_of(channel);
-  if (channel.find("temp") != std::string::npos || suf == "degC" || suf == "K" || suf == "C")
-    return Quantity::temperature;
-  if (suf == "g" || suf == "mg" || suf == "mps2") return Quantity::acceleration;
-  if (suf == "dps" || suf == "radps") return Quantity::angular_rate;
-  if (channel.rfind("acc", 0) == 0) return Quantity::acceleration;
-  if (channel.rfind("gyro", 0) == 0) return Quantity::angular_rate;
-  if (suf == "V" || suf == "mV") return Quantity::voltage;
-  return Quantity::unknown;
+double physical_limit(const AllanUnit& unit) {
+  if (unit.quantity == "gyro" && unit.to_si > 0.0) return 1e5 / unit.to_si;
+  if (unit.quantity == "accel" && unit.to_si > 0.0) return 1e6 / unit.to_si;
+  if (unit.label == "counts") return 4294967296.0;
+  if (unit.label == "V") return 1e4;
+  if (unit.label == "mV") return 1e7;
+  return 1e100;
 }
+
+void check_physical(double v, double limit, const AllanUnit& unit, const std::string& file, std::size_t line,
+                    const std::string& field) {
+  if (std::fabs(v) <= limit) return;
+  char b[160];
+  std::snprintf(b, sizeof b, "value %.6g %s is not physical (|value| > %.6g %s): a corrupt line?", v,
+                unit.label.c_str(), limit, unit.label.c_str());
+  throw InputError(file, line, field, b);
+}
+
+namespace {
+
+// One pass over the table for the chosen columns (slot -> column index, nullopt = absent).
+std::vector<std::optional<Series>> read_columns(TableReader& table, const std::vector<std::optional<std::size_t>>& cols_of,
+                                                const SeriesReadOptions& options) {
+  const std::string file = table.file();
+  const auto& cols = table.columns();
+  double to_s = 1.0;
+  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
+  std::optional<int> bits = options.adc_bits;
+  if (!bits) {
+    if (auto b = table.meta("adc_bits")) bits = static_cast<int>(parse_integer(*b, file, 0, "adc_bits"));
+  }
+  struct Slot {
+    std::size_t col;
+    double limit;
+    AllanUnit unit;
+    bool counts;
+  };
+  std::vector<std::optional<Series>> out(cols_of.size());
+  std::vector<std::pair<std::size_t, Slot>> slots;  // slot index, column
+  for (std::size_t k = 0; k < cols_of.size(); ++k) {
+    if (!cols_of[k]) continue;
+    Series s;
+    s.file = file;
+    s.metadata = table.metadata();
+    s.channel = cols[*cols_of[k]];
+    if (tcol) s.time_column = cols[*tcol];
+    const std::optional<Unit> u =
+        options.unit.empty() ? unit_from_channel_name(s.channel) : unit_from_string(options.unit);
+    if (!u && !options.unit.empty()) throw InputError(file, 0, s.channel, "unknown unit '" + options.unit + "'");
+    s.unit = u.value_or(Unit::unitless);
+    s.unit_suffix = std::string(unit_suffix(s.unit));
+    s.quantity = channel_quantity(s.channel, s.unit);
+    const auto unit = allan_unit(s.channel, options.unit);
+    slots.push_back({k, Slot{*cols_of[k], physical_limit(*unit), *unit, s.unit_suffix == "counts"}});
+    out[k] = std::move(s);
+  }
+  std::vector<double> row, t_s;
+  std::vector<std::size_t> t_line;
+  std::size_t rows = 0;
+  while (table.next(row)) {
+    const std::size_t line = table.line_number();
+    for (auto& [k, sl] : slots) {
+      const double v = row[sl.col];
+      const std::string& name = out[k]->channel;
+      if (!std::isfinite(v)) throw InputError(file, line, name, "value is not a finite number");
+      check_physical(v, sl.limit, sl.unit, file, line, name);
+      if (sl.counts) {
+        if (v != std::floor(v)) throw InputError(file, line, name, "ADC counts must be integers");
+        if (v < 0.0 || (bits && v > static_cast<double>((1LL << *bits) - 1)))
+          throw InputError(file, line, name,
+                           "ADC count " + fmt(v, 0) + " outside 0.." + (bits ? std::to_string((1LL << *bits) - 1) : "inf"));
+      }
+      out[k]->values.push_back(v);
+    }
+    if (tcol) {
+      const double t = row[*tcol] * to_s;
+      if (!std::isfinite(t)) throw InputError(file, line, cols[*tcol], "time is not a finite number");
+      if (!t_s.empty() && !(t > t_s.back()))
+        throw InputError(file, line, cols[*tcol],
+                         t == t_s.back() ? "duplicated timestamp " + fmt(t, 9) + " s"
+                                         : "timestamp goes backwards (" + fmt(t, 9) + " s after " + fmt(t_s.back(), 9) +
+                                               " s)");
+      t_s.push_back(t);
+      t_line.push_back(line);
+    }
+    ++rows;
+  }
+  double rate = 0.0;
+  std::string note;
+  if (options.rate_hz) {
+    rate = *options.rate_hz;
+    note = "rate " + fmt(rate, 4) + " Hz as given";
+  } else if (t_s.empty()) {
+    if (auto r = table.meta("rate_hz")) {
+      rate = parse_double(*r, file, 0, "rate_hz");
+      if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "rate must be > 0");
+      note = "rate " + fmt(rate, 4) + " Hz from the file's '# rate_hz:' line";
+    }
+  }
+  for (auto& [k, sl] : slots) {
+    Series& s = *out[k];
+    if (rows < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
+    if (rate == 0.0 && t_s.empty())
+      throw InputError(file, 0, "",
+                       "no time column (" + time_column_names() + ") and no '# rate_hz:' line: "
+                       "the sample rate must be given");
+    s.rate_hz = rate;
+    s.rate_note = note;
+    s.t_s = t_s;
+    s.t_line = t_line;
+  }
+  return out;
+}
+
+}  // namespace
 
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options) {
   TableReader table(path);
-  Series s;
-  s.file = table.file();
-  s.metadata = table.metadata();
   const auto& cols = table.columns();
-  std::optional<std::size_t> tcol;
-  for (std::size_t i = 0; i < cols.size(); ++i)
-    if (is_time_column(cols[i])) tcol = i;
+  double to_s = 1.0;
+  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
   std::size_t ccol = 0;
   if (options.channel.empty()) {
     std::vector<std::size_t> cands;
@@ -61,103 +161,35 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
     if (cands.size() != 1) {
       std::string list;
       for (const auto& c : cols) list += (list.empty() ? "" : ", ") + c;
-      throw InputError(s.file, 0, "", "several channels in the file, choose one with --channel (columns: " + list + ")");
+      throw InputError(table.file(), 0, "", "several channels in the file, choose one (columns: " + list + ")");
     }
     ccol = cands[0];
   } else {
     ccol = table.require_column(options.channel);
   }
-  s.channel = cols[ccol];
-  s.unit_suffix = unit_suffix_of(s.channel);
-  s.quantity = quantity_of(s.channel);
-  const bool counts = s.unit_suffix == "counts";
-  std::optional<int> bits = options.adc_bits;
-  if (!bits) {
-    if (auto b = table.meta("adc_bits")) bits = static_cast<int>(parse_integer(*b, s.file, 0, "adc_bits"));
-  }
-  std::vector<double> row;
-  while (table.next(row)) {
-    const std::size_t line = table.line_number();
-    const double v = row[ccol];
-    if (!std::isfinite(v)) throw InputError(s.file, line, s.channel, "value is not a finite number");
-    if (counts) {
-      if (v != std::floor(v)) throw InputError(s.file, line, s.channel, "ADC counts must be integers");
-      if (v < 0.0 || (bits && v > static_cast<double>((1LL << *bits) - 1)))
-        throw InputError(s.file, line, s.channel,
-                         "ADC count " + fmt(v, 0) + " outside 0.." + (bits ? std::to_string((1LL << *bits) - 1) : "inf"));
-    }
-    if (tcol) {
-      const double t = row[*tcol];
-      if (!std::isfinite(t)) throw InputError(s.file, line, cols[*tcol], "time is not a finite number");
-      if (!s.t_s.empty() && !(t > s.t_s.back()))
-        throw InputError(s.file, line, cols[*tcol],
-                         t == s.t_s.back() ? "duplicated timestamp " + fmt(t, 9) + " s"
-                                           : "timestamp goes backwards (" + fmt(t, 9) + " s after " +
-                                                 fmt(s.t_s.back(), 9) + " s)");
-      s.t_s.push_back(t);
-    }
-    s.values.push_back(v);
-  }
-  if (s.values.size() < 2) throw InputError(s.file, 0, s.channel, "fewer than 2 samples");
-
-  if (options.rate_hz) {
-    if (!(*options.rate_hz > 0.0) || !std::isfinite(*options.rate_hz))
-      throw InputError("<command line>", 0, "--rate", "sample rate must be a positive number of Hz");
-    s.rate_hz = *options.rate_hz;
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";
-  } else if (!s.t_s.empty()) {
-    const double span = s.t_s.back() - s.t_s.front();
-    s.rate_hz = static_cast<double>(s.t_s.size() - 1) / span;
-    std::vector<double> dt(s.t_s.size() - 1);
-    for (std::size_t i = 1; i < s.t_s.size(); ++i) dt[i - 1] = s.t_s[i] - s.t_s[i - 1];
-    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-    const double median = dt[dt.size() / 2];
-    const double mean = span / static_cast<double>(s.t_s.size() - 1);
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the mean interval " + fmt(mean * 1e3, 3) + " ms of column " +
-                  cols[*tcol];
-    if (std::fabs(median - mean) > 0.2 * mean)
-      s.rate_note += " (timestamps are bursty: median interval " + fmt(median * 1e3, 3) +
-                     " ms; samples are treated as uniformly spaced at the mean rate)";
-  } else if (auto r = table.meta("rate_hz")) {
-    s.rate_hz = parse_double(*r, s.file, 0, "rate_hz");
-    if (!(s.rate_hz > 0.0)) throw InputError(s.file, 0, "rate_hz", "rate must be > 0");
-    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the file's '# rate_hz:' line";
-  } else {
-    throw InputError(s.file, 0, "", "no time column (t_s/sec), no '# rate_hz:' line: give the rate with --rate HZ");
-  }
-  return s;
+  return *read_columns(table, {ccol}, options).front();
 }
 
 std::optional<double> si_scale(const Series& s, const sensor::AnalogSensorProfile* sensor,
                                const std::optional<sensor::AdcConfig>& adc, std::string& why) {
-  const std::string& u = s.unit_suffix;
-  if (u == "mps2" || u == "radps") {
-    why = "channel already in SI";
-    return 1.0;
-  }
-  if (u == "g") {
-    why = "g -> m/s^2 (x 9.80665)";
-    return units::g_to_mps2(1.0);
-  }
-  if (u == "mg") {
-    why = "mg -> m/s^2";
-    return units::mg_to_mps2(1.0);
-  }
-  if (u == "dps") {
-    why = "deg/s -> rad/s";
-    return units::dps_to_radps(1.0);
+  const UnitInfo info = unit_info(s.unit);
+  if (info.physical && (info.quantity == Quantity::acceleration || info.quantity == Quantity::angular_rate)) {
+    if (info.si_factor == 1.0) why = "channel already in SI";
+    else if (s.unit == Unit::g) why = "g -> m/s^2 (x 9.80665)";
+    else why = std::string(info.label) + " -> " + std::string(info.si_label);
+    return info.si_factor;
   }
   double v_per_unit = 0.0;
-  if (u == "counts") {
+  if (s.unit == Unit::counts) {
     if (!adc) {
       why = "counts: no test-bed profile, spectrum left in counts^2/Hz";
       return std::nullopt;
     }
     v_per_unit = adc->volts_per_count();
     why = "counts -> V (x " + fmt(v_per_unit * 1e3, 4) + " mV/count, " + std::to_string(adc->bits) + "-bit ADC)";
-  } else if (u == "V" || u == "mV") {
-    v_per_unit = u == "V" ? 1.0 : 1e-3;
-    why = u;
+  } else if (s.unit == Unit::V || s.unit == Unit::mV) {
+    v_per_unit = info.si_factor;
+    why = std::string(info.label);
   } else {
     why = "unit of channel unknown: spectrum left in (file unit)^2/Hz";
     return std::nullopt;
