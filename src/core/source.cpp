@@ -1,5 +1,7 @@
 #include "memsnav/core/source.hpp"
 
+#include "memsnav/core/time_axis.hpp"
+
 namespace memsnav {
 
 PollStatus Source::poll(Frame& out, std::chrono::nanoseconds /*timeout*/) {
@@ -9,7 +11,11 @@ PollStatus Source::poll(Frame& out, std::chrono::nanoseconds /*timeout*/) {
   return PollStatus::frame;
 }
 
-SourceStats Source::stats() const { return stats_; }
+SourceStats Source::stats() const {
+  SourceStats s = stats_;
+  if (const TimeAxisCheck* t = time_axis()) s.time_gaps = t->gaps().size();
+  return s;
+}
 
 SourcePosition Source::position() const {
   const RecordingInfo& i = info();

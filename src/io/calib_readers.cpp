@@ -28,7 +28,7 @@ ImuRecording collect(Source& src, const std::string& name, const std::vector<std
     rec.acc.emplace_back(f.value[acc[0]], f.value[acc[1]], f.value[acc[2]]);
     if (!gyro.empty()) rec.gyro.emplace_back(f.value[gyro[0]], f.value[gyro[1]], f.value[gyro[2]]);
     if (temp) rec.temp_degC.push_back(f.value[*temp]);
-    rec.line.push_back(src.position().line);
+    rec.line.push_back(src.position_line());
   }
   if (rec.t_s.empty()) throw InputError(rec.name, 0, "", "no samples");
   return rec;

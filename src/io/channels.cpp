@@ -74,7 +74,7 @@ bool ChannelStream::fetch(Held& h) {
     ended_ = true;
     return false;
   }
-  h.line = source_->position().line;
+  h.line = source_->position_line();
   return true;
 }
 

@@ -67,6 +67,8 @@ TEST(ChannelStream, BlocksMatchWholeReadAndGapsAreMarked) {
   EXPECT_EQ(whole.gaps[0].index, 700U);
   ASSERT_EQ(whole.data.gap_before.size(), 1U);
   EXPECT_EQ(whole.data.gap_before[0], 700U);
+  EXPECT_EQ(whole.stats.time_gaps, 1U);
+  EXPECT_EQ(whole.stats.frames, 1000U);
 
   io::ChannelStream s(p.string(), {}, o);
   io::ChannelColumns b;

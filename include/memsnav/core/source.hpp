@@ -47,10 +47,12 @@ class Source {
   /// Wait at most `timeout` for the next frame. The default calls next() (file and generated sources
   /// never wait) and numbers the frame when next() did not (see stamp()).
   virtual PollStatus poll(Frame& out, std::chrono::nanoseconds timeout);
-  /// Counters since opening. The default reports what stamp() counted.
+  /// Counters since opening. The default reports what stamp() counted and the gaps of time_axis().
   virtual SourceStats stats() const;
   /// Where the last frame came from. The default names info().file or, when empty, info().device.
   virtual SourcePosition position() const;
+  /// position().line without building the file name (per-frame use in streaming readers).
+  virtual std::size_t position_line() const { return position().line; }
   /// The time-axis check of the source (gaps, median interval), or nullptr when it has none
   /// (generated data).
   virtual const TimeAxisCheck* time_axis() const { return nullptr; }

@@ -52,6 +52,7 @@ class CsvRecordingSource : public Source {
   const RecordingInfo& info() const override { return info_; }
   bool next(Frame& out) override;
   SourcePosition position() const override;
+  std::size_t position_line() const override { return line_; }
   const TimeAxisCheck* time_axis() const override { return &time_; }
   /// ADC bits in force for the range check (nullopt when unknown).
   std::optional<int> adc_bits() const { return bits_; }

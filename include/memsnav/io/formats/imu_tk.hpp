@@ -24,6 +24,7 @@ class ImuTkSource : public Source {
   const RecordingInfo& info() const override { return info_; }
   bool next(Frame& out) override;
   SourcePosition position() const override;
+  std::size_t position_line() const override { return line_; }
   const TimeAxisCheck* time_axis() const override { return &time_; }
 
  private:

@@ -24,6 +24,7 @@ class LegacyFolderSource : public Source {
   bool next(Frame& out) override;
   /// {dir/timing.txt, line of the last sample} (the four files share line numbers).
   SourcePosition position() const override;
+  std::size_t position_line() const override { return reader_.samples(); }
   /// cal.txt of the folder when present and valid (the run calibrates itself; this is for reference).
   const std::optional<legacy::Bias>& cal_bias() const { return cal_; }
 
