@@ -70,7 +70,7 @@ std::int64_t TimeAxisCheck::push_value(double value, double ns_per_unit, std::si
   return t;
 }
 
-void TimeAxisCheck::push(std::int64_t t_ns, std::size_t line) {
+void TimeAxisCheck::push_slow(std::int64_t t_ns, std::size_t line) {
   if (n_ == 0) {
     first_ns_ = t_ns;
     if (opt_.max_gap_ns > 0 || opt_.nominal_dt_ns > 0) settle();

@@ -100,7 +100,7 @@ TEST(TimeAxisCheck, RecordsGapsAsDataIncludingThoseInTheProbe) {
   EXPECT_EQ(c.gaps()[0].dt_ns, 100'000'000);
   EXPECT_EQ(c.gaps()[1].line, 121U);
   EXPECT_EQ(c.median_dt_ns(), 10'000'000);
-  EXPECT_EQ(c.gap_threshold_ns(), 50'000'000);
+  EXPECT_EQ(c.gap_threshold_ns(), 30'000'000);  // 3 x the median (allan's policy)
   EXPECT_FALSE(c.bursty());
 }
 

@@ -52,7 +52,7 @@ struct TimeAxisOptions {
   enum class Duplicates { refuse, keep } duplicates = Duplicates::refuse;
   /// A step longer than gap_factor x the reference interval is recorded as a gap. The reference is
   /// nominal_dt_ns when > 0, else the median of the first `probe` intervals.
-  double gap_factor = 5.0;
+  double gap_factor = 3.0;
   /// Fixed gap threshold, ns (overrides gap_factor when > 0).
   std::int64_t max_gap_ns = 0;
   /// Nominal interval, ns (0 = unknown: use the median of the first `probe` intervals).
@@ -86,7 +86,16 @@ class TimeAxisCheck {
   /// +-9.2e18 ns (about 292 years), then push it. Returns the time in ns.
   std::int64_t push_value(double value, double ns_per_unit, std::size_t line);
   /// Check and record one sample time, ns.
-  void push(std::int64_t t_ns, std::size_t line);
+  void push(std::int64_t t_ns, std::size_t line) {
+    // Fast path (every sample of a clean file once settled): increasing, not a gap.
+    if (settled_ && n_ > 0 && t_ns > prev_ns_ && (threshold_ns_ <= 0 || t_ns - prev_ns_ <= threshold_ns_)) {
+      ++n_;
+      prev_ns_ = t_ns;
+      prev_line_ = line;
+      return;
+    }
+    push_slow(t_ns, line);
+  }
 
   std::uint64_t count() const { return n_; }
   std::uint64_t duplicates() const { return duplicates_; }
@@ -110,6 +119,7 @@ class TimeAxisCheck {
   const std::string& field() const { return field_; }
 
  private:
+  void push_slow(std::int64_t t_ns, std::size_t line);
   void settle();
   std::string file_, field_;
   TimeAxisOptions opt_;

@@ -217,8 +217,9 @@ bool CsvRecordingSource::next(Frame& out) {
     t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(rows_) * dt_ns_));
     time_.push(t_ns, line_);
   }
-  out = Frame{};
+  // Every field but the unused values is written below (no zeroing of the whole frame per row).
   out.t_ns = t_ns;
+  out.saturated = 0;
   const long long max_count = bits_ ? (1LL << *bits_) - 1 : 0;
   for (std::size_t c = 0; c < ch_col_.size(); ++c) {
     const double v = row_[ch_col_[c]];
@@ -233,6 +234,7 @@ bool CsvRecordingSource::next(Frame& out) {
     }
     out.value[c] = v;
   }
+  for (std::size_t c = ch_col_.size(); c < kMaxChannels; ++c) out.value[c] = 0.0;
   ++rows_;
   stamp(out);
   return true;
