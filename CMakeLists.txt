@@ -31,6 +31,7 @@ find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(LibLZMA REQUIRED)
+find_package(FastFloat REQUIRED)  # header-only number parser of the text readers (Debian libfast-float-dev)
 
 # Where the bundled data and the shared real-data folder live (tests read them).
 set(MEMSNAV_SOURCE_DIR ${PROJECT_SOURCE_DIR})

@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake ninja-build pkg-config ccache
       libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-      libfftw3-dev liblzma-dev libboost-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+      libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy)
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi

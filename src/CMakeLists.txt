@@ -19,7 +19,7 @@ file(GLOB_RECURSE MEMSNAV_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
 add_library(memsnav::io ALIAS memsnav_io)
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim yaml-cpp nlohmann_json::nlohmann_json
-  fmt::fmt LibLZMA::LibLZMA PRIVATE memsnav::warnings)
+  fmt::fmt LibLZMA::LibLZMA PRIVATE FastFloat::fast_float Threads::Threads memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,5 +1,7 @@
 #include "memsnav/io/parse.hpp"
 
+#include <fast_float/fast_float.h>
+
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -14,13 +16,53 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-namespace {
-std::string shown(std::string_view tok) {
-  std::string s(tok.substr(0, 40));
-  if (tok.size() > 40) s += "...";
+std::string shown_excerpt(std::string_view tok, std::size_t max_chars) {
+  // Input can be binary garbage: never echo raw bytes into a terminal or a log.
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string s;
+  std::size_t i = 0;
+  for (; i < tok.size() && i < max_chars; ++i) {
+    const auto c = static_cast<unsigned char>(tok[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      s += static_cast<char>(c);
+    } else {
+      s += "\\x";
+      s += kHex[c >> 4];
+      s += kHex[c & 0xf];
+    }
+  }
+  if (i < tok.size()) s += "...";
   return s;
 }
+
+namespace {
+std::string shown(std::string_view tok) { return shown_excerpt(tok, 40); }
+
+// fast_float returns +-inf / 0 where std::from_chars reports out of range; keep that distinction so a
+// token like "1e400" is "out of range", not silently inf (rejected later as "not finite") or 0.
+bool out_of_range(std::string_view tok, double v) {
+  if (std::isinf(v)) {
+    const char c = tok.front() == '-' ? (tok.size() > 1 ? tok[1] : '\0') : tok.front();
+    return c == '.' || (c >= '0' && c <= '9');  // a numeral, not a spelling of "inf"
+  }
+  if (v != 0.0) return false;
+  for (const char c : tok) {
+    if (c == 'e' || c == 'E') break;
+    if (c >= '1' && c <= '9') return true;  // nonzero mantissa underflowed to zero
+  }
+  return false;
+}
 }  // namespace
+
+bool parse_double_fast(const char*& first, const char* last, double& v) {
+  const char* p = first;
+  if (p != last && *p == '+') ++p;  // accepted like parse_double does
+  const auto res = fast_float::from_chars(p, last, v);
+  if (res.ec != std::errc() || !std::isfinite(v)) return false;  // NaN/inf/garbage: the strict path decides
+  if (v == 0.0 && out_of_range(std::string_view(p, static_cast<std::size_t>(res.ptr - p)), v)) return false;
+  first = res.ptr;
+  return true;
+}
 
 double parse_double_allow_nonfinite(std::string_view tok, const std::string& file, std::size_t line,
                                     std::string_view field) {
@@ -30,8 +72,8 @@ double parse_double_allow_nonfinite(std::string_view tok, const std::string& fil
   const char* last = tok.data() + tok.size();
   if (*first == '+') ++first;  // from_chars does not accept a leading '+'
   double v = 0.0;
-  const auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ec == std::errc::result_out_of_range)
+  const auto [ptr, ec] = fast_float::from_chars(first, last, v);
+  if (ec == std::errc() && out_of_range(std::string_view(first, static_cast<std::size_t>(ptr - first)), v))
     throw InputError(file, line, std::string(field), "number out of range: '" + shown(tok) + "'");
   if (ec != std::errc() || ptr != last)
     throw InputError(file, line, std::string(field), "not a number: '" + shown(tok) + "'");

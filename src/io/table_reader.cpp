@@ -84,11 +84,37 @@ std::optional<std::size_t> TableReader::column_index(std::string_view name) cons
 std::size_t TableReader::require_column(std::string_view name) const {
   if (auto i = column_index(name)) return *i;
   std::string avail;
-  for (const auto& c : columns_) avail += (avail.empty() ? "" : ", ") + c;
-  throw InputError(reader_.name(), 0, std::string(name), "no such column; available: " + avail);
+  for (const auto& c : columns_) avail += (avail.empty() ? "" : ", ") + shown_excerpt(c);
+  throw InputError(reader_.name(), 0, shown_excerpt(name), "no such column; available: " + avail);
 }
 
-void TableReader::parse_row(std::string_view line, std::vector<double>& row) {
+// The common case in one pass: every field a plain finite number, the right field count. Anything
+// else (short rows, NaN, empty fields, garbage) returns false and goes through parse_row, which makes
+// the accept/reject decision and writes the error exactly as the field-by-field path always did.
+bool TableReader::parse_row_fast(std::string_view line, double* out) const {
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  const char d = delim_;
+  const auto pad = [d](char c) { return (c == ' ' || c == '\t' || c == '\r') && c != d; };
+  const std::size_t n = columns_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    while (p != end && pad(*p)) ++p;
+    if (!parse_double_fast(p, end, out[i])) return false;
+    if (d == ' ') {
+      if (p != end && !pad(*p)) return false;
+      continue;
+    }
+    while (p != end && pad(*p)) ++p;
+    if (i + 1 < n) {
+      if (p == end || *p != d) return false;
+      ++p;
+    }
+  }
+  while (p != end && pad(*p)) ++p;
+  return p == end;
+}
+
+void TableReader::parse_row(std::string_view line, double* out) {
   split_fields(line, delim_, fields_);
   const std::size_t n = columns_.size();
   const std::size_t line_no = has_pending_ ? pending_line_ : reader_.line_number();
@@ -96,31 +122,42 @@ void TableReader::parse_row(std::string_view line, std::vector<double>& row) {
     throw InputError(reader_.name(), line_no, "",
                      "expected " + std::to_string(n) + " fields, found " + std::to_string(fields_.size()));
   }
-  row.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (i >= fields_.size()) {
-      row[i] = std::nan("");
+      out[i] = std::nan("");
       continue;
     }
-    row[i] = opt_.allow_nonfinite ? parse_double_allow_nonfinite(fields_[i], reader_.name(), line_no, columns_[i])
+    out[i] = opt_.allow_nonfinite ? parse_double_allow_nonfinite(fields_[i], reader_.name(), line_no, columns_[i])
                                   : parse_double(fields_[i], reader_.name(), line_no, columns_[i]);
   }
 }
 
-bool TableReader::next(std::vector<double>& row) {
+bool TableReader::next_line(std::string_view& line) {
   if (has_pending_) {
-    parse_row(pending_, row);
-    has_pending_ = false;
+    line = pending_;
     return true;
   }
-  std::string_view line;
   while (reader_.next(line)) {
-    const std::string_view t = trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    parse_row(t, row);
-    return true;
+    line = trim(line);
+    if (!line.empty() && line.front() != '#') return true;
   }
   return false;
+}
+
+bool TableReader::next(std::vector<double>& row) {
+  row.resize(columns_.size());
+  return next_rows(row.data(), 1) == 1;
+}
+
+std::size_t TableReader::next_rows(double* out, std::size_t max_rows) {
+  const std::size_t n = columns_.size();
+  std::size_t rows = 0;
+  std::string_view line;
+  for (; rows < max_rows && next_line(line); ++rows, out += n) {
+    if (!parse_row_fast(line, out)) parse_row(line, out);
+    has_pending_ = false;
+  }
+  return rows;
 }
 
 }  // namespace memsnav::io

@@ -1,8 +1,9 @@
 #pragma once
 // Streaming line reader for plain and xz-compressed text (".xz" suffix -> liblzma). Constant memory:
-// reads in 1 MiB chunks; the returned view is valid until the next call.
+// plain files are read in 1 MiB blocks; xz files are decompressed by a thread of their own into a
+// small bounded queue of blocks, so decompression overlaps with parsing. The returned view is valid
+// until the next call. A UTF-8 byte-order mark at the start of the file is skipped.
 #include <cstddef>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -13,7 +14,7 @@ namespace memsnav::io {
 
 class LineReader {
  public:
-  /// Opens `path` (throws InputError naming the file if it cannot be opened).
+  /// Opens `path` (throws InputError naming the file if it cannot be opened or is a directory).
   explicit LineReader(const std::filesystem::path& path);
   ~LineReader();
   LineReader(const LineReader&) = delete;
@@ -27,11 +28,11 @@ class LineReader {
   const std::string& name() const { return name_; }
 
  private:
-  bool fill();  // read more bytes into buf_; false at EOF
+  bool fill();  // append more bytes to buf_; false at EOF
   std::string name_;
-  std::FILE* file_ = nullptr;
-  struct Xz;
-  std::unique_ptr<Xz> xz_;
+  int fd_ = -1;
+  class XzStage;
+  std::unique_ptr<XzStage> xz_;
   std::vector<char> buf_;
   std::size_t begin_ = 0;  // start of unread data in buf_
   std::size_t end_ = 0;    // end of valid data in buf_

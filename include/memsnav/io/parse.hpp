@@ -1,6 +1,6 @@
 #pragma once
 // Strict number parsing for every reader: the whole token must be a finite number, or an InputError
-// names the file, line and field. Fast (std::from_chars), no locale.
+// names the file, line and field. Fast (fast_float, correctly rounded), no locale.
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -9,13 +9,23 @@
 namespace memsnav::io {
 
 /// Parse a finite double from the whole of `tok` (surrounding spaces allowed). Throws InputError
-/// (file, line, field) for empty/garbage/NaN/inf tokens.
+/// (file, line, field) for empty/garbage/NaN/inf/out-of-range tokens.
 double parse_double(std::string_view tok, const std::string& file, std::size_t line, std::string_view field);
 /// As parse_double but NaN/inf are returned instead of rejected (for callers that check themselves).
 double parse_double_allow_nonfinite(std::string_view tok, const std::string& file, std::size_t line,
                                     std::string_view field);
 /// Parse an integer from the whole of `tok`; a decimal like "512.0" with zero fraction is accepted.
 long long parse_integer(std::string_view tok, const std::string& file, std::size_t line, std::string_view field);
+
+/// Hot-loop helper for readers: parses a finite, in-range number starting exactly at `first` (one
+/// optional leading '+', no spaces) and advances `first` past it. Returns false (first unchanged) when
+/// parse_double would not accept the number there; the caller then re-parses with parse_double to get
+/// the error. Values are identical to parse_double's.
+bool parse_double_fast(const char*& first, const char* last, double& v);
+
+/// `tok` made safe for an error message: non-printable bytes and '\' as \xNN, cut after max_chars
+/// input bytes with "..." appended.
+std::string shown_excerpt(std::string_view tok, std::size_t max_chars = 40);
 
 /// Split a line into fields. delimiter ',' / ';' / '\t' splits on that character (fields trimmed);
 /// delimiter ' ' splits on runs of whitespace. Views point into `line`.

@@ -49,12 +49,18 @@ class TableReader {
   /// Next data row into `row` (resized to the number of columns); false at end of file.
   /// '#' lines and blank lines after the header are skipped.
   bool next(std::vector<double>& row);
+  /// Up to max_rows next data rows, row-major into out[r * columns().size() + c]; returns the number
+  /// of rows read (0 at end of file). Same rules and errors as next(); line_number() is that of the
+  /// last row read. For bulk readers: no per-row vector.
+  std::size_t next_rows(double* out, std::size_t max_rows);
   /// 1-based line number of the last row returned.
   std::size_t line_number() const { return reader_.line_number(); }
   const std::string& file() const { return reader_.name(); }
 
  private:
-  void parse_row(std::string_view line, std::vector<double>& row);
+  bool next_line(std::string_view& line);  // next data line, trimmed; false at end of file
+  bool parse_row_fast(std::string_view line, double* out) const;
+  void parse_row(std::string_view line, double* out);
   LineReader reader_;
   TableOptions opt_;
   char delim_ = ',';
