@@ -54,7 +54,9 @@ bool out_of_range(std::string_view tok, double v) {
 }
 }  // namespace
 
-bool parse_double_fast(const char*& first, const char* last, double& v) {
+namespace {
+// A finite, in-range number starting exactly at `first` (one optional '+'); advances `first`.
+inline bool parse_number_fast(const char*& first, const char* last, double& v) {
   const char* p = first;
   if (p != last && *p == '+') ++p;  // accepted like parse_double does
   const auto res = fast_float::from_chars(p, last, v);
@@ -62,6 +64,29 @@ bool parse_double_fast(const char*& first, const char* last, double& v) {
   if (v == 0.0 && out_of_range(std::string_view(p, static_cast<std::size_t>(res.ptr - p)), v)) return false;
   first = res.ptr;
   return true;
+}
+}  // namespace
+
+bool parse_row_fast(std::string_view line, char delimiter, double* out, std::size_t n) {
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  const char d = delimiter;
+  const auto pad = [d](char c) { return (c == ' ' || c == '\t' || c == '\r') && c != d; };
+  for (std::size_t i = 0; i < n; ++i) {
+    while (p != end && pad(*p)) ++p;
+    if (!parse_number_fast(p, end, out[i])) return false;
+    if (d == ' ') {
+      if (p != end && !pad(*p)) return false;
+      continue;
+    }
+    while (p != end && pad(*p)) ++p;
+    if (i + 1 < n) {
+      if (p == end || *p != d) return false;
+      ++p;
+    }
+  }
+  while (p != end && pad(*p)) ++p;
+  return p == end;
 }
 
 double parse_double_allow_nonfinite(std::string_view tok, const std::string& file, std::size_t line,

@@ -88,32 +88,6 @@ std::size_t TableReader::require_column(std::string_view name) const {
   throw InputError(reader_.name(), 0, shown_excerpt(name), "no such column; available: " + avail);
 }
 
-// The common case in one pass: every field a plain finite number, the right field count. Anything
-// else (short rows, NaN, empty fields, garbage) returns false and goes through parse_row, which makes
-// the accept/reject decision and writes the error exactly as the field-by-field path always did.
-bool TableReader::parse_row_fast(std::string_view line, double* out) const {
-  const char* p = line.data();
-  const char* const end = p + line.size();
-  const char d = delim_;
-  const auto pad = [d](char c) { return (c == ' ' || c == '\t' || c == '\r') && c != d; };
-  const std::size_t n = columns_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    while (p != end && pad(*p)) ++p;
-    if (!parse_double_fast(p, end, out[i])) return false;
-    if (d == ' ') {
-      if (p != end && !pad(*p)) return false;
-      continue;
-    }
-    while (p != end && pad(*p)) ++p;
-    if (i + 1 < n) {
-      if (p == end || *p != d) return false;
-      ++p;
-    }
-  }
-  while (p != end && pad(*p)) ++p;
-  return p == end;
-}
-
 void TableReader::parse_row(std::string_view line, double* out) {
   split_fields(line, delim_, fields_);
   const std::size_t n = columns_.size();
@@ -132,18 +106,6 @@ void TableReader::parse_row(std::string_view line, double* out) {
   }
 }
 
-bool TableReader::next_line(std::string_view& line) {
-  if (has_pending_) {
-    line = pending_;
-    return true;
-  }
-  while (reader_.next(line)) {
-    line = trim(line);
-    if (!line.empty() && line.front() != '#') return true;
-  }
-  return false;
-}
-
 bool TableReader::next(std::vector<double>& row) {
   row.resize(columns_.size());
   return next_rows(row.data(), 1) == 1;
@@ -152,10 +114,22 @@ bool TableReader::next(std::vector<double>& row) {
 std::size_t TableReader::next_rows(double* out, std::size_t max_rows) {
   const std::size_t n = columns_.size();
   std::size_t rows = 0;
-  std::string_view line;
-  for (; rows < max_rows && next_line(line); ++rows, out += n) {
-    if (!parse_row_fast(line, out)) parse_row(line, out);
+  if (has_pending_ && max_rows > 0) {
+    if (!parse_row_fast(pending_, delim_, out, n)) parse_row(pending_, out);
     has_pending_ = false;
+    ++rows;
+    out += n;
+  }
+  std::string_view line;
+  while (rows < max_rows && reader_.next(line)) {
+    // A line of numbers is neither blank nor a comment: try it first, sort out the rest after.
+    if (!parse_row_fast(line, delim_, out, n)) {
+      line = trim(line);
+      if (line.empty() || line.front() == '#') continue;
+      parse_row(line, out);
+    }
+    ++rows;
+    out += n;
   }
   return rows;
 }

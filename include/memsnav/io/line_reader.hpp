@@ -4,6 +4,7 @@
 // small bounded queue of blocks, so decompression overlaps with parsing. The returned view is valid
 // until the next call. A UTF-8 byte-order mark at the start of the file is skipped.
 #include <cstddef>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -21,14 +22,26 @@ class LineReader {
   LineReader& operator=(const LineReader&) = delete;
 
   /// Next line without its end-of-line ("\n" or "\r\n"); false at end of file.
-  bool next(std::string_view& line);
+  bool next(std::string_view& line) {
+    // Inline for the common case (the line is complete in the buffer): lines are short and many.
+    const void* nl = line_no_ > 0 ? std::memchr(buf_.data() + begin_, '\n', end_ - begin_) : nullptr;
+    if (!nl) return next_slow(line);
+    const std::size_t stop = static_cast<std::size_t>(static_cast<const char*>(nl) - buf_.data());
+    std::size_t len = stop - begin_;
+    if (len > 0 && buf_[stop - 1] == '\r') --len;
+    line = std::string_view(buf_.data() + begin_, len);
+    begin_ = stop + 1;
+    ++line_no_;
+    return true;
+  }
   /// 1-based number of the line last returned by next().
   std::size_t line_number() const { return line_no_; }
   /// The path as given, for error messages.
   const std::string& name() const { return name_; }
 
  private:
-  bool fill();  // append more bytes to buf_; false at EOF
+  bool next_slow(std::string_view& line);  // refills the buffer; handles the first and the last line
+  bool fill();                             // append more bytes to buf_; false at EOF
   std::string name_;
   int fd_ = -1;
   class XzStage;

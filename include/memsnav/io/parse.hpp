@@ -17,11 +17,12 @@ double parse_double_allow_nonfinite(std::string_view tok, const std::string& fil
 /// Parse an integer from the whole of `tok`; a decimal like "512.0" with zero fraction is accepted.
 long long parse_integer(std::string_view tok, const std::string& file, std::size_t line, std::string_view field);
 
-/// Hot-loop helper for readers: parses a finite, in-range number starting exactly at `first` (one
-/// optional leading '+', no spaces) and advances `first` past it. Returns false (first unchanged) when
-/// parse_double would not accept the number there; the caller then re-parses with parse_double to get
-/// the error. Values are identical to parse_double's.
-bool parse_double_fast(const char*& first, const char* last, double& v);
+/// The hot path of table readers: parses a line of exactly `n` fields split by `delimiter` (the rules of
+/// split_fields), each a finite number parse_double accepts, into out[0..n). Returns false, with out
+/// partly written, for anything else (blank or comment line, other field count, NaN, garbage); the
+/// caller then takes the strict field-by-field path, which decides and names the error. Values are
+/// identical to parse_double's.
+bool parse_row_fast(std::string_view line, char delimiter, double* out, std::size_t n);
 
 /// `tok` made safe for an error message: non-printable bytes and '\' as \xNN, cut after max_chars
 /// input bytes with "..." appended.

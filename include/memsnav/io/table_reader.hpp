@@ -58,8 +58,6 @@ class TableReader {
   const std::string& file() const { return reader_.name(); }
 
  private:
-  bool next_line(std::string_view& line);  // next data line, trimmed; false at end of file
-  bool parse_row_fast(std::string_view line, double* out) const;
   void parse_row(std::string_view line, double* out);
   LineReader reader_;
   TableOptions opt_;
