@@ -11,6 +11,17 @@
 
 #include "memsnav/allan/allan.hpp"
 #include "memsnav/sim/rng.hpp"
+#include "baselines.hpp"
+
+// Textbook: phase in memory, then for each tau one pass over all overlapping terms.
+double memsnav::bench::textbook_octave(const std::vector<double>& y) {
+  const auto x = memsnav::allan::rate_to_phase(y, 1.0);
+  double acc = 0.0;
+  using memsnav::allan::Kind;
+  for (std::size_t m : memsnav::allan::octave_factors(Kind::oadev, x.size()))
+    acc += *memsnav::allan::deviation_phase(x, 1.0, Kind::oadev, m);
+  return acc;
+}
 
 namespace {
 using memsnav::allan::Kind;
@@ -33,14 +44,7 @@ const std::vector<double>& rate_data(std::size_t n) {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Textbook: phase in memory, then for each tau one pass over all overlapping terms.
-double textbook_octave(const std::vector<double>& y) {
-  const auto x = memsnav::allan::rate_to_phase(y, 1.0);
-  double acc = 0.0;
-  for (std::size_t m : memsnav::allan::octave_factors(Kind::oadev, x.size()))
-    acc += *memsnav::allan::deviation_phase(x, 1.0, Kind::oadev, m);
-  return acc;
-}
+using memsnav::bench::textbook_octave;
 
 double stream_octave(const std::vector<double>& y, unsigned threads, std::size_t* state = nullptr) {
   memsnav::allan::StreamOptions o;

@@ -72,6 +72,12 @@ bool parse_row_fast(std::string_view line, char delimiter, double* out, std::siz
   const char* const end = p + line.size();
   const char d = delimiter;
   const auto pad = [d](char c) { return (c == ' ' || c == '\t' || c == '\r') && c != d; };
+  if (n == 1) {  // one number per line: the most common long recording
+    while (p != end && pad(*p)) ++p;
+    if (!parse_number_fast(p, end, out[0])) return false;
+    while (p != end && pad(*p)) ++p;
+    return p == end;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     while (p != end && pad(*p)) ++p;
     if (!parse_number_fast(p, end, out[i])) return false;

@@ -106,31 +106,35 @@ void TableReader::parse_row(std::string_view line, double* out) {
   }
 }
 
+// One data row into out[0..n); false at end of file. A line of numbers is neither blank nor a comment:
+// it is tried first, and only a line the one-pass parser declines is trimmed and classified.
+inline bool TableReader::read_row(double* out) {
+  const std::size_t n = columns_.size();
+  if (has_pending_) {
+    if (!parse_row_fast(pending_, delim_, out, n)) parse_row(pending_, out);
+    has_pending_ = false;
+    return true;
+  }
+  std::string_view line;
+  while (reader_.next(line)) {
+    if (parse_row_fast(line, delim_, out, n)) return true;
+    line = trim(line);
+    if (line.empty() || line.front() == '#') continue;
+    parse_row(line, out);
+    return true;
+  }
+  return false;
+}
+
 bool TableReader::next(std::vector<double>& row) {
-  row.resize(columns_.size());
-  return next_rows(row.data(), 1) == 1;
+  if (row.size() != columns_.size()) row.resize(columns_.size());
+  return read_row(row.data());
 }
 
 std::size_t TableReader::next_rows(double* out, std::size_t max_rows) {
   const std::size_t n = columns_.size();
   std::size_t rows = 0;
-  if (has_pending_ && max_rows > 0) {
-    if (!parse_row_fast(pending_, delim_, out, n)) parse_row(pending_, out);
-    has_pending_ = false;
-    ++rows;
-    out += n;
-  }
-  std::string_view line;
-  while (rows < max_rows && reader_.next(line)) {
-    // A line of numbers is neither blank nor a comment: try it first, sort out the rest after.
-    if (!parse_row_fast(line, delim_, out, n)) {
-      line = trim(line);
-      if (line.empty() || line.front() == '#') continue;
-      parse_row(line, out);
-    }
-    ++rows;
-    out += n;
-  }
+  while (rows < max_rows && read_row(out + rows * n)) ++rows;
   return rows;
 }
 

@@ -58,6 +58,7 @@ class TableReader {
   const std::string& file() const { return reader_.name(); }
 
  private:
+  bool read_row(double* out);
   void parse_row(std::string_view line, double* out);
   LineReader reader_;
   TableOptions opt_;

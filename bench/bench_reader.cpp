@@ -1,0 +1,313 @@
+// Text reading speed. (1) TableReader (fast_float over 1 MiB blocks; xz decompressed on a thread of its
+// own) against the old-style reader measured in the same run (std::getline + std::strtod per field; for
+// xz: decompression in the reading thread, then the same), as MB of text per second and per core.
+// (2) The whole `memsnav allan FILE --rate 100` process on a 1e7-line one-column file against numpy's
+// read of the same file plus the textbook one-pass-per-tau OADEV at octave taus (issue 8).
+// Run: cmake --build build/release --target memsnav_cli memsnav_bench
+//      build/release/bin/memsnav_bench --benchmark_filter='Read|Whole'
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <lzma.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "baselines.hpp"
+#include "memsnav/io/table_reader.hpp"
+
+extern char** environ;
+
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+fs::path scratch(const std::string& name) {
+  return fs::temp_directory_path() / ("memsnav_bench_" + std::to_string(::getuid()) + "_" + name);
+}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Text like a logged IMU: a time column (multi-column files) and 9 significant digits of noise.
+void write_table(const fs::path& p, std::size_t rows, std::size_t cols) {
+  std::mt19937_64 eng(7);
+  std::normal_distribution<double> g(0.0, 0.01);
+  std::ofstream out(p, std::ios::binary);
+  std::string s;
+  if (cols > 1) {
+    s = "t_s";
+    for (std::size_t c = 1; c < cols; ++c) s += ",ch" + std::to_string(c);
+    s += '\n';
+  }
+  char buf[64];
+  for (std::size_t i = 0; i < rows; ++i) {
+    for (std::size_t c = 0; c < cols; ++c) {
+      if (c > 0) s += ',';
+      const double v = (c == 0 && cols > 1) ? 0.01 * static_cast<double>(i) : 0.3 + g(eng);
+      s.append(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9).ptr);
+    }
+    s += '\n';
+    if (s.size() > (1U << 20)) {
+      out << s;
+      s.clear();
+    }
+  }
+  out << s;
+}
+
+std::string slurp(const fs::path& p) {
+  std::string s(fs::file_size(p), '\0');
+  std::ifstream(p, std::ios::binary).read(s.data(), static_cast<std::streamsize>(s.size()));
+  return s;
+}
+
+void write_xz(const fs::path& src, const fs::path& dst) {
+  const std::string text = slurp(src);
+  std::string z(lzma_stream_buffer_bound(text.size()), '\0');
+  std::size_t pos = 0;
+  (void)lzma_easy_buffer_encode(1, LZMA_CHECK_CRC64, nullptr, reinterpret_cast<const std::uint8_t*>(text.data()),
+                          text.size(), reinterpret_cast<std::uint8_t*>(z.data()), &pos, z.size());
+  std::ofstream(dst, std::ios::binary).write(z.data(), static_cast<std::streamsize>(pos));
+}
+
+struct Input {
+  fs::path path;
+  double text_mb;  // decompressed text size
+};
+
+const Input& input(int kind) {  // 0 plain one-column, 1 plain 7-column CSV, 2 xz one-column
+  static Input in[3];
+  if (in[kind].path.empty()) {
+    const fs::path one = scratch("one.txt"), seven = scratch("seven.csv"), xz = scratch("one.txt.xz");
+    if (kind != 1 && !fs::exists(one)) write_table(one, 4000000, 1);
+    if (kind == 1 && !fs::exists(seven)) write_table(seven, 1000000, 7);
+    if (kind == 2 && !fs::exists(xz)) write_xz(one, xz);
+    in[kind].path = kind == 0 ? one : kind == 1 ? seven : xz;
+    in[kind].text_mb = static_cast<double>(fs::file_size(kind == 1 ? seven : one)) / 1e6;
+  }
+  return in[kind];
+}
+
+double read_rows(const fs::path& p) {  // the per-row API today's commands use
+  memsnav::io::TableReader r(p);
+  std::vector<double> row;
+  double acc = 0;
+  while (r.next(row)) acc += row.back();
+  return acc;
+}
+
+double read_batches(const fs::path& p) {
+  memsnav::io::TableReader r(p);
+  constexpr std::size_t kRows = 4096;
+  std::vector<double> block(kRows * r.columns().size());
+  double acc = 0;
+  while (const std::size_t n = r.next_rows(block.data(), kRows)) acc += block[n - 1];
+  return acc;
+}
+
+// Old-style baseline: line by line into a std::string, fields with strtod.
+double parse_getline_strtod(std::istream& in) {
+  std::string line;
+  double acc = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first && !line.empty() && line[0] == 't') {  // header
+      first = false;
+      continue;
+    }
+    first = false;
+    const char* s = line.c_str();
+    char* e = nullptr;
+    for (;;) {
+      acc += std::strtod(s, &e);
+      if (*e != ',') break;
+      s = e + 1;
+    }
+  }
+  return acc;
+}
+
+double read_baseline(const fs::path& p) {
+  if (p.extension() != ".xz") {
+    std::ifstream in(p);
+    return parse_getline_strtod(in);
+  }
+  // Decompress in the reading thread (no overlap), then parse.
+  const std::string z = slurp(p);
+  std::string text;
+  lzma_stream s = LZMA_STREAM_INIT;
+  if (lzma_stream_decoder(&s, UINT64_MAX, 0) != LZMA_OK) return 0.0;
+  s.next_in = reinterpret_cast<const std::uint8_t*>(z.data());
+  s.avail_in = z.size();
+  std::vector<char> out(1 << 20);
+  lzma_ret r = LZMA_OK;
+  while (r == LZMA_OK) {
+    s.next_out = reinterpret_cast<std::uint8_t*>(out.data());
+    s.avail_out = out.size();
+    r = lzma_code(&s, LZMA_FINISH);
+    text.append(out.data(), out.size() - s.avail_out);
+  }
+  lzma_end(&s);
+  std::istringstream in(std::move(text));
+  return parse_getline_strtod(in);
+}
+
+void BM_ReadText(benchmark::State& state) {
+  const Input& in = input(static_cast<int>(state.range(0)));
+  double wall = 0, cpu = 0, wall_batch = 0, base = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    double c0 = cpu_seconds();
+    benchmark::DoNotOptimize(read_rows(in.path));
+    const double w = seconds_since(t0);
+    cpu += cpu_seconds() - c0;
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(read_batches(in.path));
+    wall_batch += seconds_since(t0);
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(read_baseline(in.path));
+    base += seconds_since(t0);
+    wall += w;
+    state.SetIterationTime(w);
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["text_MB"] = in.text_mb;
+  state.counters["MB_per_s"] = in.text_mb * it / wall;
+  state.counters["MB_per_s_per_core"] = in.text_mb * it / cpu;
+  state.counters["MB_per_s_batch"] = in.text_mb * it / wall_batch;
+  state.counters["baseline_MB_per_s"] = in.text_mb * it / base;
+  state.counters["speedup"] = base / wall;
+  static const char* kNames[] = {"plain 1 column", "plain 7-column CSV", "xz 1 column"};
+  state.SetLabel(kNames[state.range(0)]);
+}
+BENCHMARK(BM_ReadText)->DenseRange(0, 2)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// The clone GCC's target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default") picks in the allan kernels.
+std::string simd_path() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("x86-64-v4")) return "x86-64-v4 (AVX-512)";
+  if (__builtin_cpu_supports("x86-64-v3")) return "x86-64-v3 (AVX2)";
+  return "default (SSE2)";
+}
+
+struct ChildRun {
+  double wall_s;
+  double max_rss_mb;
+  int status;
+};
+
+ChildRun run_quiet(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  const auto t0 = Clock::now();
+  pid_t pid = 0;
+  ChildRun r{0, 0, -1};
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
+    rusage ru{};
+    wait4(pid, &r.status, 0, &ru);
+    r.wall_s = seconds_since(t0);
+    r.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  return r;
+}
+
+// numpy's two readers of a one-column text file, timed inside Python (interpreter start-up and the
+// numpy import are not counted, which favours the baseline). Prints "fromfile_s loadtxt_s n".
+constexpr const char* kNumpyScript = R"(import sys, time
+import numpy as np
+p = sys.argv[1]
+best = 1e9
+for _ in range(3):
+    t = time.perf_counter(); a = np.fromfile(p, sep='\n'); best = min(best, time.perf_counter() - t)
+t = time.perf_counter(); b = np.loadtxt(p); lt = time.perf_counter() - t
+print(best, lt, a.size, b.size)
+)";
+
+void BM_AllanWholeCommand(benchmark::State& state) {
+  const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "memsnav";
+  if (!fs::exists(exe)) {
+    state.SkipWithError("build the memsnav_cli target first");
+    return;
+  }
+  constexpr std::size_t kLines = 10000000;
+  const fs::path file = scratch("allan_1e7.txt");
+  if (!fs::exists(file)) write_table(file, kLines, 1);
+  const fs::path script = scratch("numpy_read.py");
+  std::ofstream(script) << kNumpyScript;
+
+  // Samples for the textbook estimator (not timed: its read is numpy's).
+  std::vector<double> y;
+  y.reserve(kLines);
+  {
+    memsnav::io::TableReader r(file);
+    std::vector<double> row;
+    while (r.next(row)) y.push_back(row[0]);
+  }
+  double best_wall = 1e9, rss = 0, np_fromfile = 0, np_loadtxt = 0, textbook = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 3; ++k) {  // best of 3: the machine is shared
+      const ChildRun run = run_quiet({exe.string(), "allan", file.string(), "--rate", "100"});
+      if (!WIFEXITED(run.status) || WEXITSTATUS(run.status) != 0) {
+        state.SkipWithError("memsnav allan failed");
+        return;
+      }
+      best_wall = std::min(best_wall, run.wall_s);
+      rss = std::max(rss, run.max_rss_mb);
+    }
+    const std::string cmd = "/usr/bin/python3 " + script.string() + " " + file.string();
+    FILE* py = popen(cmd.c_str(), "r");
+    double n1 = 0, n2 = 0;
+    if (!py || std::fscanf(py, "%lf %lf %lf %lf", &np_fromfile, &np_loadtxt, &n1, &n2) != 4 ||
+        n1 != static_cast<double>(kLines)) {
+      if (py) pclose(py);
+      state.SkipWithError("numpy baseline failed (is python3-numpy installed?)");
+      return;
+    }
+    pclose(py);
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(memsnav::bench::textbook_octave(y));
+    textbook = seconds_since(t0);
+    state.SetIterationTime(best_wall);
+  }
+  const double np_read = std::min(np_fromfile, np_loadtxt);
+  state.counters["memsnav_s"] = best_wall;
+  state.counters["memsnav_maxrss_MB"] = rss;
+  state.counters["numpy_fromfile_s"] = np_fromfile;
+  state.counters["numpy_loadtxt_s"] = np_loadtxt;
+  state.counters["textbook_oadev_s"] = textbook;
+  state.counters["ratio"] = (np_read + textbook) / best_wall;
+  state.SetLabel(cpu_model() + "; allan kernels: " + simd_path() + "; baseline read: numpy." +
+                 (np_fromfile <= np_loadtxt ? "fromfile" : "loadtxt"));
+}
+BENCHMARK(BM_AllanWholeCommand)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
