@@ -8,7 +8,6 @@
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <lzma.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,8 +26,6 @@
 
 #include "baselines.hpp"
 #include "memsnav/io/table_reader.hpp"
-
-extern char** environ;
 
 namespace {
 namespace fs = std::filesystem;
@@ -215,28 +212,42 @@ std::string simd_path() {
 
 struct ChildRun {
   double wall_s;
-  double max_rss_mb;
+  double cpu_s;       // user + system
+  double max_rss_mb;  // an upper bound: includes what this process had resident when it forked
   int status;
 };
 
+double resident_mb() {  // of this process, now
+  std::ifstream in("/proc/self/statm");
+  double pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * static_cast<double>(::sysconf(_SC_PAGESIZE)) / 1048576.0;
+}
+
+// fork + exec, not posix_spawn: a vfork-style child shares this process's memory until exec and the
+// kernel then charges this process's peak to the child's ru_maxrss; after fork it is charged only what
+// is resident now (a few MB, printed as parent_rss_MB).
 ChildRun run_quiet(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  ChildRun r{0, 0, 0, -1};
   const auto t0 = Clock::now();
-  pid_t pid = 0;
-  ChildRun r{0, 0, -1};
-  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
-    rusage ru{};
-    wait4(pid, &r.status, 0, &ru);
-    r.wall_s = seconds_since(t0);
-    r.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
   }
-  posix_spawn_file_actions_destroy(&fa);
+  if (pid < 0) return r;
+  rusage ru{};
+  wait4(pid, &r.status, 0, &ru);
+  r.wall_s = seconds_since(t0);
+  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  r.cpu_s = secs(ru.ru_utime) + secs(ru.ru_stime);
+  r.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
   return r;
 }
 
@@ -264,15 +275,8 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   const fs::path script = scratch("numpy_read.py");
   std::ofstream(script) << kNumpyScript;
 
-  // Samples for the textbook estimator (not timed: its read is numpy's).
-  std::vector<double> y;
-  y.reserve(kLines);
-  {
-    memsnav::io::TableReader r(file);
-    std::vector<double> row;
-    while (r.next(row)) y.push_back(row[0]);
-  }
-  double best_wall = 1e9, rss = 0, np_fromfile = 0, np_loadtxt = 0, textbook = 0;
+  double best_wall = 1e9, cpu = 0, rss = 0, np_fromfile = 0, np_loadtxt = 0, textbook = 1e9;
+  const double parent_rss = resident_mb();
   for (auto _ : state) {
     for (int k = 0; k < 3; ++k) {  // best of 3: the machine is shared
       const ChildRun run = run_quiet({exe.string(), "allan", file.string(), "--rate", "100"});
@@ -280,6 +284,7 @@ void BM_AllanWholeCommand(benchmark::State& state) {
         state.SkipWithError("memsnav allan failed");
         return;
       }
+      if (run.wall_s < best_wall) cpu = run.cpu_s;
       best_wall = std::min(best_wall, run.wall_s);
       rss = std::max(rss, run.max_rss_mb);
     }
@@ -293,14 +298,27 @@ void BM_AllanWholeCommand(benchmark::State& state) {
       return;
     }
     pclose(py);
-    const auto t0 = Clock::now();
-    benchmark::DoNotOptimize(memsnav::bench::textbook_octave(y));
-    textbook = seconds_since(t0);
+    // Samples for the textbook estimator, read after the child runs (so they are not charged to them)
+    // and not timed: the baseline's read is numpy's.
+    std::vector<double> y;
+    y.reserve(kLines);
+    {
+      memsnav::io::TableReader r(file);
+      std::vector<double> row;
+      while (r.next(row)) y.push_back(row[0]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = Clock::now();
+      benchmark::DoNotOptimize(memsnav::bench::textbook_octave(y));
+      textbook = std::min(textbook, seconds_since(t0));
+    }
     state.SetIterationTime(best_wall);
   }
   const double np_read = std::min(np_fromfile, np_loadtxt);
   state.counters["memsnav_s"] = best_wall;
+  state.counters["memsnav_cpu_s"] = cpu;
   state.counters["memsnav_maxrss_MB"] = rss;
+  state.counters["parent_rss_MB"] = parent_rss;
   state.counters["numpy_fromfile_s"] = np_fromfile;
   state.counters["numpy_loadtxt_s"] = np_loadtxt;
   state.counters["textbook_oadev_s"] = textbook;
