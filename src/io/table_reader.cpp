@@ -84,11 +84,11 @@ std::optional<std::size_t> TableReader::column_index(std::string_view name) cons
 std::size_t TableReader::require_column(std::string_view name) const {
   if (auto i = column_index(name)) return *i;
   std::string avail;
-  for (const auto& c : columns_) avail += (avail.empty() ? "" : ", ") + c;
-  throw InputError(reader_.name(), 0, std::string(name), "no such column; available: " + avail);
+  for (const auto& c : columns_) avail += (avail.empty() ? "" : ", ") + shown_excerpt(c);
+  throw InputError(reader_.name(), 0, shown_excerpt(name), "no such column; available: " + avail);
 }
 
-void TableReader::parse_row(std::string_view line, std::vector<double>& row) {
+void TableReader::parse_row(std::string_view line, double* out) {
   split_fields(line, delim_, fields_);
   const std::size_t n = columns_.size();
   const std::size_t line_no = has_pending_ ? pending_line_ : reader_.line_number();
@@ -96,31 +96,46 @@ void TableReader::parse_row(std::string_view line, std::vector<double>& row) {
     throw InputError(reader_.name(), line_no, "",
                      "expected " + std::to_string(n) + " fields, found " + std::to_string(fields_.size()));
   }
-  row.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (i >= fields_.size()) {
-      row[i] = std::nan("");
+      out[i] = std::nan("");
       continue;
     }
-    row[i] = opt_.allow_nonfinite ? parse_double_allow_nonfinite(fields_[i], reader_.name(), line_no, columns_[i])
+    out[i] = opt_.allow_nonfinite ? parse_double_allow_nonfinite(fields_[i], reader_.name(), line_no, columns_[i])
                                   : parse_double(fields_[i], reader_.name(), line_no, columns_[i]);
   }
 }
 
-bool TableReader::next(std::vector<double>& row) {
+// One data row into out[0..n); false at end of file. A line of numbers is neither blank nor a comment:
+// it is tried first, and only a line the one-pass parser declines is trimmed and classified.
+inline bool TableReader::read_row(double* out) {
+  const std::size_t n = columns_.size();
   if (has_pending_) {
-    parse_row(pending_, row);
+    if (!parse_row_fast(pending_, delim_, out, n)) parse_row(pending_, out);
     has_pending_ = false;
     return true;
   }
   std::string_view line;
   while (reader_.next(line)) {
-    const std::string_view t = trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    parse_row(t, row);
+    if (parse_row_fast(line, delim_, out, n)) return true;
+    line = trim(line);
+    if (line.empty() || line.front() == '#') continue;
+    parse_row(line, out);
     return true;
   }
   return false;
+}
+
+bool TableReader::next(std::vector<double>& row) {
+  if (row.size() != columns_.size()) row.resize(columns_.size());
+  return read_row(row.data());
+}
+
+std::size_t TableReader::next_rows(double* out, std::size_t max_rows) {
+  const std::size_t n = columns_.size();
+  std::size_t rows = 0;
+  while (rows < max_rows && read_row(out + rows * n)) ++rows;
+  return rows;
 }
 
 }  // namespace memsnav::io
