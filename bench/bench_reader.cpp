@@ -251,16 +251,29 @@ ChildRun run_quiet(const std::vector<std::string>& args) {
   return r;
 }
 
-// numpy's two readers of a one-column text file, timed inside Python (interpreter start-up and the
-// numpy import are not counted, which favours the baseline). Prints "fromfile_s loadtxt_s n".
+// numpy's two readers of a one-column text file, and a numpy one-pass-per-tau OADEV at octave taus
+// (phase by cumulative sum, then one vectorised pass over the record per tau: the usual numpy way),
+// timed inside Python (interpreter start-up and the numpy import are not counted, which favours the
+// baseline). Prints "fromfile_s loadtxt_s oadev_s n n".
 constexpr const char* kNumpyScript = R"(import sys, time
 import numpy as np
 p = sys.argv[1]
+rate = 100.0
 best = 1e9
 for _ in range(3):
     t = time.perf_counter(); a = np.fromfile(p, sep='\n'); best = min(best, time.perf_counter() - t)
 t = time.perf_counter(); b = np.loadtxt(p); lt = time.perf_counter() - t
-print(best, lt, a.size, b.size)
+t = time.perf_counter()
+x = np.concatenate(([0.0], np.cumsum(a))) / rate
+m = 1
+out = []
+while 2 * m < x.size:
+    d = x[2 * m:] - 2.0 * x[m:-m] + x[:-2 * m]
+    tau = m / rate
+    out.append(np.sqrt(np.mean(d * d) / (2.0 * tau * tau)))
+    m *= 2
+ov = time.perf_counter() - t
+print(best, lt, ov, a.size, b.size)
 )";
 
 void BM_AllanWholeCommand(benchmark::State& state) {
@@ -275,7 +288,7 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   const fs::path script = scratch("numpy_read.py");
   std::ofstream(script) << kNumpyScript;
 
-  double best_wall = 1e9, cpu = 0, rss = 0, np_fromfile = 0, np_loadtxt = 0, textbook = 1e9;
+  double best_wall = 1e9, cpu = 0, rss = 0, np_fromfile = 0, np_loadtxt = 0, np_oadev = 0, textbook = 1e9;
   const double parent_rss = resident_mb();
   for (auto _ : state) {
     for (int k = 0; k < 3; ++k) {  // best of 3: the machine is shared
@@ -291,7 +304,7 @@ void BM_AllanWholeCommand(benchmark::State& state) {
     const std::string cmd = "/usr/bin/python3 " + script.string() + " " + file.string();
     FILE* py = popen(cmd.c_str(), "r");
     double n1 = 0, n2 = 0;
-    if (!py || std::fscanf(py, "%lf %lf %lf %lf", &np_fromfile, &np_loadtxt, &n1, &n2) != 4 ||
+    if (!py || std::fscanf(py, "%lf %lf %lf %lf %lf", &np_fromfile, &np_loadtxt, &np_oadev, &n1, &n2) != 5 ||
         n1 != static_cast<double>(kLines)) {
       if (py) pclose(py);
       state.SkipWithError("numpy baseline failed (is python3-numpy installed?)");
@@ -322,7 +335,11 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   state.counters["numpy_fromfile_s"] = np_fromfile;
   state.counters["numpy_loadtxt_s"] = np_loadtxt;
   state.counters["textbook_oadev_s"] = textbook;
-  state.counters["ratio"] = (np_read + textbook) / best_wall;
+  state.counters["numpy_oadev_s"] = np_oadev;
+  // Two baselines, both measured in this run: numpy read + C++ textbook OADEV (the stricter), and
+  // numpy read + numpy one-pass-per-tau OADEV (an all-numpy workflow).
+  state.counters["ratio_vs_numpy_read_cpp_oadev"] = (np_read + textbook) / best_wall;
+  state.counters["ratio_vs_numpy_read_numpy_oadev"] = (np_read + np_oadev) / best_wall;
   state.SetLabel(cpu_model() + "; allan kernels: " + simd_path() + "; baseline read: numpy." +
                  (np_fromfile <= np_loadtxt ? "fromfile" : "loadtxt"));
 }
