@@ -10,7 +10,8 @@
 #include "memsnav/app/request.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
-#include "memsnav/io/table_reader.hpp"
+#include "memsnav/io/channels.hpp"
+#include "memsnav/io/sources.hpp"
 #include "memsnav/sensor/adc.hpp"
 
 namespace memsnav::app {
@@ -18,8 +19,15 @@ namespace memsnav::app {
 std::string resolve_imu_format(const std::string& format, const std::string& file) {
   if (format != "auto") return format;
   if (std::filesystem::path(file).extension() == ".mat") return "imu_tk";
-  io::TableReader r(file);
-  return r.column_index("acc_x_g") ? "mpu6050" : "csv";
+  return is_mpu6050_file(file) ? "mpu6050" : "csv";
+}
+
+bool is_mpu6050_file(const std::string& file) {
+  io::SourceOptions o;
+  o.adc_bits = 0;
+  o.check_profile = false;
+  o.table_rate_hz = 1.0;  // a table without a time column is still a table (not an MPU6050 file)
+  return io::open_source("csv:" + file, o)->layout().find("acc_x_g").has_value();
 }
 
 io::ImuRecording read_imu(const ImuInput& in) {
@@ -33,68 +41,74 @@ io::ImuRecording read_imu(const ImuInput& in) {
   throw RequestError("format", "unknown format '" + f + "' (imu_tk, mpu6050, csv)");
 }
 
+io::ChannelData read_table_channels(const std::string& file, const std::vector<std::string>& channels,
+                                    const std::string& time_column, std::optional<double> rate_hz) {
+  io::SourceOptions o;
+  o.adc_bits = 0;  // counts are checked by the job against its test bed (or not at all)
+  o.check_profile = false;
+  o.time_column = time_column;
+  o.table_rate_hz = rate_hz;
+  io::ChannelSelection sel;
+  sel.channels = channels;
+  return io::read_channels("csv:" + file, sel, o);
+}
+
+namespace {
+
+// A table without a header: its columns are c0, c1, ... (io::TableReader), all unitless.
+bool headerless(const Layout& lay) {
+  for (std::size_t i = 0; i < lay.size(); ++i)
+    if (lay.channels[i].name != "c" + std::to_string(i) || lay.channels[i].unit != Unit::unitless) return false;
+  return true;
+}
+
+}  // namespace
+
 ChannelRecording read_channel_recording(const std::string& path, const sensor::TestBedConfig& tb,
                                         const std::string& legacy_channel) {
-  io::TableReader r(path);
+  // Through the one reading path: a table with a time column (t_s, ...) or, without one (a legacy file,
+  // one number per line), timed by the test bed's sample interval.
+  io::SourceOptions o;
+  o.adc_bits = 0;  // counts are checked below against the test bed's ADC and sensors
+  o.testbed = tb.name;
+  o.table_rate_hz = 1.0 / tb.sample_interval_s;
+  io::ChannelData d = io::read_channels("csv:" + path, {}, o);
   ChannelRecording rec;
-  rec.file = r.file();
-  const auto& cols = r.columns();
-  std::optional<std::size_t> t_col;
-  std::vector<std::size_t> src_col;
-  if (!r.has_header()) {
-    if (cols.size() != 1)
+  rec.file = d.file;
+  for (const auto& c : d.channels) rec.layout.channels.push_back({c.name, c.file_unit});
+  if (headerless(rec.layout)) {
+    if (rec.layout.size() != 1)
       throw InputError(rec.file, 0, "", "no header line: only a legacy file with one number per line is accepted "
                                         "(the project's CSV starts with 't_s,<channel>_<unit>,...')");
-    rec.layout.channels.push_back({legacy_channel, unit_from_channel_name(legacy_channel).value_or(Unit::counts)});
-    src_col.push_back(0);
-  } else {
-    for (std::size_t i = 0; i < cols.size(); ++i) {
-      if (cols[i] == "t_s") {
-        t_col = i;
-        continue;
-      }
-      const auto u = unit_from_channel_name(cols[i]);
-      if (!u) throw InputError(rec.file, 1, cols[i], "column name has no unit suffix (_counts, _V, _mV, ...)");
-      if (rec.layout.size() >= kMaxChannels) throw InputError(rec.file, 1, cols[i], "more than 16 channels");
-      rec.layout.channels.push_back({cols[i], *u});
-      src_col.push_back(i);
-    }
-    if (!t_col) throw InputError(rec.file, 1, "t_s", "missing time column t_s");
+    // A legacy file names no channel: the request does.
+    rec.layout.channels[0] = {legacy_channel, unit_from_channel_name(legacy_channel).value_or(Unit::counts)};
   }
+  // Saturation is a calibration policy: at the ADC rails and at the sensor's output swing (profile).
   const auto sensor_of = [&](const std::string& ch) -> const sensor::AnalogSensorProfile* {
     if (ch.rfind("acc_", 0) == 0) return &tb.accelerometer;
     if (ch.rfind("gyro_", 0) == 0 && ch.find("temp") == std::string::npos) return &tb.gyroscope;
     return nullptr;
   };
-  std::vector<double> row;
-  std::size_t n = 0;
-  while (r.next(row)) {
-    Frame f;
-    if (t_col) {
-      f.t_ns = seconds_to_ns(row[*t_col]);
-      if (!rec.frames.empty() && f.t_ns <= rec.frames.back().t_ns)
-        throw InputError(rec.file, r.line_number(), "t_s",
-                         f.t_ns == rec.frames.back().t_ns ? "duplicated timestamp" : "timestamp goes backwards");
-    } else {
-      f.t_ns = static_cast<std::int64_t>(n) * seconds_to_ns(tb.sample_interval_s);
-    }
-    for (std::size_t c = 0; c < src_col.size(); ++c) {
-      const double v = row[src_col[c]];
+  const std::size_t rows = d.data.rows();
+  rec.frames.resize(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    Frame& f = rec.frames[i];
+    f.t_ns = d.data.t_ns[i];
+    f.seq = i;
+    for (std::size_t c = 0; c < rec.layout.size(); ++c) {
+      const double v = d.data.values[c][i];
       const auto& info = rec.layout.channels[c];
       if (info.unit == Unit::counts) {
         const auto chk = sensor::check_counts(tb.adc, v, sensor_of(info.name));
         if (chk.status != sensor::CountStatus::ok)
-          throw InputError(rec.file, r.line_number(), info.name,
+          throw InputError(rec.file, d.data.line[i], info.name,
                            fmt::format("{} ({:.10g}; {}-bit ADC: 0..{})", sensor::describe(chk.status), v, tb.adc.bits,
                                        tb.adc.max_count()));
         if (chk.saturated()) f.saturated |= 1U << c;
       }
       f.value[c] = v;
     }
-    rec.frames.push_back(f);
-    ++n;
   }
-  if (rec.frames.empty()) throw InputError(rec.file, 0, "", "recording has no samples");
   return rec;
 }
 

@@ -10,7 +10,8 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/calib_report.hpp"
 #include "memsnav/io/plot.hpp"
-#include "memsnav/io/table_reader.hpp"
+#include "memsnav/app/calib_input.hpp"
+#include "memsnav/core/time.hpp"
 
 namespace fs = std::filesystem;
 using memsnav::units::deg_to_rad;
@@ -52,16 +53,18 @@ std::string plot(const RateTableRequest& q, const RateTableJobResult& r, const s
 }  // namespace
 
 RateTableJobResult calib_rate_table(const RateTableRequest& q) {
-  io::TableReader rd(q.file);
-  const std::size_t it = rd.require_column(q.t_col), iy = rd.require_column(q.col);
-  std::optional<std::size_t> ia;
-  if (!q.accel_col.empty()) ia = rd.require_column(q.accel_col);
-  std::vector<double> t, y, acc, row;
-  while (rd.next(row)) {
-    t.push_back(row[it]);
-    y.push_back(q.volts_per_count > 0 ? row[iy] * q.volts_per_count : row[iy]);
-    if (ia) acc.push_back(row[*ia]);
+  std::vector<std::string> chans{q.col};
+  if (!q.accel_col.empty()) chans.push_back(q.accel_col);
+  const io::ChannelData data = read_table_channels(q.file, chans, q.t_col);
+  const std::size_t n = data.data.rows();
+  const bool ia = !q.accel_col.empty();
+  std::vector<double> t(n), y(n), acc;
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = ns_to_seconds(data.data.t_ns[i]);
+    const double v = data.data.values[0][i];
+    y[i] = q.volts_per_count > 0 ? v * q.volts_per_count : v;
   }
+  if (ia) acc = data.data.values[1];
   RateTableJobResult r;
   r.unit = q.volts_per_count > 0 ? "V" : q.col + " units";
   calib::PlateauOptions po;

@@ -9,14 +9,15 @@
 #include <limits>
 #include <optional>
 
+#include "memsnav/app/calib_input.hpp"
 #include "memsnav/calib/static_detect.hpp"
 #include "memsnav/calib/tumble.hpp"
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/time.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/calib_report.hpp"
 #include "memsnav/io/plot.hpp"
 #include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/table_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -43,28 +44,30 @@ FileData read_pooled(const ThermalRequest& q, const TempSensor& ts, const std::s
                      const std::vector<std::string>& dcols) {
   FileData fd;
   fd.file = file;
-  io::TableReader r(file);
-  std::string tcol = q.t_col;
-  if (tcol.empty()) tcol = r.column_index("t_s") ? "t_s" : (r.column_index("sec") ? "sec" : "t_s");
-  const std::size_t it = r.require_column(tcol), iT = r.require_column(q.temp_col);
+  // One read of the distinct columns needed (output, temperature, detection may overlap).
+  std::vector<std::string> names;
+  const auto slot = [&](const std::string& c) {
+    const auto it = std::find(names.begin(), names.end(), c);
+    if (it != names.end()) return static_cast<std::size_t>(it - names.begin());
+    names.push_back(c);
+    return names.size() - 1;
+  };
+  const std::size_t iT = slot(q.temp_col);
   std::vector<std::size_t> iy, id;
-  for (const auto& c : q.cols) iy.push_back(r.require_column(c));
-  for (const auto& c : dcols) id.push_back(r.require_column(c));
-  fd.y.resize(q.cols.size());
-  std::vector<double> row;
-  while (r.next(row)) {
-    if (!fd.t.empty() && !(row[it] > fd.t.back()))
-      throw InputError(file, r.line_number(), tcol, "time not increasing (duplicated or out-of-order timestamp)");
-    fd.t.push_back(row[it]);
-    if (!std::isfinite(row[iT])) throw InputError(file, r.line_number(), q.temp_col, "not a finite number");
-    fd.T.push_back(to_K(q, ts, row[iT]));
-    for (std::size_t c = 0; c < q.cols.size(); ++c) {
-      if (!std::isfinite(row[iy[c]])) throw InputError(file, r.line_number(), q.cols[c], "not a finite number");
-      fd.y[c].push_back(row[iy[c]] * q.output_scale);
-    }
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
-    for (std::size_t k = 0; k < id.size(); ++k) d(static_cast<Eigen::Index>(k)) = row[id[k]];
-    fd.det.push_back(d);
+  for (const auto& c : q.cols) iy.push_back(slot(c));
+  for (const auto& c : dcols) id.push_back(slot(c));
+  const io::ChannelData d = read_table_channels(file, names, q.t_col);  // time: t_col, else t_s, sec, ...
+  const auto& v = d.data.values;
+  const std::size_t n = d.data.rows();
+  fd.y.assign(q.cols.size(), std::vector<double>(n));
+  fd.t.resize(n);
+  fd.T.resize(n);
+  fd.det.assign(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    fd.t[i] = ns_to_seconds(d.data.t_ns[i]);
+    fd.T[i] = to_K(q, ts, v[iT][i]);
+    for (std::size_t c = 0; c < q.cols.size(); ++c) fd.y[c][i] = v[iy[c]][i] * q.output_scale;
+    for (std::size_t k = 0; k < id.size(); ++k) fd.det[i](static_cast<Eigen::Index>(k)) = v[id[k]][i];
   }
   return fd;
 }
@@ -210,17 +213,17 @@ std::string plot_sweep(const ThermalRequest& q, const calib::ThermalFit& f, cons
 void sweep(const ThermalRequest& q, const TempSensor& ts, ThermalJobResult& out) {
   if (q.cols.size() != 1) throw RequestError("cols", "a temperature-swept recording takes one output column");
   const std::string& file = q.files.front();
-  io::TableReader r(file);
-  const std::size_t iy = r.require_column(q.cols.front()), iT = r.require_column(q.temp_col);
-  std::optional<std::size_t> iu;
-  if (!q.input_col.empty()) iu = r.require_column(q.input_col);
-  std::vector<double> T, u, y, row;
-  std::size_t k = 0;
-  while (r.next(row)) {
-    if (k++ % std::max<std::size_t>(q.decimate, 1) != 0) continue;
-    T.push_back(to_K(q, ts, row[iT]));
-    y.push_back(row[iy] * q.output_scale);
-    double in = iu ? row[*iu] : 0.0;
+  std::vector<std::string> names{q.cols.front(), q.temp_col};
+  if (!q.input_col.empty()) names.push_back(q.input_col);
+  // The sweep fits every sample against temperature: sample times are not used (rows at 1 Hz).
+  const io::ChannelData d = read_table_channels(file, names, "none", 1.0);
+  const auto& v = d.data.values;
+  std::vector<double> T, u, y;
+  const std::size_t step = std::max<std::size_t>(q.decimate, 1);
+  for (std::size_t i = 0; i < d.data.rows(); i += step) {
+    T.push_back(to_K(q, ts, v[1][i]));
+    y.push_back(v[0][i] * q.output_scale);
+    double in = names.size() > 2 ? v[2][i] : 0.0;
     if (q.input_unit == "dps") in = units::deg_to_rad(in);
     u.push_back(in);
   }

@@ -8,12 +8,12 @@
 
 #include "memsnav/app/calib_input.hpp"
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/time.hpp"
 #include "memsnav/io/calibration_file.hpp"
 #include "memsnav/io/calib_readers.hpp"
 #include "memsnav/io/calib_report.hpp"
 #include "memsnav/io/plot.hpp"
 #include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/table_reader.hpp"
 #include "memsnav/sensor/analog.hpp"
 
 namespace fs = std::filesystem;
@@ -93,16 +93,10 @@ TumbleFilesResult from_files(const TumbleRequest& q) {
   return r;
 }
 
-std::string resolve_format(const std::string& format, const std::string& file) {
-  if (format != "auto") return format;
-  if (fs::path(file).extension() == ".mat") return "imu_tk";
-  return io::TableReader(file).column_index("acc_x_g") ? "mpu6050" : "csv";
-}
-
 calib::TumbleRecording read_recording(const TumbleRequest& q, const std::string& file, int axes) {
   calib::TumbleRecording tr;
   tr.name = file;
-  const std::string f = resolve_format(q.format, file);
+  const std::string f = resolve_imu_format(q.format, file);
   if (f == "imu_tk" || f == "mpu6050") {
     const io::ImuRecording rec = f == "imu_tk" ? io::read_imu_tk(file, "") : io::read_mpu6050(file);
     tr.t_s = rec.t_s;
@@ -113,21 +107,13 @@ calib::TumbleRecording read_recording(const TumbleRequest& q, const std::string&
   const auto& cols = q.acc_cols;
   if (cols.empty() || cols.size() > 3 || static_cast<int>(cols.size()) != axes)
     throw RequestError("acc_cols", "give 1-3 accelerometer columns (x[,y[,z]]) matching axes");
-  io::TableReader r(file);
-  const std::size_t it = r.require_column(q.t_col);
-  std::vector<std::size_t> ic;
-  for (const auto& c : cols) ic.push_back(r.require_column(c));
-  std::vector<double> row;
-  while (r.next(row)) {
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    for (std::size_t k = 0; k < ic.size(); ++k) {
-      v(static_cast<Eigen::Index>(k)) = row[ic[k]];
-      if (!std::isfinite(row[ic[k]])) throw InputError(file, r.line_number(), cols[k], "not a finite number");
-    }
-    if (!tr.t_s.empty() && !(row[it] > tr.t_s.back()))
-      throw InputError(file, r.line_number(), q.t_col, "time not increasing (duplicated or out-of-order timestamp)");
-    tr.t_s.push_back(row[it]);
-    tr.acc.push_back(v);
+  const io::ChannelData d = read_table_channels(file, cols, q.t_col);
+  const std::size_t n = d.data.rows();
+  tr.t_s.resize(n);
+  tr.acc.assign(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    tr.t_s[i] = ns_to_seconds(d.data.t_ns[i]);
+    for (std::size_t k = 0; k < cols.size(); ++k) tr.acc[i](static_cast<Eigen::Index>(k)) = d.data.values[k][i];
   }
   if (tr.t_s.size() < 3) throw InputError(file, 0, "", "fewer than 3 samples");
   return tr;
@@ -216,7 +202,7 @@ TumbleRecordingsResult from_recordings(const TumbleRequest& q) {
   std::string unit = q.unit;
   if (unit.empty()) {
     const std::string f0 = q.positions.empty() ? q.recordings.front() : q.positions.front().substr(0, q.positions.front().rfind('='));
-    unit = fs::path(f0).extension() == ".mat" ? "counts" : resolve_format(q.format, f0) == "mpu6050" ? "g" : "units";
+    unit = fs::path(f0).extension() == ".mat" ? "counts" : resolve_imu_format(q.format, f0) == "mpu6050" ? "g" : "units";
   }
   calib::TumbleOptions o = tumble_options(q, axes);
   if (unit == "g") {  // readings already in g (MPU6050): the priors are known

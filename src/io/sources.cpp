@@ -38,7 +38,7 @@ bool valid_scheme(const std::string& s) {
 
 CsvRecordingOptions csv_options(const SourceOptions& o) {
   CsvRecordingOptions co;
-  co.adc_bits = o.adc_bits;
+  if (o.adc_bits > 0) co.adc_bits = o.adc_bits;  // 0: unknown, only integrality of counts is checked
   co.table = o;
   return co;
 }

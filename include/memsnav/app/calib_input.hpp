@@ -3,12 +3,14 @@
 // the MPU6050 CSV, a generic CSV with named columns) and the test bed's own recordings (the project's
 // CSV with unit-suffixed channels, or a legacy file with one number per line). Request errors name the
 // request fields of ImuInput ("format", "acc_cols"); bad data in files stays an InputError.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "memsnav/calib/basic.hpp"
 #include "memsnav/core/sample.hpp"
 #include "memsnav/io/calib_readers.hpp"
+#include "memsnav/io/channels.hpp"
 #include "memsnav/sensor/profile.hpp"
 
 namespace memsnav::app {
@@ -26,13 +28,25 @@ struct ImuInput {
 /// The format `auto` resolves to for `file` (imu_tk, mpu6050 or csv); other values are returned as given.
 std::string resolve_imu_format(const std::string& format, const std::string& file);
 
+/// True when the table `file` has the MPU6050's acc_x_g column (format auto).
+bool is_mpu6050_file(const std::string& file);
+
+/// Chosen channels of a table through the one reading path (io::read_channels on "csv:FILE"), values as
+/// recorded: time from `time_column` ("" = the first of kTimeColumns present; "none" = from rate_hz) or,
+/// without a time column, from rate_hz (Hz). Counts are not range-checked (the job knows its ADC);
+/// InputError for bad data, unknown channels and a missing time column without a rate.
+io::ChannelData read_table_channels(const std::string& file, const std::vector<std::string>& channels,
+                                    const std::string& time_column, std::optional<double> rate_hz = std::nullopt);
+
 /// Reads `in` in its (resolved) format. RequestError("acc_cols") for csv without columns,
 /// RequestError("format") for an unknown format.
 io::ImuRecording read_imu(const ImuInput& in);
 
-/// A test-bed recording in memory: the project's CSV (t_s + unit-suffixed channels, '#' metadata) or
-/// a legacy file with one number per line (one channel named `legacy_channel`, counts, timed by the
-/// test bed's sample interval). Counts are checked against the ADC and flagged when saturated.
+/// A test-bed recording in memory, read through the one reading path (io::read_channels): the
+/// project's CSV (t_s + unit-suffixed channels, '#' metadata), any table the csv source reads, or a
+/// legacy file with one number per line (one channel named `legacy_channel`, counts, timed by the test
+/// bed's sample interval). Counts are checked against the test bed's ADC and flagged saturated at the
+/// ADC rails and at the sensor's output swing (acc_* / gyro_* channels, the profile's swing).
 struct ChannelRecording {
   std::string file;
   Layout layout;

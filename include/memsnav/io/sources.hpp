@@ -27,7 +27,8 @@ namespace memsnav::io {
 struct SourceOptions {
   std::uint64_t seed = 1;                 ///< seed for sources that draw random numbers (simulator)
   int adc_bits = 10;                      ///< ADC resolution for counts range checks of recordings
-                                          ///< and legacy folders, bits (a file's "# adc_bits:" must agree)
+                                          ///< and legacy folders, bits (a file's "# adc_bits:" must agree);
+                                          ///< 0 = unknown for tables (the caller checks counts itself)
   std::string testbed = "testbed-2007";   ///< test-bed profile name or path (profiles/)
   std::size_t frames_hint = 0;            ///< frames the caller expects to consume (0 = unknown); a
                                           ///< generated source may use it as its length
