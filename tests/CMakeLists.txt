@@ -50,3 +50,13 @@ add_test(NAME install.run_from_any_directory
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_install.sh ${PROJECT_BINARY_DIR} ${_install_args})
 set_tests_properties(install.run_from_any_directory PROPERTIES LABELS install TIMEOUT 300
   ENVIRONMENT CMAKE=${CMAKE_COMMAND})
+
+# The subcommand x input format table (tests/app/format_matrix.tsv): README.md shows the rendered table,
+# and every row is run through the CLI (accepted: exit 0; not-applicable: exit 2 or 64 with a message).
+add_test(NAME format_matrix.readme_table
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/format_matrix.py check)
+set_tests_properties(format_matrix.readme_table PROPERTIES LABELS structure)
+add_test(NAME format_matrix.walk
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/format_matrix.py walk --exe $<TARGET_FILE:memsnav_cli>
+          --shared ${MEMSNAV_SHARED_DATA_DIR})
+set_tests_properties(format_matrix.walk PROPERTIES LABELS cli TIMEOUT 900)

@@ -73,6 +73,7 @@ const CalibSubcommand sub{10, [](CLI::App& calib) {
   c->add_flag("--same-window", q.same_window, "Test bed: average all channels over the same first N frames");
   c->add_option("--channel", q.legacy_channel, "Test bed: channel name for a one-number-per-line file (default gyro_z_counts)");
   c->add_option("--testbed", q.testbed, "Test bed giving the ADC (bits, vref) and sensors (default testbed-2007)");
+  c->add_option("--gyro-file", q.gyro_file, "imu_tk: gyro .mat text beside the accelerometer FILE (same timestamps)");
   c->add_option("--t-col", q.t_col, "CSV time column, s (default t_s)");
   c->add_option("--acc-cols", a->acc_cols, "CSV accelerometer columns x,y,z");
   c->add_option("--gyro-cols", a->gyro_cols, "CSV gyro columns x,y,z");

@@ -12,7 +12,6 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/calibration_file.hpp"
 #include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/table_reader.hpp"
 
 namespace memsnav::app {
 namespace {
@@ -21,7 +20,8 @@ std::string resolve_format(const BiasRequest& q) {
   if (q.format != "auto") return q.format;
   if (!q.acc_cols.empty()) return "csv";
   if (std::filesystem::path(q.file).extension() == ".mat") return "imu_tk";
-  return io::TableReader(q.file).column_index("acc_x_g") ? "mpu6050" : "testbed";
+  if (is_source_spec(q.file)) return "testbed";  // legacy folder, sim:..., legacy:DIR, csv:FILE
+  return is_mpu6050_file(q.file) ? "mpu6050" : "testbed";
 }
 
 Eigen::Vector3d vec3(const std::vector<double>& v, const char* field) {
@@ -77,6 +77,7 @@ void imu_bias(const BiasRequest& q, BiasResult& r) {
   ImuInput in;
   in.file = q.file;
   in.format = r.format;
+  in.gyro_file = q.gyro_file;
   in.t_col = q.t_col;
   in.acc_cols = q.acc_cols;
   in.gyro_cols = q.gyro_cols;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <system_error>
 
 #include "memsnav/app/request.hpp"
 #include "memsnav/core/error.hpp"
@@ -20,6 +21,16 @@ std::string resolve_imu_format(const std::string& format, const std::string& fil
   if (format != "auto") return format;
   if (std::filesystem::path(file).extension() == ".mat") return "imu_tk";
   return is_mpu6050_file(file) ? "mpu6050" : "csv";
+}
+
+bool is_source_spec(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return true;
+  if (std::filesystem::exists(path, ec)) return false;
+  const auto colon = path.find(':');
+  if (colon == std::string::npos) return false;
+  const auto schemes = io::source_schemes();
+  return std::find(schemes.begin(), schemes.end(), path.substr(0, colon)) != schemes.end();
 }
 
 bool is_mpu6050_file(const std::string& file) {
@@ -68,11 +79,13 @@ ChannelRecording read_channel_recording(const std::string& path, const sensor::T
                                         const std::string& legacy_channel) {
   // Through the one reading path: a table with a time column (t_s, ...) or, without one (a legacy file,
   // one number per line), timed by the test bed's sample interval.
+  // A folder (legacy:DIR) or a scheme spec (sim:SCENARIO) opens as such.
   io::SourceOptions o;
-  o.adc_bits = 0;  // counts are checked below against the test bed's ADC and sensors
+  const bool spec = is_source_spec(path);
+  o.adc_bits = spec ? tb.adc.bits : 0;  // tables: counts are checked below against the ADC and sensors
   o.testbed = tb.name;
   o.table_rate_hz = 1.0 / tb.sample_interval_s;
-  io::ChannelData d = io::read_channels("csv:" + path, {}, o);
+  io::ChannelData d = io::read_channels(spec ? path : "csv:" + path, {}, o);
   ChannelRecording rec;
   rec.file = d.file;
   for (const auto& c : d.channels) rec.layout.channels.push_back({c.name, c.file_unit});

@@ -99,8 +99,14 @@ std::string now_utc_iso8601() { return iso8601(std::time(nullptr)); }
 
 SourceRecording describe_source(const fs::path& path, const std::string& role) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "", "source recording not found");
   SourceRecording s;
+  s.role = role;
+  // A folder (legacy layout) or a generated source ("sim:SCENARIO") is recorded by its name only.
+  if (fs::is_directory(path, ec) || (!fs::exists(path, ec) && path.string().find(':') != std::string::npos)) {
+    s.path = fs::is_directory(path, ec) ? fs::absolute(path, ec).string() : path.string();
+    return s;
+  }
+  if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "", "source recording not found");
   s.path = fs::absolute(path, ec).string();
   if (ec) s.path = path.string();
   s.size_bytes = fs::file_size(path, ec);

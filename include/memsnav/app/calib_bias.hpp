@@ -25,6 +25,7 @@ struct BiasRequest {
   std::string legacy_channel = "gyro_z_counts";  ///< channel name of a one-number-per-line file
   bool same_window = false;                    ///< all channels over the same first N frames
   // IMU recordings
+  std::string gyro_file;          ///< imu_tk: the gyro .mat text beside `file` (the acc one)
   std::string t_col = "t_s";
   std::vector<std::string> acc_cols, gyro_cols;  ///< csv columns
   std::vector<double> acc_scale;   ///< nominal m/s^2 per raw unit, 1 or 3 values (default mpu6050 g, else 1)

@@ -28,6 +28,10 @@ struct ImuInput {
 /// The format `auto` resolves to for `file` (imu_tk, mpu6050 or csv); other values are returned as given.
 std::string resolve_imu_format(const std::string& format, const std::string& file);
 
+/// True when `path` is a folder (a legacy folder) or, not naming an existing file, starts with a
+/// registered source scheme ("sim:", "legacy:", "csv:", ...): it is opened with io::open_source as is.
+bool is_source_spec(const std::string& path);
+
 /// True when the table `file` has the MPU6050's acc_x_g column (format auto).
 bool is_mpu6050_file(const std::string& file);
 
