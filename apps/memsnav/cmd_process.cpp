@@ -1,18 +1,22 @@
-// `memsnav process DIR`: a navigator (default: the report's five-step pipeline, sections 5.2.1-5.2.5) on
-// a legacy folder (timing.txt, accelx.txt, accely.txt, gyro.txt, cal.txt). The job is app::process;
+// `memsnav process SOURCE`: a navigator (default: the report's five-step pipeline, sections 5.2.1-5.2.5) on
+// a legacy folder (timing.txt, accelx.txt, accely.txt, gyro.txt, cal.txt), or on any source spec through
+// the conversion stage (trajectory.csv). The job is app::process;
 // this file parses options, calls it and prints. Equations and file formats: docs/pipeline.md.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 #include "command.hpp"
 #include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/io/sources.hpp"
 #include "memsnav/nav/navigator.hpp"
 #include "request_errors.hpp"
 
@@ -58,7 +62,7 @@ void run(const ProcessArgs& a) {
   q.write_outputs = !a.no_intermediates;
   const app::ProcessResult r = memsnav::cli::with_options(
       {{"method", "--method"}, {"adc_bits", "--bits"}, {"vref_V", "--vref"}, {"acc_sf_V_per_g", "--acc-sf"},
-       {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}},
+       {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}, {"out", "--out"}},
       [&] { return app::process(q); });
   if (a.json) {
     fmt::print("{{\"method\": \"{}\", \"x_m\": {}, \"y_m\": {}, \"heading_deg\": {}, \"samples\": {}}}\n", r.method,
@@ -71,7 +75,7 @@ void run(const ProcessArgs& a) {
   fmt::print("Bias ({}): accel X = {:.6f} V, accel Y = {:.6f} V, gyro = {:.6f} V\n", from, r.bias.acc_x_V,
              r.bias.acc_y_V, r.bias.gyro_V);
   if (!r.files.empty()) {
-    if (r.method == "legacy") fmt::print("Intermediate files written to {}\n", r.out_dir.string());
+    if (r.files.front() != app::kTrajectoryFile) fmt::print("Intermediate files written to {}\n", r.out_dir.string());
     else fmt::print("Trajectory written to {}\n", (r.out_dir / app::kTrajectoryFile).string());
   }
   fmt::print("Final position: X = {:.6g} m, Y = {:.6g} m, heading = {:.2f} deg ({} samples{})\n", r.x_m, r.y_m,
@@ -86,7 +90,24 @@ const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
       "raw ADC counts; cal.txt = bias of accel X, accel Y, gyro in V). Writes accelxcal/accelycal/gyrocal.txt\n"
       "(V per sample), positionx/positiony.txt (m per interval), positiong.txt (deg per interval) and\n"
       "xposition/yposition.txt (m per interval); prints the final position in m. See docs/pipeline.md.");
-  cmd->add_option("DIR", args->dir, "Legacy folder to process")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("SOURCE", args->dir,
+                  "Legacy folder to process, or any recording with acc x, acc y and gyro z (source spec: csv:FILE, "
+                  "FILE, mpu6050:FILE, sim:SCENARIO; needs --out; bias from the first --calibrate-first N samples, "
+                  "default 50)")
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // A path must exist (usage error otherwise); "scheme:..." specs are checked when opened.
+            std::error_code ec;
+            if (std::filesystem::exists(v, ec)) return {};
+            const auto colon = v.find(':');
+            const auto schemes = memsnav::io::source_schemes();
+            if (colon != std::string::npos &&
+                std::find(schemes.begin(), schemes.end(), v.substr(0, colon)) != schemes.end())
+              return {};
+            return "no such file or folder: " + v;
+          },
+          "SOURCE"));
   cmd->add_option("--out", args->out, "Write the output files here instead of DIR (created if needed)");
   cmd->add_option("--method", args->method,
                   "Navigator: " + memsnav::nav::navigator_list() +

@@ -5,6 +5,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/sources.hpp"
 #include "memsnav/io/trajectory_csv.hpp"
 #include "memsnav/legacy/params.hpp"
 #include "memsnav/nav/imu_sample.hpp"
@@ -96,6 +97,97 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
   }
 }
 
+// Any other source (CSV recording or table, MPU6050, sim:...): each frame through the conversion stage
+// into the navigator. Without cal.txt the bias is, unless given: with calibrate_first N, the mean of the
+// first N frames (all of them navigated); else as the test bed's Start does (memsnav run): the gyro over
+// the first kStartPoints frames, the accelerometers over the next kStartPoints, navigation after them.
+constexpr std::size_t kStartPoints = 50;  // the report's calibration points
+void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path& out_dir, ProcessResult& res) {
+  nav::NavConfig cfg;
+  cfg.front_end = nav::front_end(p);
+  cfg.threshold_mps2 = p.threshold_mps2;
+  const auto navigator = nav::make_navigator(r.method, cfg);
+  io::SourceOptions so;
+  so.adc_bits = p.adc_bits;
+  if (!r.testbed.empty()) so.testbed = r.testbed;
+  const std::string spec = r.dir.string();
+  auto src = io::open_source(spec, so);
+  const Layout& layout = src->layout();
+  nav::ImuConverter conv(layout, cfg.front_end, spec);
+  conv.require(nav::kPlanarAxes, false);
+  const bool start_flow = r.calibrate_first == 0 && !r.bias;
+  const std::size_t n_cal = r.calibrate_first > 0 ? r.calibrate_first : kStartPoints;
+  const std::size_t n_head = start_flow ? 2 * n_cal : n_cal;
+  std::vector<Frame> head;
+  Frame f;
+  while (head.size() < n_head && src->next(f)) head.push_back(f);
+  nav::ImuCalibration cal;
+  if (r.bias) {
+    cal = nav::calibration_from(*r.bias);
+    res.bias_source = io::BiasSource::given;
+  } else {
+    if (head.size() < n_head)
+      throw InputError(spec, 0, "", "the bias needs the first " + std::to_string(n_head) + " samples still, recording has " +
+                                        std::to_string(head.size()));
+    for (std::size_t a = 0; a < 6; ++a) {
+      const auto ch = conv.channel(a);
+      if (!ch) continue;
+      const Unit u = layout.channels[*ch].unit;
+      // Start flow: gyro on the first n_cal frames, accelerometers on the next n_cal.
+      const std::size_t first = start_flow && a < 3 ? n_cal : 0;
+      double sum = 0.0;
+      for (std::size_t i = first; i < first + n_cal; ++i) sum += head[i].value[*ch];
+      const double mean = sum / static_cast<double>(n_cal);
+      const auto k = static_cast<Eigen::Index>(a % 3);
+      if (conv.analog() & (1U << a)) {
+        (a < 3 ? cal.acc_zero_V : cal.gyro_zero_V)[k] = nav::to_volts(u, mean, cfg.front_end);
+      } else if (const auto si = nav::to_si(u, mean)) {
+        (a < 3 ? cal.acc_bias_mps2 : cal.gyro_bias_radps)[k] = *si;
+      }
+    }
+    res.bias_source = io::BiasSource::first_samples;
+  }
+  if (start_flow) head.clear();  // the calibration frames are not navigated
+  Frame first;
+  const bool any = !head.empty() ? (first = head.front(), true) : src->next(first);
+  if (!any) throw InputError(spec, 0, "", "no samples to navigate after the calibration frames");
+  if (start_flow) head.push_back(first);
+  res.bias = nav::legacy_bias(cal);
+  conv.set_calibration(cal);
+  nav::NavInit init;
+  init.calibration = cal;
+  init.t_ns = first.t_ns;
+  navigator->reset(init);
+  std::optional<io::TrajectoryCsvWriter> track;
+  if (r.write_outputs) {
+    fs::create_directories(out_dir);
+    track.emplace(out_dir / kTrajectoryFile);
+  }
+  nav::ImuSample s;
+  const auto push = [&](const Frame& fr) {
+    conv.convert(fr, s);
+    try {
+      navigator->push(s);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(spec, src->position().line, "", e.what());
+    }
+    if (track) track->push(fr.t_ns, navigator->state().p_nb_n, navigator->heading_deg());
+  };
+  for (const Frame& h : head) push(h);
+  while (src->next(f)) push(f);
+  if (navigator->state().samples < 2)
+    throw InputError(spec, src->position().line, "t_s", "only one sample: navigation needs at least 2 (one interval)");
+  const nav::NavState st = navigator->state();
+  res.x_m = st.p_nb_n.x();
+  res.y_m = st.p_nb_n.y();
+  res.heading_deg = navigator->heading_deg();
+  res.samples = st.samples;
+  if (track) {
+    track->close();
+    res.files.push_back(kTrajectoryFile);
+  }
+}
+
 }  // namespace
 
 ProcessResult process(const ProcessRequest& request) { return process(request, params_of(request)); }
@@ -108,8 +200,12 @@ ProcessResult process(const ProcessRequest& r, const legacy::Params& params) {
     throw RequestError("method", "unknown method '" + r.method + "' (navigators: " + nav::navigator_list() + ")");
   ProcessResult res;
   res.method = r.method;
+  std::error_code dir_ec;
+  const bool folder = fs::is_directory(r.dir, dir_ec);
+  if (!folder && r.write_outputs && !r.out)
+    throw RequestError("out", "a recording that is not a legacy folder needs an output folder for trajectory.csv");
   res.out_dir = r.out ? *r.out : r.dir;
-  if (r.method == "legacy") {
+  if (folder && r.method == "legacy") {
     io::LegacyProcessOptions o;
     o.params = params;
     o.bias = r.bias;
@@ -125,7 +221,8 @@ ProcessResult process(const ProcessRequest& r, const legacy::Params& params) {
     return res;
   }
   try {
-    run_navigator(r, params, res.out_dir, res);
+    if (folder) run_navigator(r, params, res.out_dir, res);
+    else run_source(r, params, res.out_dir, res);
   } catch (...) {
     // A track of an earlier run would look like this run's result.
     if (r.write_outputs) {

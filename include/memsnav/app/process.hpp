@@ -3,7 +3,9 @@
 // accely.txt, gyro.txt, cal.txt; docs/pipeline.md). method "legacy" is the report's five-step pipeline
 // (io::process_legacy_folder: the eight intermediate files, numbers unchanged); any other navigator
 // (nav::navigator_names()) converts each sample through the conversion stage and writes its track as
-// trajectory.csv (t_s,x_m,y_m,z_m,yaw_deg).
+// trajectory.csv (t_s,x_m,y_m,z_m,yaw_deg). Any other source spec (a CSV recording or table, sim:...) runs
+// the navigator over its frames through the conversion stage, the bias the mean of the first
+// calibrate_first (default 50) samples unless given; outputs need `out` (RequestError("out")).
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -17,7 +19,9 @@
 namespace memsnav::app {
 
 struct ProcessRequest {
-  std::filesystem::path dir;                 ///< legacy folder to read
+  std::filesystem::path dir;                 ///< legacy folder to read, or an io::open_source spec (csv:FILE,
+                                             ///< FILE, mpu6050:FILE, sim:...): every navigator, "legacy" too,
+                                             ///< then runs through the conversion stage and writes trajectory.csv
   std::optional<std::filesystem::path> out;  ///< write outputs here instead of dir (created if needed)
   std::string method = "legacy";             ///< navigator name
   std::string testbed;                       ///< test-bed profile for ADC and sensitivities; empty = report defaults
