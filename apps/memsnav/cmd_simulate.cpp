@@ -19,6 +19,7 @@
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/csv_recording.hpp"
 #include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/sim/testbed_sim.hpp"
 #include "sim_cli.hpp"
 
@@ -160,8 +161,12 @@ void simulate(const SimArgs& a) {
     ++n;
     if (n == ncal && lw) {
       // What the report's software stored after step 1: the mean of the first N points, in volts.
-      const double k = cfg.adc.volts_per_count() / static_cast<double>(ncal);
-      lw->set_bias({cal_sum[0] * k, cal_sum[1] * k, cal_sum[2] * k});
+      // Counts -> V through the one conversion (nav::to_volts) with the test bed's ADC.
+      nav::FrontEnd fe;
+      fe.adc_bits = cfg.adc.bits;
+      fe.vref_V = cfg.adc.vref_V;
+      const auto mean_V = [&](int c) { return nav::to_volts(Unit::counts, cal_sum[c] / static_cast<double>(ncal), fe); };
+      lw->set_bias({mean_V(0), mean_V(1), mean_V(2)});
     }
     if (!a.quiet && n % every == 0) std::cerr << fmt::format("simulate: {} frames ({:.0f} %)\n", n, 100.0 * static_cast<double>(n) / static_cast<double>(std::max<std::size_t>(expect, 1)));
   }

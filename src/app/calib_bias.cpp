@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "memsnav/app/calib_input.hpp"
+#include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/app/request.hpp"
 #include "memsnav/calib/tumble.hpp"
 #include "memsnav/core/error.hpp"
@@ -59,8 +60,10 @@ void testbed_bias(const BiasRequest& q, BiasResult& r) {
   for (const auto& b : out) {
     const std::string ax = axis_of(b.channel);
     const auto unit = rec.layout.channels[*rec.layout.find(b.channel)].unit;
-    const double to_V = unit == Unit::counts ? tb.adc.volts_per_count() : unit == Unit::mV ? 1e-3 : 1.0;
-    const double std_V = b.stddev * to_V;
+    nav::FrontEnd fe;  // the ADC of the test bed: the one counts/volts -> V conversion
+    fe.adc_bits = tb.adc.bits;
+    fe.vref_V = tb.adc.vref_V;
+    const double std_V = nav::to_volts(unit, b.stddev, fe);
     cr.parameters.emplace_back(ax + "_bias_V", b.mean_V);
     cr.parameters.emplace_back(ax + "_bias_std_V", std_V);
     cr.parameters.emplace_back(ax + "_window_first", static_cast<double>(b.used.begin));
@@ -83,10 +86,10 @@ void imu_bias(const BiasRequest& q, BiasResult& r) {
   in.gyro_cols = q.gyro_cols;
   const io::ImuRecording rec = read_imu(in);
   const bool mpu = r.format == "mpu6050";
-  r.acc.K = !q.acc_scale.empty() ? vec3(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? units::kStandardGravity : 1.0);
+  r.acc.K = !q.acc_scale.empty() ? vec3(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? *nav::to_si(Unit::g, 1.0) : 1.0);
   r.acc.b.setZero();
   r.gyro.K = !q.gyro_scale.empty() ? vec3(q.gyro_scale, "gyro_scale")
-             : mpu                 ? Eigen::Vector3d(-units::deg_to_rad(1.0), units::deg_to_rad(1.0), units::deg_to_rad(1.0))
+             : mpu                 ? mpu6050_gyro_scale()
                                    : Eigen::Vector3d::Ones();
   if (rec.gyro.empty()) throw InputError(rec.name, 0, "", "recording has no gyro columns");
   const std::size_t n = q.points > 0 ? static_cast<std::size_t>(q.points) : rec.gyro.size();

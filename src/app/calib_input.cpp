@@ -13,6 +13,7 @@
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/channels.hpp"
 #include "memsnav/io/sources.hpp"
+#include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/sensor/adc.hpp"
 
 namespace memsnav::app {
@@ -152,6 +153,11 @@ double mean_supply_V(const ChannelRecording& rec, int points) {
     sum += v;
   }
   return sum / static_cast<double>(n);
+}
+
+Eigen::Vector3d mpu6050_gyro_scale() {
+  const double k = *nav::to_si(Unit::dps, 1.0);
+  return {-k, k, k};
 }
 
 std::string axis_of(const std::string& channel) {

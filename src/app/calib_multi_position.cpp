@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "memsnav/app/calib_input.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/calib_readers.hpp"
 #include "memsnav/io/calib_report.hpp"
@@ -46,7 +47,7 @@ calib::MultiPositionOptions fit_options(const MultiPositionRequest& q, const std
   else if (fmt_name == "imu_tk")
     o.gyro_init_scale = Eigen::Vector3d::Constant(1.0 / 6258.0);
   else if (fmt_name == "mpu6050")  // dps, X sign flipped (SOURCE.txt)
-    o.gyro_init_scale = Eigen::Vector3d(-units::deg_to_rad(1.0), units::deg_to_rad(1.0), units::deg_to_rad(1.0));
+    o.gyro_init_scale = mpu6050_gyro_scale();
   return o;
 }
 

@@ -3,6 +3,7 @@
 // the MPU6050 CSV, a generic CSV with named columns) and the test bed's own recordings (the project's
 // CSV with unit-suffixed channels, or a legacy file with one number per line). Request errors name the
 // request fields of ImuInput ("format", "acc_cols"); bad data in files stays an InputError.
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +68,10 @@ calib::ChannelBias channel_mean(const ChannelRecording& rec, const std::string& 
 /// Mean of the measured supply (channel supply_V) over the first `points` frames (0 = all), V; NaN
 /// when the recording has no supply_V channel.
 double mean_supply_V(const ChannelRecording& rec, int points);
+
+/// Nominal rad/s per raw unit of the MPU6050 gyro (deg/s, X sign flipped: SOURCE.txt), from the unit
+/// table (nav::to_si).
+Eigen::Vector3d mpu6050_gyro_scale();
 
 /// "gyro_z_counts" -> "gyro_z": the channel without its unit suffix, as used in record parameter names.
 std::string axis_of(const std::string& channel);
