@@ -6,13 +6,13 @@
 #include <stdexcept>
 
 #include "memsnav/app/calib_input.hpp"
+#include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/app/request.hpp"
 #include "memsnav/calib/tumble.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/calibration_file.hpp"
 #include "memsnav/io/profile_yaml.hpp"
-#include "memsnav/io/table_reader.hpp"
 
 namespace memsnav::app {
 namespace {
@@ -21,7 +21,8 @@ std::string resolve_format(const BiasRequest& q) {
   if (q.format != "auto") return q.format;
   if (!q.acc_cols.empty()) return "csv";
   if (std::filesystem::path(q.file).extension() == ".mat") return "imu_tk";
-  return io::TableReader(q.file).column_index("acc_x_g") ? "mpu6050" : "testbed";
+  if (is_source_spec(q.file)) return "testbed";  // legacy folder, sim:..., legacy:DIR, csv:FILE
+  return is_mpu6050_file(q.file) ? "mpu6050" : "testbed";
 }
 
 Eigen::Vector3d vec3(const std::vector<double>& v, const char* field) {
@@ -59,8 +60,10 @@ void testbed_bias(const BiasRequest& q, BiasResult& r) {
   for (const auto& b : out) {
     const std::string ax = axis_of(b.channel);
     const auto unit = rec.layout.channels[*rec.layout.find(b.channel)].unit;
-    const double to_V = unit == Unit::counts ? tb.adc.volts_per_count() : unit == Unit::mV ? 1e-3 : 1.0;
-    const double std_V = b.stddev * to_V;
+    nav::FrontEnd fe;  // the ADC of the test bed: the one counts/volts -> V conversion
+    fe.adc_bits = tb.adc.bits;
+    fe.vref_V = tb.adc.vref_V;
+    const double std_V = nav::to_volts(unit, b.stddev, fe);
     cr.parameters.emplace_back(ax + "_bias_V", b.mean_V);
     cr.parameters.emplace_back(ax + "_bias_std_V", std_V);
     cr.parameters.emplace_back(ax + "_window_first", static_cast<double>(b.used.begin));
@@ -77,15 +80,16 @@ void imu_bias(const BiasRequest& q, BiasResult& r) {
   ImuInput in;
   in.file = q.file;
   in.format = r.format;
+  in.gyro_file = q.gyro_file;
   in.t_col = q.t_col;
   in.acc_cols = q.acc_cols;
   in.gyro_cols = q.gyro_cols;
   const io::ImuRecording rec = read_imu(in);
   const bool mpu = r.format == "mpu6050";
-  r.acc.K = !q.acc_scale.empty() ? vec3(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? units::kStandardGravity : 1.0);
+  r.acc.K = !q.acc_scale.empty() ? vec3(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? *nav::to_si(Unit::g, 1.0) : 1.0);
   r.acc.b.setZero();
   r.gyro.K = !q.gyro_scale.empty() ? vec3(q.gyro_scale, "gyro_scale")
-             : mpu                 ? Eigen::Vector3d(-units::deg_to_rad(1.0), units::deg_to_rad(1.0), units::deg_to_rad(1.0))
+             : mpu                 ? mpu6050_gyro_scale()
                                    : Eigen::Vector3d::Ones();
   if (rec.gyro.empty()) throw InputError(rec.name, 0, "", "recording has no gyro columns");
   const std::size_t n = q.points > 0 ? static_cast<std::size_t>(q.points) : rec.gyro.size();
