@@ -1,16 +1,15 @@
 #pragma once
 // Shared by the `memsnav calib <sub>` files (cmd_calib_*.cpp): each registers its subcommand with a
-// CalibSubcommand, parses options into an app::*Request, calls the job through run_job() (which turns
-// an app::RequestError naming a request field into an InputError naming the option) and prints.
+// CalibSubcommand, parses options into an app::*Request, calls the job through cli::run_request()
+// (request_errors.hpp: a refused request field becomes a usage error naming the option) and prints.
 #include <CLI/CLI.hpp>
 #include <functional>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "memsnav/app/request.hpp"
-#include "memsnav/core/error.hpp"
+#include "request_errors.hpp"
 
 namespace memsnav::cli::calib {
 
@@ -18,22 +17,6 @@ namespace memsnav::cli::calib {
 struct CalibSubcommand {
   CalibSubcommand(int order, std::function<void(CLI::App& calib)> setup);
 };
-
-/// Request field -> option where the option is not "--" + the field with '_' as '-'.
-using OptionNames = std::map<std::string, std::string>;
-
-/// "--acc-cols" for "acc_cols", "--plus[1]" for "plus[1]", renames first; "" stays "".
-std::string option_for(const std::string& field, const OptionNames& renames = {});
-
-/// Calls job(); an app::RequestError becomes InputError("<command line>", 0, option, message) (exit 2).
-template <class Job>
-auto run_job(Job&& job, const OptionNames& renames = {}) -> decltype(job()) {
-  try {
-    return job();
-  } catch (const app::RequestError& e) {
-    throw InputError("<command line>", 0, option_for(e.field(), renames), e.message());
-  }
-}
 
 /// "a,b,,c" -> {"a", "b", "c"}.
 std::vector<std::string> split_list(const std::string& s);

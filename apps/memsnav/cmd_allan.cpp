@@ -11,7 +11,7 @@
 #include "memsnav/app/allan.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/allan_io.hpp"
-#include "request_error.hpp"
+#include "request_errors.hpp"
 
 namespace {
 
@@ -90,7 +90,7 @@ void run(const AllanArgs& a) {
       std::cerr << fmt::format("\rallan: {:.1f} M rows read ({:.1f} s)", static_cast<double>(rows) * 1e-6, s)
                 << std::flush;
     };
-  const app::AllanResult r = cli::with_option_names(kOptions, [&] { return app::allan(o); });
+  const app::AllanResult r = cli::run_request(kOptions, [&] { return app::allan(o); });
   if (!a.quiet && r.rows >= (std::uint64_t{1} << 20)) std::cerr << "\n";
   for (const auto& n : r.notes) std::cerr << "allan: note: " << n << "\n";
   for (const auto& g : r.gaps)

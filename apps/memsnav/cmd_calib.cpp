@@ -22,16 +22,6 @@ CalibSubcommand::CalibSubcommand(int order, std::function<void(CLI::App& calib)>
   subcommands().emplace_back(order, std::move(setup));
 }
 
-std::string option_for(const std::string& field, const OptionNames& renames) {
-  if (field.empty()) return "";
-  const auto br = field.find('[');
-  const std::string base = field.substr(0, br), index = br == std::string::npos ? "" : field.substr(br);
-  if (const auto it = renames.find(base); it != renames.end()) return it->second + index;
-  std::string opt = "--" + base;
-  std::replace(opt.begin(), opt.end(), '_', '-');
-  return opt + index;
-}
-
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);

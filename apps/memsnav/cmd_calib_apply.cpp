@@ -36,7 +36,7 @@ const CalibSubcommand sub{40, [](CLI::App& calib) {
   c->callback([a] {
     a->q.input.acc_cols = split_list(a->acc_cols);
     a->q.input.gyro_cols = split_list(a->gyro_cols);
-    const auto r = run_job([&] { return app::calib_apply(a->q); });
+    const auto r = run_request([&] { return app::calib_apply(a->q); });
     if (!a->q.out.empty())
       std::cout << "wrote " << r.samples << " calibrated samples to " << a->q.out << " (calibration " << r.calibration_id << ")\n";
     if (a->integrate && r.has_gyro) {

@@ -87,7 +87,7 @@ const CalibSubcommand sub{10, [](CLI::App& calib) {
   c->callback([a] {
     a->q.acc_cols = split_list(a->acc_cols);
     a->q.gyro_cols = split_list(a->gyro_cols);
-    const auto r = run_job([&] { return app::calib_bias(a->q); }, {{"legacy_channel", "--channel"}});
+    const auto r = run_request({{"legacy_channel", "--channel"}}, [&] { return app::calib_bias(a->q); });
     if (r.imu()) print_imu(r, a->as_json);
     else print_testbed(r, a->as_json);
   });

@@ -21,7 +21,7 @@ const CalibSubcommand sub{91, [](CLI::App& calib) {
   c->add_option("--bandwidth-hz", a->q.bandwidth_hz, "Wanted -3 dB bandwidth, Hz")->required()->check(CLI::PositiveNumber);
   c->add_flag("--json", a->as_json, "Print JSON");
   c->callback([a] {
-    const auto r = run_job([&] { return app::calib_capacitor(a->q); });
+    const auto r = run_request([&] { return app::calib_capacitor(a->q); });
     const double f = a->q.bandwidth_hz;
     print_json_or(a->as_json,
                   nlohmann::json{{"profile", r.profile}, {"bandwidth_hz", f}, {"R_ohm", r.R_ohm}, {"C_F", r.C_F},

@@ -29,7 +29,7 @@ const CalibSubcommand sub{60, [](CLI::App& calib) {
   c->add_option("--serial", q.serial, "Sensor/unit serial for --store ([A-Za-z0-9._-])");
   c->add_flag("--json", a->as_json, "Print one JSON object instead of text");
   c->callback([a] {
-    const auto r = run_job([&] { return app::calib_gyro_rate(a->q); });
+    const auto r = run_request([&] { return app::calib_gyro_rate(a->q); });
     const std::string text = fmt::format(
         "still {:.6f} V, rotating at {:.6g} deg/s {:.6f} V, difference {:.6f} V\n"
         "sensitivity = {:.4f} mV/deg/s (datasheet {:.4g}..{:.4g}: {})\n",

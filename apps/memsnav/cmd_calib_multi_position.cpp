@@ -104,7 +104,7 @@ const CalibSubcommand sub{30, [](CLI::App& calib) {
     a->q.input.acc_cols = split_list(a->acc_cols);
     a->q.input.gyro_cols = split_list(a->gyro_cols);
     a->q.progress = stderr_progress();
-    const auto out = run_job([&] { return app::calib_multi_position(a->q); }, {{"file", "FILE"}});
+    const auto out = run_request({{"file", "FILE"}}, [&] { return app::calib_multi_position(a->q); });
     if (a->as_json) std::cout << out.report.dump(2) << "\n";
     else print_text(out);
   });

@@ -24,7 +24,7 @@ const CalibSubcommand sub{92, [](CLI::App& calib) {
   c->add_option("--rate-hz", q.rate_hz, "Sampling rate, Hz (default: 1 / the test bed's sample interval)")->check(CLI::PositiveNumber);
   c->add_flag("--json", a->as_json, "Print JSON");
   c->callback([a] {
-    const auto r = run_job([&] { return app::calib_nyquist(a->q); }, {{"C_uF", "--C-uF"}});
+    const auto r = run_request({{"C_uF", "--C-uF"}}, [&] { return app::calib_nyquist(a->q); });
     nlohmann::json j = nlohmann::json::array();
     std::string text;
     for (const auto& k : r.checks) {

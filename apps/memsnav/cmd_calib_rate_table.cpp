@@ -88,8 +88,8 @@ const CalibSubcommand sub{50, [](CLI::App& calib) {
   c->add_flag("--json", a->as_json, "JSON output");
   c->callback([a] {
     a->q.progress = stderr_progress();
-    const auto r = run_job([&] { return app::calib_rate_table(a->q); },
-                           {{"rates_dps", "--rates"}, {"plot_dir", "--plot"}, {"nominal_mV_per_dps", "--nominal-mV-per-dps"}});
+    const auto r = run_request({{"rates_dps", "--rates"}, {"plot_dir", "--plot"}, {"nominal_mV_per_dps", "--nominal-mV-per-dps"}},
+                                 [&] { return app::calib_rate_table(a->q); });
     const json j = result_json(a->q, r);
     if (a->as_json) std::cout << j.dump(2) << "\n";
     else print_text(r, j);

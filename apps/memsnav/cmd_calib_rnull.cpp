@@ -25,7 +25,7 @@ const CalibSubcommand sub{90, [](CLI::App& calib) {
   c->add_option("--serial", q.serial, "Sensor/unit serial for --store ([A-Za-z0-9._-])");
   c->add_flag("--json", a->as_json, "Print JSON");
   c->callback([a] {
-    const auto r = run_job([&] { return app::calib_rnull(a->q); }, {{"null0_V", "--null0-V"}, {"null1_V", "--null1-V"}});
+    const auto r = run_request({{"null0_V", "--null0-V"}, {"null1_V", "--null1-V"}}, [&] { return app::calib_rnull(a->q); });
     const auto& rq = a->q;
     const auto& R = r.resistor;
     print_json_or(a->as_json,

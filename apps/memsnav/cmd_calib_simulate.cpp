@@ -22,7 +22,7 @@ const CalibSubcommand sub{80, [](CLI::App& calib) {
   c->add_option("--seed", q->seed, "Random seed (default 1)");
   c->add_option("--poses", q->poses, "Static poses after the initial interval (multi-position, default 30)");
   c->callback([q] {
-    const auto r = run_job([&] { return app::calib_simulate(*q); }, {{"what", "KIND"}});
+    const auto r = run_request({{"what", "KIND"}}, [&] { return app::calib_simulate(*q); });
     std::cout << r.summary << "\n";
   });
 }};

@@ -169,8 +169,8 @@ const CalibSubcommand sub{70, [](CLI::App& calib) {
     a->q.cols = split_list(a->cols);
     a->q.detect_cols = split_list(a->detect_cols);
     a->q.progress = stderr_progress();
-    const auto r = run_job([&] { return app::calib_thermal(a->q); },
-                           {{"cols", "--col"}, {"pooled", "--static"}, {"files", "FILE"}, {"min_span_K", "--min-span-K"}});
+    const auto r = run_request({{"cols", "--col"}, {"pooled", "--static"}, {"files", "FILE"}, {"min_span_K", "--min-span-K"}},
+                                 [&] { return app::calib_thermal(a->q); });
     if (r.pooled()) print_pooled(a->q, r, a->as_json);
     else print_sweep(a->q, r, a->as_json);
   });

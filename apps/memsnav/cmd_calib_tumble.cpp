@@ -231,8 +231,7 @@ const CalibSubcommand sub{20, [](CLI::App& calib) {
   c->callback([a] {
     a->q.acc_cols = split_list(a->acc_cols);
     a->q.progress = stderr_progress();
-    const auto r = run_job([&] { return app::calib_tumble(a->q); }, {{"positions", "--position"}, {"recordings", "--recording"},
-                                                                   {"plot_dir", "--plot"}});
+    const auto r = run_request({{"positions", "--position"}, {"recordings", "--recording"}, {"plot_dir", "--plot"}}, [&] { return app::calib_tumble(a->q); });
     if (r.files) {
       files_out(*r.files, a->as_json);
       return;

@@ -64,7 +64,7 @@ void run(const Args& a) {
       t0 = now;
     }
   };
-  const app::ExperimentResult r = memsnav::cli::with_options(
+  const app::ExperimentResult r = memsnav::cli::run_request(
       {{"name", "NAME"}, {"runs", "--runs"}, {"method", "--method"}, {"errors", "--errors"},
        {"spike_probability", "--spike-probability"}, {"format", "--format"}, {"switches", "--switch"}},
       [&] { return app::run_experiments(q); });

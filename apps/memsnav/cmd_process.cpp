@@ -56,7 +56,7 @@ void run(const ProcessArgs& a) {
   q.threshold_mps2 = a.threshold_mps2;
   q.calibrate_first = a.calibrate_first;
   q.write_outputs = !a.no_intermediates;
-  const app::ProcessResult r = memsnav::cli::with_options(
+  const app::ProcessResult r = memsnav::cli::run_request(
       {{"method", "--method"}, {"adc_bits", "--bits"}, {"vref_V", "--vref"}, {"acc_sf_V_per_g", "--acc-sf"},
        {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}},
       [&] { return app::process(q); });

@@ -17,7 +17,7 @@
 #include "memsnav/io/plot.hpp"
 #include "memsnav/spectral/welch.hpp"
 #include "option_parse.hpp"
-#include "request_error.hpp"
+#include "request_errors.hpp"
 
 namespace {
 using namespace memsnav;
@@ -127,7 +127,7 @@ app::PsdRequest request(const Opts& o) {
 }
 
 void run(const Opts& o) {
-  const app::PsdResult r = cli::with_option_names(kOptions, [&] { return app::psd(request(o)); });
+  const app::PsdResult r = cli::run_request(kOptions, [&] { return app::psd(request(o)); });
   const auto& psd = r.psd;
   const auto& nd = r.density;
   const auto& wo = r.welch;

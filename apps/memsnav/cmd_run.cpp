@@ -98,7 +98,7 @@ void run(const RunArgs& a) {
   SigintScope sig;
   app::RunOutcome r;
   try {
-    r = memsnav::cli::with_options({{"method", "--method"}, {"out", "--out"}, {"mode", "--mode"},
+    r = memsnav::cli::run_request({{"method", "--method"}, {"out", "--out"}, {"mode", "--mode"},
                                     {"start_delay_s", "--start-delay"}, {"threshold_mps2", "--threshold"},
                                     {"source_spec", "--source"}, {"config.calibration_points", "--points"}},
                                    [&] { return app::run_session(q, hooks); });

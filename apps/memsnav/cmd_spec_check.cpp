@@ -16,7 +16,7 @@
 #include "memsnav/io/plot.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
 #include "option_parse.hpp"
-#include "request_error.hpp"
+#include "request_errors.hpp"
 
 namespace {
 
@@ -139,7 +139,7 @@ memsnav::app::SpecCheckRequest request(const Opts& o) {
 
 void run(const Opts& o) {
   using namespace memsnav;
-  const app::SpecCheckResult r = cli::with_option_names(kOptions, [&] { return app::spec_check(request(o)); });
+  const app::SpecCheckResult r = cli::run_request(kOptions, [&] { return app::spec_check(request(o)); });
   const std::string text = o.json ? io::spec_to_json(r.lines).dump(2) + "\n" : io::format_spec_table(r.lines);
   if (!o.plot.empty()) {
     write_figure(o.plot, r.lines, r.source);

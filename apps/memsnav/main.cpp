@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "memsnav/app/request.hpp"
 #include "memsnav/core/error.hpp"
 
 namespace memsnav::cli {
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kExitUsage;
+  } catch (const memsnav::app::RequestError& e) {
+    // A subcommand that forgot cli::run_request(): still a bad request (usage), named by its field.
+    std::cerr << "memsnav: error: request field '" << e.field() << "': " << e.message() << "\n";
+    return kExitUsage;
   } catch (const memsnav::InputError& e) {
     std::cerr << "memsnav: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -1,30 +1,51 @@
 #pragma once
-// The CLI's half of the request-error contract (include/memsnav/app/request.hpp): an app job names
-// the request field it refuses; the subcommand turns it into its own option spelling and an input
-// error (exit 2), so the library never mentions command-line options.
-#include <initializer_list>
+// The CLI's half of the request-error contract (include/memsnav/app/request.hpp): an app job names the
+// request field it refuses ("rate_hz", "plus_g[1]"); the subcommand names its option ("--rate",
+// "--plus-g[1]"). Every subcommand calls its job through run_request().
+//
+// Exit-code rule: a request value that is out of range, missing or contradictory is a bad command line,
+// so it leaves as a usage error (exit 64), exactly like CLI11's own validation of an option. Bad contents
+// of a file the request points at stay InputError(file, line, field, message) (exit 2).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <map>
 #include <string>
-#include <utility>
 
 #include "memsnav/app/request.hpp"
-#include "memsnav/core/error.hpp"
 
 namespace memsnav::cli {
 
-/// Runs job(); an app::RequestError becomes InputError("<command line>", 0, OPTION, message) with
-/// OPTION looked up in field_to_option (the field itself when not listed); an indexed field
-/// ("switches[2]") matches its base name.
-template <typename Job>
-auto with_options(std::initializer_list<std::pair<const char*, const char*>> field_to_option, Job&& job) {
+/// Request field -> option spelling, for the fields whose option is not "--" + field with '_' as '-'
+/// (a positional argument is given by its name, "FILE").
+using OptionNames = std::map<std::string, std::string>;
+
+/// The option for a request field: "acc_cols" -> "--acc-cols", "plus_g[1]" -> "--plus-g[1]" (the index
+/// names which of a repeated option), a field listed in names -> its entry (index kept); "" stays "".
+inline std::string option_for(const std::string& field, const OptionNames& names = {}) {
+  if (field.empty()) return "";
+  const auto br = field.find('[');
+  const std::string base = field.substr(0, br), index = br == std::string::npos ? "" : field.substr(br);
+  if (const auto it = names.find(base); it != names.end()) return it->second + index;
+  std::string opt = "--" + base;
+  std::replace(opt.begin(), opt.end(), '_', '-');
+  return opt + index;
+}
+
+/// Runs job(); an app::RequestError from it becomes a usage error (CLI::ValidationError, exit 64) whose
+/// message starts with the option (option_for(field, names)) followed by the job's message.
+template <class Job>
+auto run_request(const OptionNames& names, Job&& job) -> decltype(job()) {
   try {
     return job();
   } catch (const app::RequestError& e) {
-    std::string opt = e.field();
-    const std::string base = e.field().substr(0, e.field().find('['));
-    for (const auto& [field, option] : field_to_option)
-      if (base == field) opt = option;
-    throw InputError("<command line>", 0, opt, e.message());
+    throw CLI::ValidationError(option_for(e.field(), names), e.message());
   }
+}
+
+/// run_request with every option spelt "--" + field.
+template <class Job>
+auto run_request(Job&& job) -> decltype(job()) {
+  return run_request(OptionNames{}, job);
 }
 
 }  // namespace memsnav::cli
