@@ -8,13 +8,15 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/calibration_file.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path fresh_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("memsnav_h1_store_" + name + "_" + std::to_string(::getpid()));
+  static const memsnav::test::ScratchDir root("calib-store");
+  const auto d = root / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,9 +27,8 @@ CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args)
 const std::string kData = MEMSNAV_SHARED_DATA_DIR;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_cli_calib_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const memsnav::test::ScratchDir d("cli-calib");
+  return d.path();
 }
 
 }  // namespace

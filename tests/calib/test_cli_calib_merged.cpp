@@ -15,6 +15,7 @@
 
 #include "cli_run.hpp"
 #include "memsnav/app/calib_tumble.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,13 +27,8 @@ CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args)
 const std::string kData = MEMSNAV_SHARED_DATA_DIR;
 
 fs::path scratch() {
-  static const fs::path d = [] {
-    auto p = fs::temp_directory_path() / ("memsnav_cli_calib_merged_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  static const memsnav::test::ScratchDir d("cli-calib-merged");
+  return d.path();
 }
 
 fs::path const_csv(const std::string& name, const std::string& channel, double value, int n = 40) {

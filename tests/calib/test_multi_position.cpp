@@ -11,6 +11,7 @@
 #include "memsnav/calib/multi_position.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/calib_readers.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav::calib;
 
@@ -191,8 +192,8 @@ TEST_F(XsensData, AgreesWithThirdPartyImuTkResult) {
 }
 
 TEST(CalibFile, RoundTripAndBadInput) {
-  const auto dir = std::filesystem::temp_directory_path() / "memsnav_calib_h8";
-  std::filesystem::create_directories(dir);
+  const memsnav::test::ScratchDir scratch("calib-file");
+  const auto& dir = scratch.path();
   TriadModel m = acc_model((Eigen::VectorXd(9) << 0.001, 0.002, 0.003, 0.1, 0.2, 0.3, 1, 2, 3).finished());
   memsnav::io::write_imu_tk_calib(dir / "x.calib", m);
   const TriadModel r = memsnav::io::read_imu_tk_calib(dir / "x.calib");
@@ -208,12 +209,11 @@ TEST(CalibFile, RoundTripAndBadInput) {
   } catch (const memsnav::InputError& e) {
     EXPECT_EQ(e.line(), 2u);
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CalibReaders, NonIncreasingTimestampNamesTheLine) {
-  const auto dir = std::filesystem::temp_directory_path() / "memsnav_calib_h8_rd";
-  std::filesystem::create_directories(dir);
+  const memsnav::test::ScratchDir scratch("calib-readers");
+  const auto& dir = scratch.path();
   {
     std::ofstream o(dir / "a.mat");
     o << "0.01 1 2 3\n0.02 1 2 3\n0.02 1 2 3\n";
@@ -234,5 +234,4 @@ TEST(CalibReaders, NonIncreasingTimestampNamesTheLine) {
     o << "0.01 1 2 3\n0.02 1 2 3\n0.03 1 2 3\n";
   }
   EXPECT_THROW((void)memsnav::io::read_imu_tk(dir / "a2.mat", dir / "g.mat"), memsnav::InputError);
-  std::filesystem::remove_all(dir);
 }

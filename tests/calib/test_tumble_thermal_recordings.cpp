@@ -28,6 +28,7 @@
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/sim/testbed_sim.hpp"
 #include "memsnav/sim/trajectory.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav::calib;
 namespace fs = std::filesystem;
@@ -403,8 +404,8 @@ TEST(ThermalSim, GyroOwnTemperaturePinOnTheSimulatedTestBed) {
 }
 
 TEST(TumbleCli, SimulatedTumbleEndToEnd) {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_cal_tumble_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+  const memsnav::test::ScratchDir scratch("calib-tumble");
+  const fs::path& d = scratch.path();
   const std::string f = (d / "tumble.csv").string();
   ASSERT_EQ(run("calib simulate tumble --out " + f + " --seed 7 --sequence +z,-x,+y,+x,-z,-y").rc, 0);
   const CmdResult r = run("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V --unit V");
@@ -417,5 +418,4 @@ TEST(TumbleCli, SimulatedTumbleEndToEnd) {
   const CmdResult m = run("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V");
   EXPECT_EQ(m.rc, 2) << m.out;
   EXPECT_NE(m.out.find("-y missing"), std::string::npos) << m.out;
-  fs::remove_all(d);
 }

@@ -20,6 +20,8 @@
 #include "memsnav/io/plot.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/theory/error_growth.hpp"
+#include "scratch.hpp"
+#include "cli_run.hpp"
 
 namespace ex = memsnav::experiment;
 namespace th = memsnav::theory;
@@ -27,17 +29,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// stdout of `memsnav ARGS` (stderr dropped); *status gets the exit status.
 std::string run_cli(const std::string& args, int* status = nullptr) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " " + args + " 2>/dev/null";
-  std::FILE* p = popen(cmd.c_str(), "r");
-  EXPECT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  if (status) *status = st;
-  return out;
+  const auto r = memsnav::test::run_memsnav(args, memsnav::test::Streams::stdout_only);
+  if (status) *status = r.rc;
+  return r.out;
 }
 
 fs::path report_dir() { return fs::path(MEMSNAV_SOURCE_DIR) / "data" / "report-2007"; }
@@ -215,8 +211,8 @@ TEST(ReportData, TablesSpotCheck) {
 }
 
 TEST(ReportData, BadFileNamesLineAndKey) {
-  const fs::path dir = fs::temp_directory_path() / "memsnav_h5_badtable";
-  fs::create_directories(dir);
+  const memsnav::test::ScratchDir scratch("badtable");
+  const fs::path dir = scratch.path();
   std::ofstream(dir / "bad.yaml") << "format_version: 1\ntype: report-table\nname: x\ntable: T\nsection: s\n"
                                      "title: t\ncolumns: [a, b]\nrows:\n  - [1, 2]\n  - [1, abc]\n";
   try {
@@ -226,7 +222,6 @@ TEST(ReportData, BadFileNamesLineAndKey) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml:10"), std::string::npos) << e.what();
     EXPECT_EQ(e.field(), "rows[2]");
   }
-  fs::remove_all(dir);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -343,17 +338,17 @@ TEST(ExperimentCli, JsonShapeAndDeterminism) {
 TEST(ExperimentCli, BadArgumentsExitTwo) {
   int st = 0;
   run_cli("experiment nosuch --runs 3", &st);
-  EXPECT_EQ(WEXITSTATUS(st), 2);
+  EXPECT_EQ(st, 2);
   run_cli("experiment stationary --runs 3 --method nosuch", &st);
-  EXPECT_EQ(WEXITSTATUS(st), 2);
+  EXPECT_EQ(st, 2);
   run_cli("experiment stationary --runs 0", &st);
-  EXPECT_EQ(WEXITSTATUS(st), 2);
+  EXPECT_EQ(st, 2);
 }
 
 TEST(ExperimentCli, PlotsWritePng) {
   if (!memsnav::io::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
-  const fs::path dir = fs::temp_directory_path() / "memsnav_h5_plots";
-  fs::remove_all(dir);
+  const memsnav::test::ScratchDir scratch("plots");
+  const fs::path dir = scratch / "plots";
   int st = 0;
   run_cli("experiment stationary --runs 3 --seed 3 --plots " + dir.string(), &st);
   ASSERT_EQ(st, 0);
@@ -367,5 +362,4 @@ TEST(ExperimentCli, PlotsWritePng) {
     EXPECT_EQ(std::string(magic + 1, 3), "PNG") << p;
     EXPECT_GT(fs::file_size(p), 5000U) << p;
   }
-  fs::remove_all(dir);
 }

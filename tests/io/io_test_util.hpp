@@ -5,16 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include "scratch.hpp"
 
 namespace memsnav::test {
 
 inline const std::filesystem::path& io_tmp_dir() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("memsnav_io_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const ScratchDir dir("io");
+  return dir.path();
 }
 
 inline std::filesystem::path write_file(const std::string& name, const std::string& content) {

@@ -5,13 +5,15 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/table_reader.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path write_tmp(const std::string& name, const std::string& content) {
-  const auto p = fs::temp_directory_path() / ("memsnav_test_" + name);
+  static const memsnav::test::ScratchDir d("table-reader");
+  const auto p = d / name;
   std::ofstream(p) << content;
   return p;
 }

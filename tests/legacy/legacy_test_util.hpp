@@ -1,6 +1,5 @@
 #pragma once
-// Helpers for the legacy-pipeline tests: scratch folders, hand-built count files, running the CLI.
-#include <sys/wait.h>
+// Helpers for the legacy-pipeline tests: hand-built count files, running the CLI (through cli_run.hpp).
 #include <unistd.h>
 
 #include <cstdlib>
@@ -11,27 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.hpp"
+#include "scratch.hpp"
+
 namespace memsnav::test {
 
 namespace fs = std::filesystem;
-
-/// A fresh empty folder under the temp dir, removed on destruction.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& tag) {
-    path_ = fs::temp_directory_path() / ("memsnav_legacy_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 inline void write_text(const fs::path& p, const std::string& s) {
   std::ofstream f(p, std::ios::binary);
@@ -69,20 +53,13 @@ struct CliResult {
   std::string err;
 };
 
-/// Runs `memsnav <args>` through the shell, capturing stdout and stderr.
-inline CliResult run_cli(const std::string& args, const fs::path& scratch) {
-  const fs::path out = scratch / "cli_stdout.txt";
-  const fs::path err = scratch / "cli_stderr.txt";
-  const std::string cmd = std::string("'") + MEMSNAV_EXE + "' " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "'";
-  const int raw = std::system(cmd.c_str());
-  CliResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = read_text(out);
-  r.err = read_text(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
+/// `memsnav <args>` with stdout and stderr apart (the shared runner, cli_run.hpp); scratch is unused
+/// now that the runner keeps its own stderr file.
+inline CliResult run_cli(const std::string& args, const fs::path& /*scratch*/) {
+  RunOptions o;
+  o.streams = Streams::separate;
+  const CmdResult c = run_memsnav(args, o);
+  return CliResult{c.rc, c.out, c.err};
 }
 
 }  // namespace memsnav::test

@@ -1,15 +1,14 @@
 // `memsnav run` end to end through the built executable (MEMSNAV_EXE).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include "cli_run.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,7 +20,8 @@ struct Result {
 };
 
 fs::path work(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("memsnav_cli_run_" + std::to_string(::getpid())) / name;
+  static const memsnav::test::ScratchDir root("cli-run");
+  const auto d = root / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -34,16 +34,12 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-Result run(const std::string& args, const fs::path& dir) {
-  const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + MEMSNAV_EXE + "' run " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+// `memsnav run ARGS` with stdout and stderr apart; dir is the test's working folder (unused by the runner).
+Result run(const std::string& args, const fs::path& /*dir*/) {
+  memsnav::test::RunOptions o;
+  o.streams = memsnav::test::Streams::separate;
+  const auto c = memsnav::test::run_memsnav("run " + args, o);
+  return Result{c.rc, c.out, c.err};
 }
 
 std::size_t count_lines(const std::string& s) {

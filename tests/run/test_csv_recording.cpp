@@ -11,6 +11,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/csv_recording.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
@@ -18,9 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path tmp_dir() {
-  const auto d = fs::temp_directory_path() / ("memsnav_run_csv_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const memsnav::test::ScratchDir d("run-csv");
+  return d.path();
 }
 
 fs::path write(const std::string& name, const std::string& text) {

@@ -20,6 +20,7 @@
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/legacy_source.hpp"
 #include "memsnav/io/source_factory.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
@@ -27,7 +28,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("memsnav_run_" + std::to_string(::getpid())) / name;
+  static const memsnav::test::ScratchDir root("run");
+  const auto d = root / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

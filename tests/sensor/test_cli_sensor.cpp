@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include "scratch.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 
@@ -22,27 +24,17 @@ struct Run {
   std::string out;  // stdout + stderr
 };
 
-Run run(const std::string& args) {
-  const std::string cmd = std::string("MEMSNAV_PROFILE_DIR= ") + MEMSNAV_EXE + " " + args + " 2>&1";
-  Run r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+// stdout + stderr of `memsnav ARGS` with the bundled profiles only (MEMSNAV_PROFILE_DIR cleared).
+Run run(const std::string& args, const std::string& profile_dir = "") {
+  memsnav::test::RunOptions o;
+  o.env = "MEMSNAV_PROFILE_DIR=" + profile_dir;
+  const auto c = memsnav::test::run_memsnav(args, o);
+  return Run{c.rc, c.out};
 }
 
 fs::path dir() {
-  static const fs::path d = [] {
-    auto p = fs::temp_directory_path() / ("memsnav_cli_sensor_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  static const memsnav::test::ScratchDir d("cli-sensor");
+  return d.path();
 }
 
 // A still recording in counts: gyro 533 for the first 50 frames then 534, acc 512/508.
@@ -199,15 +191,8 @@ TEST(CliSensor, ListReportsBrokenFileAndKeepsGoing) {
   std::ofstream(d / "good.yaml") << "type: accelerometer\nname: X\ndescription: fine\ndatasheet: d\naxes: [x]\nrange_g: 2\n"
                                     "sensitivity_mV_per_g: 1000\nzero_V: 2.5\nfilter_R_kohm: 32\n";
   std::ofstream(d / "bad.yaml") << "type: accelerometer\nname: Y\nwat: 1\n";
-  const std::string cmd = "MEMSNAV_PROFILE_DIR=" + d.string() + " " + MEMSNAV_EXE + " profile list 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  EXPECT_EQ(WEXITSTATUS(st), 2) << out;
+  const auto [rc, out] = run("profile list", d.string());
+  EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("good"), std::string::npos) << out;
   EXPECT_NE(out.find("bad.yaml:3: field 'wat'"), std::string::npos) << out;
 }

@@ -11,6 +11,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/profile_yaml.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
@@ -23,9 +24,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 void near_rel(double got, double want, double rel = 1e-12) { EXPECT_NEAR(got, want, std::fabs(want) * rel) << want; }
 
 fs::path tmp_dir() {
-  const auto d = fs::temp_directory_path() / ("memsnav_h1_profiles_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const memsnav::test::ScratchDir d("profiles");
+  return d.path();
 }
 
 

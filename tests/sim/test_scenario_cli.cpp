@@ -14,25 +14,24 @@
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/scenario_yaml.hpp"
 #include "memsnav/io/table_reader.hpp"
+#include "scratch.hpp"
+#include "cli_run.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
 
 namespace {
 
+// stdout + stderr of `memsnav ARGS`; *status gets the exit status.
 std::string run_cmd(const std::string& args, int* status) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p && fgets(buf, sizeof buf, p)) out += buf;
-  const int st = p ? pclose(p) : -1;
-  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
+  const auto r = memsnav::test::run_memsnav(args);
+  *status = r.rc;
+  return r.out;
 }
 
 fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_sim_" + name + "_" + std::to_string(::getpid()));
+  static const memsnav::test::ScratchDir root("sim");
+  const fs::path d = root / name;
   fs::remove_all(d);
   return d;
 }

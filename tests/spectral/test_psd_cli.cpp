@@ -1,8 +1,6 @@
 // `memsnav psd` end to end: a legacy one-number-per-line white-noise file of known sigma, and the real
 // MPU6050 still recording whose timestamps come in bursts.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -12,20 +10,21 @@
 #include <random>
 #include <string>
 
+#include "cli_run.hpp"
+#include "scratch.hpp"
+
 namespace {
+// stdout of `memsnav ARGS` (stderr dropped); rc gets the exit status.
 std::string run(const std::string& args, int& rc) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  rc = WEXITSTATUS(pclose(p));
-  return out;
+  const auto r = memsnav::test::run_memsnav(args, memsnav::test::Streams::stdout_only);
+  rc = r.rc;
+  return r.out;
 }
 }  // namespace
 
 TEST(PsdCli, LegacyWhiteNoiseGivesTwoSigmaSquaredOverFs) {
-  const auto path = std::filesystem::temp_directory_path() / ("memsnav_h7_white_" + std::to_string(::getpid()) + ".txt");
+  const memsnav::test::ScratchDir dir("psd-white");
+  const auto path = dir / "white.txt";
   {
     std::mt19937_64 rng(11);
     std::normal_distribution<double> nd(0.0, 0.02);
@@ -42,7 +41,6 @@ TEST(PsdCli, LegacyWhiteNoiseGivesTwoSigmaSquaredOverFs) {
   EXPECT_EQ(rc, 2);
   run("psd " + path.string() + " --rate 50 --band 30,40", rc);  // above Nyquist
   EXPECT_EQ(rc, 2);
-  std::filesystem::remove(path);
 }
 
 TEST(PsdCli, Mpu6050BurstyTimestampsUseTheMeanInterval) {
@@ -62,12 +60,10 @@ TEST(PsdCli, Mpu6050BurstyTimestampsUseTheMeanInterval) {
 }
 
 // ---- bad clocks and values (issue 12) ----
-#include "cli_run.hpp"
 
 namespace {
 std::filesystem::path scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("memsnav_psd_cli_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
+  static const memsnav::test::ScratchDir d("psd-cli");
   return d / name;
 }
 // 100 Hz white noise; t_of(i) gives the timestamp of row i, value_of(i) overrides a value (or NaN = none).

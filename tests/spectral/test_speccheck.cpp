@@ -22,6 +22,7 @@
 #include "memsnav/io/speccheck_measurements.hpp"
 #include "memsnav/io/speccheck_series.hpp"
 #include "memsnav/speccheck/speccheck.hpp"
+#include "scratch.hpp"
 
 namespace sc = memsnav::speccheck;
 namespace fs = std::filesystem;
@@ -44,19 +45,16 @@ const sc::CheckLine& find(const std::vector<sc::CheckLine>& v, const std::string
   throw std::runtime_error("line not found: " + test + " " + dev + " " + axis + " " + cond);
 }
 
+// stdout of `memsnav ARGS` (stderr dropped); rc gets the exit status.
 std::string run(const std::string& args, int& rc) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  rc = WEXITSTATUS(st);
-  return out;
+  const auto r = memsnav::test::run_memsnav(args, memsnav::test::Streams::stdout_only);
+  rc = r.rc;
+  return r.out;
 }
 
 fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_h7_" + name + "_" + std::to_string(::getpid()));
+  static const memsnav::test::ScratchDir root("speccheck");
+  const fs::path d = root / name;
   fs::create_directories(d);
   return d;
 }
