@@ -379,17 +379,19 @@ struct StreamingAllan::Impl {
   void after_append(std::size_t si, std::uint64_t kp0, std::uint64_t kb0, std::size_t bn) {
     Stride& st = strides[si];
     const std::size_t pn = static_cast<std::size_t>(st.p.end() - kp0);
-    process_p(si, kp0);
-    if (modified) process_b(si, kb0);
+    // A far stride can get a P value without its B pair (or the reverse): a ring never appended to has
+    // no buffer, so it must not be indexed (k % capacity 0 was a SIGFPE).
+    if (pn > 0) process_p(si, kp0);
+    if (modified && bn > 0) process_b(si, kb0);
     if (si + 1 >= strides.size()) return;
     std::vector<double> npv, nbv;  // next stride's batch (at most half of this one)
     npv.reserve(pn / 2 + 1);
-    {
+    if (pn > 0) {
       std::uint64_t k = (kp0 + 1) / 2 * 2;
       for (std::size_t i = st.p.idx(std::min(k, st.p.end())); k < st.p.end(); k += 2, i = st.p.step(i, 2))
         npv.push_back(st.p.data()[i]);
     }
-    if (modified) {
+    if (modified && bn > 0) {
       nbv.reserve(bn / 2 + 1);
       std::size_t i = st.b.idx(kb0);
       for (std::uint64_t k = kb0; k < st.b.end(); ++k, i = st.b.step(i, 1)) {
