@@ -6,7 +6,7 @@
 #  2. ASan+UBSan build, every test except the `long` ones (ctest -LE long): they exercise the same
 #     code as the short tests, only with more seeds and samples, and are the slowest under the sanitizers.
 # Usage: scripts/test.sh   (env: JOBS=N, MEMSNAV_SKIP_SANITIZE=1 to run only pass 1,
-#                           MEMSNAV_STRUCTURE_STRICT=1 to make file/function lengths fail the structure check)
+#                           the structure check fails on file/function lengths: MEMSNAV_STRUCTURE_STRICT is ON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/deps.sh

@@ -33,7 +33,7 @@ set(MEMSNAV_LONG_TESTS
 memsnav_label_tests(LABEL long LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_LONG_TESTS})
 
 # Checks on the tree and on the installed tool (scripts/, Python standard library and POSIX shell).
-option(MEMSNAV_STRUCTURE_STRICT "Make the file-length and function-length checks fail the structure test" OFF)
+option(MEMSNAV_STRUCTURE_STRICT "Make the file-length and function-length checks fail the structure test" ON)
 set(_structure_args "")
 if(MEMSNAV_STRUCTURE_STRICT)
   set(_structure_args --strict)

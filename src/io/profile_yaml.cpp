@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -208,6 +209,147 @@ sensor::TemperatureSensor temp_sensor(const Ctx& c, const YAML::Node& n, const s
   return ts;
 }
 
+// What the entries of one profile leave for the checks after them.
+struct ProfileEntries {
+  std::set<std::string> keys;
+  MinTypMax zero_tempco_meas;  // zero tempco in measurand units: converted once the sensitivity is known
+  bool zero_tempco_in_meas = false;
+  std::optional<YAML::Node> provenance;
+};
+
+// Identity, supply, range and sensitivity keys of a profile; false when k is none of them.
+bool identity_or_sensitivity_key(AnalogSensorProfile& p, const Ctx& c, const std::string& k, const YAML::Node& v,
+                                 const std::string& path) {
+  // Per-measurand factors: g -> m/s^2, deg/s -> rad/s.
+  const double meas = p.kind == SensorKind::accelerometer ? kG : kDeg;
+  if (k == "format_version") {
+    if (integer(c, v, path) != 1) c.fail(v, path, "unsupported format_version (this build reads 1)");
+  } else if (k == "type") {
+  } else if (k == "name") {
+    p.name = text(c, v, path);
+    if (p.name.empty()) c.fail(v, path, "must not be empty");
+  } else if (k == "description") {
+    p.description = text(c, v, path);
+  } else if (k == "datasheet") {
+    p.datasheet = text(c, v, path);
+    if (p.datasheet.empty()) c.fail(v, path, "must cite the data sheet");
+  } else if (k == "axes") {
+    p.axes = string_list(c, v, path);
+    if (p.axes.empty()) c.fail(v, path, "at least one axis");
+    for (const auto& a : p.axes)
+      if (a != "x" && a != "y" && a != "z") c.fail(v, path, "axis must be x, y or z (got '" + a + "')");
+  } else if (k == "supply_V") {
+    p.supply_V = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "supply_nominal_V") {
+    p.supply_nominal_V = positive(c, v, path);
+  } else if (k == "ratiometric") {
+    p.ratiometric = boolean(c, v, path);
+  } else if (k == "range_g" || k == "range_dps") {
+    p.range_si = positive(c, v, path) * meas;
+  } else if (k == "sensitivity_mV_per_g" || k == "sensitivity_mV_per_dps") {
+    p.sensitivity_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
+  } else if (k == "sensitivity_over_temp_mV_per_dps") {
+    p.sensitivity_over_temp_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
+  } else if (k == "sensitivity_per_supply_mV_per_V_per_g") {
+    p.sensitivity_per_supply_V_per_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
+  } else if (k == "sensitivity_tempco_pct") {
+    p.sensitivity_tempco_frac = figure(c, v, path, 1e-2);
+  } else if (k == "sensitivity_supply_pct_per_V") {
+    p.sensitivity_supply_frac_per_V = number(c, v, path) * 1e-2;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Zero, tempco, noise, filter, swing and the remaining keys; an unknown key is an error.
+void zero_filter_or_other_key(AnalogSensorProfile& p, ProfileEntries& e, const Ctx& c, const std::string& k,
+                              const YAML::Node& v, const std::string& path) {
+  if (k == "zero_V") {
+    p.zero_V = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "zero_deviation_mg") {
+    p.zero_deviation_si = figure(c, v, path, 1e-3 * kG);
+  } else if (k == "zero_deviation_dps") {
+    p.zero_deviation_si = figure(c, v, path, kDeg);
+  } else if (k == "zero_tempco_mg_per_degC") {
+    e.zero_tempco_meas = figure(c, v, path, 1e-3 * kG);
+    e.zero_tempco_in_meas = true;
+  } else if (k == "zero_tempco_dps_per_degC") {
+    e.zero_tempco_meas = figure(c, v, path, kDeg);
+    e.zero_tempco_in_meas = true;
+  } else if (k == "zero_tempco_mV_per_degC") {
+    p.zero_tempco_V_per_K = figure(c, v, path, 1e-3);
+  } else if (k == "zero_drift_over_temp_mV") {
+    p.zero_drift_over_temp_V = figure(c, v, path, 1e-3);
+  } else if (k == "null_supply_dps_per_V") {
+    p.null_supply_si_per_V = number(c, v, path) * kDeg;
+  } else if (k == "g_sensitivity_dps_per_g") {
+    const double x = number(c, v, path);
+    if (x < 0.0) c.fail(v, path, "must be >= 0");
+    p.g_sensitivity_si_per_mps2 = x * kDeg / kG;
+  } else if (k == "nonlinearity_pct_fs") {
+    p.nonlinearity_frac_fs = figure(c, v, path, 1e-2, Sign::nonnegative);
+  } else if (k == "cross_axis_pct") {
+    p.cross_axis_frac = figure(c, v, path, 1e-2, Sign::nonnegative);
+  } else if (k == "package_alignment_deg") {
+    p.alignment_error_rad = number(c, v, path) * kDeg;
+    if (p.alignment_error_rad < 0.0) c.fail(v, path, "must be >= 0");
+  } else if (k == "axis_to_axis_alignment_deg") {
+    p.axis_to_axis_alignment_rad = number(c, v, path) * kDeg;
+    if (p.axis_to_axis_alignment_rad < 0.0) c.fail(v, path, "must be >= 0");
+  } else if (k == "noise_density_ug_per_sqrt_hz") {
+    p.noise_density_si_per_sqrt_hz = positive(c, v, path) * 1e-6 * kG;
+  } else if (k == "rate_noise_density_dps_per_sqrt_hz") {
+    p.noise_density_si_per_sqrt_hz = positive(c, v, path) * kDeg;
+  } else if (k == "output_noise_mV_rms") {
+    p.output_noise_V_rms = figure(c, v, path, 1e-3, Sign::positive);
+  } else if (k == "output_noise_bandwidth_hz") {
+    p.output_noise_bandwidth_hz = positive(c, v, path);
+  } else if (k == "filter_R_kohm") {
+    p.filter_R_ohm = figure(c, v, path, 1e3, Sign::positive);
+  } else if (k == "filter_R_ohm") {
+    p.filter_R_ohm = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "filter_C_uF") {
+    p.filter_C_F_range = figure(c, v, path, 1e-6, Sign::positive);
+  } else if (k == "default_C_uF") {
+    p.default_C_F = positive(c, v, path) * 1e-6;
+  } else if (k == "default_C_nF") {
+    p.default_C_F = positive(c, v, path) * 1e-9;
+  } else if (k == "bandwidth_hz") {
+    p.bandwidth_range_hz = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "resonant_frequency_khz") {
+    p.resonant_frequency_hz = positive(c, v, path) * 1e3;
+  } else if (k == "self_tests") {
+    if (!v.IsSequence()) c.fail(v, path, "expected a list of {pin, response_mV}");
+    for (std::size_t i = 0; i < v.size(); ++i) p.self_tests.push_back(self_test(c, v[i], path + "[" + std::to_string(i) + "]"));
+  } else if (k == "temperature_sensor") {
+    p.temperature_sensor = temp_sensor(c, v, path);
+  } else if (k == "output_swing_low_V") {
+    p.swing_low_range_V = figure(c, v, path, 1.0, Sign::nonnegative);
+  } else if (k == "output_swing_high_V") {
+    p.swing_high_range_V = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "output_swing_high_tracks_supply") {
+    p.swing_high_tracks_supply = boolean(c, v, path);
+  } else if (k == "reference_V") {
+    p.reference_V = figure(c, v, path, 1.0, Sign::positive);
+  } else if (k == "supply_current_mA") {
+    p.supply_current_A = figure(c, v, path, 1e-3, Sign::positive);
+  } else if (k == "turn_on_time_ms") {
+    p.turn_on_time_s = positive(c, v, path) * 1e-3;
+  } else if (k == "temperature_range_degC") {
+    const MinTypMax r = figure(c, v, path, 1.0);
+    if (!r.has_min() || !r.has_max()) c.fail(v, path, "needs min and max");
+    p.temp_min_K = units::degC_to_K(r.min);
+    p.temp_max_K = units::degC_to_K(r.max);
+    if (!(p.temp_min_K > 0.0)) c.fail(v, path, "below absolute zero");
+  } else if (k == "provenance") {
+    require_map(c, v, path);
+    e.provenance = v;
+  } else {
+    c.fail(v, path, "unknown key (see docs/profiles.md for the keys of a " + kind_name(p.kind) + " profile)");
+  }
+}
+
 AnalogSensorProfile parse_profile_node(const YAML::Node& root, const Ctx& c) {
   if (!root.IsMap()) c.fail(root, "", "a profile must be a YAML mapping");
   AnalogSensorProfile p;
@@ -220,143 +362,17 @@ AnalogSensorProfile parse_profile_node(const YAML::Node& root, const Ctx& c) {
   else if (t == "testbed") c.fail(type, "type", "this is a test-bed file; load it with load_testbed / --testbed");
   else c.fail(type, "type", "expected accelerometer or gyroscope (got '" + t + "')");
   const bool accel = p.kind == SensorKind::accelerometer;
-  // Per-measurand factors: g -> m/s^2, deg/s -> rad/s.
-  const double meas = accel ? kG : kDeg;
-
-  std::set<std::string> keys;
-  // Raw zero tempco in measurand units: converted after the loop (needs the sensitivity).
-  MinTypMax zero_tempco_meas;
-  bool zero_tempco_in_meas = false;
-  const YAML::Node* provenance = nullptr;
-  YAML::Node provenance_node;
-
+  ProfileEntries e;
   for_each_entry(c, root, "", [&](const std::string& k, const YAML::Node& v, const std::string& path) {
-    keys.insert(k);
+    e.keys.insert(k);
     if (accel && kGyroOnly.count(k)) c.fail(v, path, "key is for gyroscope profiles; this profile is type accelerometer");
     if (!accel && kAccelOnly.count(k)) c.fail(v, path, "key is for accelerometer profiles; this profile is type gyroscope");
-    if (k == "format_version") {
-      if (integer(c, v, path) != 1) c.fail(v, path, "unsupported format_version (this build reads 1)");
-    } else if (k == "type") {
-    } else if (k == "name") {
-      p.name = text(c, v, path);
-      if (p.name.empty()) c.fail(v, path, "must not be empty");
-    } else if (k == "description") {
-      p.description = text(c, v, path);
-    } else if (k == "datasheet") {
-      p.datasheet = text(c, v, path);
-      if (p.datasheet.empty()) c.fail(v, path, "must cite the data sheet");
-    } else if (k == "axes") {
-      p.axes = string_list(c, v, path);
-      if (p.axes.empty()) c.fail(v, path, "at least one axis");
-      for (const auto& a : p.axes)
-        if (a != "x" && a != "y" && a != "z") c.fail(v, path, "axis must be x, y or z (got '" + a + "')");
-    } else if (k == "supply_V") {
-      p.supply_V = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "supply_nominal_V") {
-      p.supply_nominal_V = positive(c, v, path);
-    } else if (k == "ratiometric") {
-      p.ratiometric = boolean(c, v, path);
-    } else if (k == "range_g" || k == "range_dps") {
-      p.range_si = positive(c, v, path) * meas;
-    } else if (k == "sensitivity_mV_per_g" || k == "sensitivity_mV_per_dps") {
-      p.sensitivity_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
-    } else if (k == "sensitivity_over_temp_mV_per_dps") {
-      p.sensitivity_over_temp_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
-    } else if (k == "sensitivity_per_supply_mV_per_V_per_g") {
-      p.sensitivity_per_supply_V_per_V_per_si = figure(c, v, path, 1e-3 / meas, Sign::positive);
-    } else if (k == "sensitivity_tempco_pct") {
-      p.sensitivity_tempco_frac = figure(c, v, path, 1e-2);
-    } else if (k == "sensitivity_supply_pct_per_V") {
-      p.sensitivity_supply_frac_per_V = number(c, v, path) * 1e-2;
-    } else if (k == "zero_V") {
-      p.zero_V = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "zero_deviation_mg") {
-      p.zero_deviation_si = figure(c, v, path, 1e-3 * kG);
-    } else if (k == "zero_deviation_dps") {
-      p.zero_deviation_si = figure(c, v, path, kDeg);
-    } else if (k == "zero_tempco_mg_per_degC") {
-      zero_tempco_meas = figure(c, v, path, 1e-3 * kG);
-      zero_tempco_in_meas = true;
-    } else if (k == "zero_tempco_dps_per_degC") {
-      zero_tempco_meas = figure(c, v, path, kDeg);
-      zero_tempco_in_meas = true;
-    } else if (k == "zero_tempco_mV_per_degC") {
-      p.zero_tempco_V_per_K = figure(c, v, path, 1e-3);
-    } else if (k == "zero_drift_over_temp_mV") {
-      p.zero_drift_over_temp_V = figure(c, v, path, 1e-3);
-    } else if (k == "null_supply_dps_per_V") {
-      p.null_supply_si_per_V = number(c, v, path) * kDeg;
-    } else if (k == "g_sensitivity_dps_per_g") {
-      const double x = number(c, v, path);
-      if (x < 0.0) c.fail(v, path, "must be >= 0");
-      p.g_sensitivity_si_per_mps2 = x * kDeg / kG;
-    } else if (k == "nonlinearity_pct_fs") {
-      p.nonlinearity_frac_fs = figure(c, v, path, 1e-2, Sign::nonnegative);
-    } else if (k == "cross_axis_pct") {
-      p.cross_axis_frac = figure(c, v, path, 1e-2, Sign::nonnegative);
-    } else if (k == "package_alignment_deg") {
-      p.alignment_error_rad = number(c, v, path) * kDeg;
-      if (p.alignment_error_rad < 0.0) c.fail(v, path, "must be >= 0");
-    } else if (k == "axis_to_axis_alignment_deg") {
-      p.axis_to_axis_alignment_rad = number(c, v, path) * kDeg;
-      if (p.axis_to_axis_alignment_rad < 0.0) c.fail(v, path, "must be >= 0");
-    } else if (k == "noise_density_ug_per_sqrt_hz") {
-      p.noise_density_si_per_sqrt_hz = positive(c, v, path) * 1e-6 * kG;
-    } else if (k == "rate_noise_density_dps_per_sqrt_hz") {
-      p.noise_density_si_per_sqrt_hz = positive(c, v, path) * kDeg;
-    } else if (k == "output_noise_mV_rms") {
-      p.output_noise_V_rms = figure(c, v, path, 1e-3, Sign::positive);
-    } else if (k == "output_noise_bandwidth_hz") {
-      p.output_noise_bandwidth_hz = positive(c, v, path);
-    } else if (k == "filter_R_kohm") {
-      p.filter_R_ohm = figure(c, v, path, 1e3, Sign::positive);
-    } else if (k == "filter_R_ohm") {
-      p.filter_R_ohm = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "filter_C_uF") {
-      p.filter_C_F_range = figure(c, v, path, 1e-6, Sign::positive);
-    } else if (k == "default_C_uF") {
-      p.default_C_F = positive(c, v, path) * 1e-6;
-    } else if (k == "default_C_nF") {
-      p.default_C_F = positive(c, v, path) * 1e-9;
-    } else if (k == "bandwidth_hz") {
-      p.bandwidth_range_hz = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "resonant_frequency_khz") {
-      p.resonant_frequency_hz = positive(c, v, path) * 1e3;
-    } else if (k == "self_tests") {
-      if (!v.IsSequence()) c.fail(v, path, "expected a list of {pin, response_mV}");
-      for (std::size_t i = 0; i < v.size(); ++i) p.self_tests.push_back(self_test(c, v[i], path + "[" + std::to_string(i) + "]"));
-    } else if (k == "temperature_sensor") {
-      p.temperature_sensor = temp_sensor(c, v, path);
-    } else if (k == "output_swing_low_V") {
-      p.swing_low_range_V = figure(c, v, path, 1.0, Sign::nonnegative);
-    } else if (k == "output_swing_high_V") {
-      p.swing_high_range_V = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "output_swing_high_tracks_supply") {
-      p.swing_high_tracks_supply = boolean(c, v, path);
-    } else if (k == "reference_V") {
-      p.reference_V = figure(c, v, path, 1.0, Sign::positive);
-    } else if (k == "supply_current_mA") {
-      p.supply_current_A = figure(c, v, path, 1e-3, Sign::positive);
-    } else if (k == "turn_on_time_ms") {
-      p.turn_on_time_s = positive(c, v, path) * 1e-3;
-    } else if (k == "temperature_range_degC") {
-      const MinTypMax r = figure(c, v, path, 1.0);
-      if (!r.has_min() || !r.has_max()) c.fail(v, path, "needs min and max");
-      p.temp_min_K = units::degC_to_K(r.min);
-      p.temp_max_K = units::degC_to_K(r.max);
-      if (!(p.temp_min_K > 0.0)) c.fail(v, path, "below absolute zero");
-    } else if (k == "provenance") {
-      require_map(c, v, path);
-      provenance_node = v;
-      provenance = &provenance_node;
-    } else {
-      c.fail(v, path, "unknown key (see docs/profiles.md for the keys of a " + kind_name(p.kind) + " profile)");
-    }
+    if (!identity_or_sensitivity_key(p, c, k, v, path)) zero_filter_or_other_key(p, e, c, k, v, path);
   });
 
   const auto require = [&](std::initializer_list<const char*> alternatives) {
     for (const char* a : alternatives)
-      if (keys.count(a)) return;
+      if (e.keys.count(a)) return;
     c.fail(root, *alternatives.begin(), "missing required key");
   };
   require({"name"});
@@ -373,10 +389,10 @@ AnalogSensorProfile parse_profile_node(const YAML::Node& root, const Ctx& c) {
   if (std::isnan(p.zero_V.nominal())) c.fail(root["zero_V"], "zero_V", "needs typ, or min and max");
   if (std::isnan(p.filter_R_ohm.nominal())) c.fail(root, "filter_R", "needs typ, or min and max");
 
-  if (zero_tempco_in_meas) {
+  if (e.zero_tempco_in_meas) {
     // Measurand per kelvin -> volts per kelvin through the typical sensitivity.
     const double s = p.sensitivity_V_per_si.nominal();
-    p.zero_tempco_V_per_K = MinTypMax{zero_tempco_meas.min * s, zero_tempco_meas.typ * s, zero_tempco_meas.max * s};
+    p.zero_tempco_V_per_K = MinTypMax{e.zero_tempco_meas.min * s, e.zero_tempco_meas.typ * s, e.zero_tempco_meas.max * s};
   }
   // Saturation thresholds: the guaranteed swing (worst case) when tabulated, else typical.
   const MinTypMax& lo = p.swing_low_range_V;
@@ -396,9 +412,9 @@ AnalogSensorProfile parse_profile_node(const YAML::Node& root, const Ctx& c) {
   if (p.filter_C_F_range.has_min() && p.filter_C_F_range.has_max() && !std::isnan(p.default_C_F) &&
       !p.filter_C_F_range.within(p.default_C_F))
     c.fail(root, "default_C", "outside the allowed capacitor range filter_C");
-  if (provenance) {
-    for_each_entry(c, *provenance, "provenance", [&](const std::string& k, const YAML::Node& v, const std::string& path) {
-      if (!keys.count(k) || k == "provenance") c.fail(v, path, "names a key that is not in this profile");
+  if (e.provenance) {
+    for_each_entry(c, *e.provenance, "provenance", [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+      if (!e.keys.count(k) || k == "provenance") c.fail(v, path, "names a key that is not in this profile");
       p.provenance.emplace_back(k, text(c, v, path));
     });
   }

@@ -82,6 +82,138 @@ YAML::Node seq(const Ctx& c, const YAML::Node& root, const std::string& key) {
   return n;
 }
 
+// Every entry of the optional list `key` through parse(c, entry, "key[i]"), appended to out.
+template <class T, class Parse>
+void read_list(const Ctx& c, const YAML::Node& root, const std::string& key, std::vector<T>& out, Parse parse) {
+  if (auto s = seq(c, root, key)) {
+    std::size_t i = 0;
+    for (const auto& e : s) out.push_back(parse(c, e, key + "[" + std::to_string(i++) + "]"));
+  }
+}
+
+// Zero-g output of one axis.
+speccheck::ZeroGMeasurement zero_g_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "axis", "mean_V", "conf_V", "min_V", "max_V", "samples", "source"});
+  speccheck::ZeroGMeasurement z;
+  z.device = text(c, e, w, "device", true);
+  z.axis = text(c, e, w, "axis", true);
+  z.mean_V = volts(c, e, w, "mean_V", true);
+  z.conf_V = number(c, e, w, "conf_V", false);
+  z.min_V = volts(c, e, w, "min_V", false);
+  z.max_V = volts(c, e, w, "max_V", false);
+  if (!std::isnan(z.min_V) && !std::isnan(z.max_V) && (z.min_V > z.mean_V || z.mean_V > z.max_V))
+    c.fail(e, w, "mean_V must lie between min_V and max_V");
+  const double n = number(c, e, w, "samples", false);
+  if (!std::isnan(n)) {
+    if (n < 1.0 || n != std::floor(n)) c.fail(e["samples"], w + ".samples", "must be a positive integer");
+    z.samples = static_cast<std::size_t>(n);
+  }
+  z.source = text(c, e, w, "source", false);
+  return z;
+}
+
+// -1 g / 0 g / +1 g outputs of one axis.
+speccheck::OneGMeasurement one_g_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "axis", "minus_g_V", "zero_g_V", "plus_g_V", "minus_conf_V", "zero_conf_V",
+                       "plus_conf_V", "orientation", "source"});
+  speccheck::OneGMeasurement o;
+  o.device = text(c, e, w, "device", true);
+  o.axis = text(c, e, w, "axis", true);
+  o.minus_g_V = volts(c, e, w, "minus_g_V", true);
+  o.zero_g_V = volts(c, e, w, "zero_g_V", true);
+  o.plus_g_V = volts(c, e, w, "plus_g_V", true);
+  o.minus_conf_V = number(c, e, w, "minus_conf_V", false);
+  o.zero_conf_V = number(c, e, w, "zero_conf_V", false);
+  o.plus_conf_V = number(c, e, w, "plus_conf_V", false);
+  const double ori = number(c, e, w, "orientation", false);
+  if (!std::isnan(ori)) {
+    if (ori != 1.0 && ori != -1.0) c.fail(e["orientation"], w + ".orientation", "must be +1 or -1");
+    o.orientation = static_cast<int>(ori);
+  }
+  o.source = text(c, e, w, "source", false);
+  return o;
+}
+
+// Gyro null output.
+speccheck::GyroNullMeasurement gyro_null_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "null_V", "conf_V", "source"});
+  speccheck::GyroNullMeasurement g;
+  g.device = text(c, e, w, "device", true);
+  g.null_V = volts(c, e, w, "null_V", true);
+  g.conf_V = number(c, e, w, "conf_V", false);
+  g.source = text(c, e, w, "source", false);
+  return g;
+}
+
+// Gyro output at rest and at a known rate.
+speccheck::GyroRateMeasurement gyro_rate_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "null_V", "rate_V", "rate_dps", "null_conf_V", "rate_conf_V", "source"});
+  speccheck::GyroRateMeasurement g;
+  g.device = text(c, e, w, "device", true);
+  g.null_V = volts(c, e, w, "null_V", true);
+  g.rate_V = volts(c, e, w, "rate_V", true);
+  g.rate_dps = number(c, e, w, "rate_dps", true);
+  if (g.rate_dps == 0.0) c.fail(e["rate_dps"], w + ".rate_dps", "must be non-zero");
+  g.null_conf_V = number(c, e, w, "null_conf_V", false);
+  g.rate_conf_V = number(c, e, w, "rate_conf_V", false);
+  g.source = text(c, e, w, "source", false);
+  return g;
+}
+
+// Output with a self-test pin low and high.
+speccheck::SelfTestMeasurement self_test_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "axis", "kind", "pin", "low_V", "high_V", "low_conf_V", "high_conf_V", "source"});
+  speccheck::SelfTestMeasurement t;
+  t.device = text(c, e, w, "device", true);
+  t.kind = kind_of(c, e, w);
+  t.axis = text(c, e, w, "axis", false);
+  if (t.axis.empty()) t.axis = t.kind == sensor::SensorKind::gyroscope ? "Z" : "X";
+  t.pin = text(c, e, w, "pin", true);
+  t.low_V = volts(c, e, w, "low_V", true);
+  t.high_V = volts(c, e, w, "high_V", true);
+  t.low_conf_V = number(c, e, w, "low_conf_V", false);
+  t.high_conf_V = number(c, e, w, "high_conf_V", false);
+  t.source = text(c, e, w, "source", false);
+  return t;
+}
+
+// Noise density (SI inside: m/s^2 or rad/s per sqrt(Hz)).
+speccheck::NoiseMeasurement noise_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "axis", "kind", "density_ug_per_sqrt_hz", "density_dps_per_sqrt_hz", "conf",
+                       "f1_hz", "f2_hz", "note", "source"});
+  speccheck::NoiseMeasurement n;
+  n.device = text(c, e, w, "device", true);
+  n.axis = text(c, e, w, "axis", true);
+  n.kind = kind_of(c, e, w);
+  const bool acc = n.kind == sensor::SensorKind::accelerometer;
+  const std::string key = acc ? "density_ug_per_sqrt_hz" : "density_dps_per_sqrt_hz";
+  const double k = acc ? units::ug_to_mps2(1.0) : units::dps_to_radps(1.0);
+  n.density_si = number(c, e, w, key, true) * k;
+  if (!(n.density_si > 0.0)) c.fail(e[key], w + "." + key, "must be > 0");
+  n.conf_si = number(c, e, w, "conf", false) * k;
+  n.f1_hz = number(c, e, w, "f1_hz", false);
+  n.f2_hz = number(c, e, w, "f2_hz", false);
+  n.note = text(c, e, w, "note", false);
+  n.source = text(c, e, w, "source", false);
+  return n;
+}
+
+// Zero drift over temperature (V/K, K).
+speccheck::TempcoMeasurement tempco_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+  check_keys(c, e, w, {"device", "axis", "kind", "slope_mV_per_degC", "conf_mV_per_degC", "T_lo_degC", "T_hi_degC",
+                       "source"});
+  speccheck::TempcoMeasurement t;
+  t.device = text(c, e, w, "device", true);
+  t.axis = text(c, e, w, "axis", true);
+  t.kind = kind_of(c, e, w);
+  t.slope_V_per_K = units::mV_to_V(number(c, e, w, "slope_mV_per_degC", true));
+  t.conf_V_per_K = units::mV_to_V(number(c, e, w, "conf_mV_per_degC", false));
+  t.T_lo_K = units::degC_to_K(number(c, e, w, "T_lo_degC", false));
+  t.T_hi_K = units::degC_to_K(number(c, e, w, "T_hi_degC", false));
+  t.source = text(c, e, w, "source", false);
+  return t;
+}
+
 }  // namespace
 
 SpecMeasurementsFile parse_spec_measurements(const std::string& yaml_text, const std::string& source_name) {
@@ -109,144 +241,13 @@ SpecMeasurementsFile parse_spec_measurements(const std::string& yaml_text, const
     m.supply_V = volts(c, root, "", "supply_V", true);
     if (!(m.supply_V > 0.0)) c.fail(root["supply_V"], "supply_V", "must be > 0");
   }
-  std::size_t i = 0;
-  if (auto s = seq(c, root, "zero_g")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "zero_g[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "axis", "mean_V", "conf_V", "min_V", "max_V", "samples", "source"});
-      speccheck::ZeroGMeasurement z;
-      z.device = text(c, e, w, "device", true);
-      z.axis = text(c, e, w, "axis", true);
-      z.mean_V = volts(c, e, w, "mean_V", true);
-      z.conf_V = number(c, e, w, "conf_V", false);
-      z.min_V = volts(c, e, w, "min_V", false);
-      z.max_V = volts(c, e, w, "max_V", false);
-      if (!std::isnan(z.min_V) && !std::isnan(z.max_V) && (z.min_V > z.mean_V || z.mean_V > z.max_V))
-        c.fail(e, w, "mean_V must lie between min_V and max_V");
-      const double n = number(c, e, w, "samples", false);
-      if (!std::isnan(n)) {
-        if (n < 1.0 || n != std::floor(n)) c.fail(e["samples"], w + ".samples", "must be a positive integer");
-        z.samples = static_cast<std::size_t>(n);
-      }
-      z.source = text(c, e, w, "source", false);
-      m.zero_g.push_back(z);
-    }
-  }
-  if (auto s = seq(c, root, "one_g")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "one_g[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "axis", "minus_g_V", "zero_g_V", "plus_g_V", "minus_conf_V", "zero_conf_V",
-                           "plus_conf_V", "orientation", "source"});
-      speccheck::OneGMeasurement o;
-      o.device = text(c, e, w, "device", true);
-      o.axis = text(c, e, w, "axis", true);
-      o.minus_g_V = volts(c, e, w, "minus_g_V", true);
-      o.zero_g_V = volts(c, e, w, "zero_g_V", true);
-      o.plus_g_V = volts(c, e, w, "plus_g_V", true);
-      o.minus_conf_V = number(c, e, w, "minus_conf_V", false);
-      o.zero_conf_V = number(c, e, w, "zero_conf_V", false);
-      o.plus_conf_V = number(c, e, w, "plus_conf_V", false);
-      const double ori = number(c, e, w, "orientation", false);
-      if (!std::isnan(ori)) {
-        if (ori != 1.0 && ori != -1.0) c.fail(e["orientation"], w + ".orientation", "must be +1 or -1");
-        o.orientation = static_cast<int>(ori);
-      }
-      o.source = text(c, e, w, "source", false);
-      m.one_g.push_back(o);
-    }
-  }
-  if (auto s = seq(c, root, "gyro_null")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "gyro_null[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "null_V", "conf_V", "source"});
-      speccheck::GyroNullMeasurement g;
-      g.device = text(c, e, w, "device", true);
-      g.null_V = volts(c, e, w, "null_V", true);
-      g.conf_V = number(c, e, w, "conf_V", false);
-      g.source = text(c, e, w, "source", false);
-      m.gyro_null.push_back(g);
-    }
-  }
-  if (auto s = seq(c, root, "gyro_rate")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "gyro_rate[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "null_V", "rate_V", "rate_dps", "null_conf_V", "rate_conf_V", "source"});
-      speccheck::GyroRateMeasurement g;
-      g.device = text(c, e, w, "device", true);
-      g.null_V = volts(c, e, w, "null_V", true);
-      g.rate_V = volts(c, e, w, "rate_V", true);
-      g.rate_dps = number(c, e, w, "rate_dps", true);
-      if (g.rate_dps == 0.0) c.fail(e["rate_dps"], w + ".rate_dps", "must be non-zero");
-      g.null_conf_V = number(c, e, w, "null_conf_V", false);
-      g.rate_conf_V = number(c, e, w, "rate_conf_V", false);
-      g.source = text(c, e, w, "source", false);
-      m.gyro_rate.push_back(g);
-    }
-  }
-  if (auto s = seq(c, root, "self_test")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "self_test[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "axis", "kind", "pin", "low_V", "high_V", "low_conf_V", "high_conf_V", "source"});
-      speccheck::SelfTestMeasurement t;
-      t.device = text(c, e, w, "device", true);
-      t.kind = kind_of(c, e, w);
-      t.axis = text(c, e, w, "axis", false);
-      if (t.axis.empty()) t.axis = t.kind == sensor::SensorKind::gyroscope ? "Z" : "X";
-      t.pin = text(c, e, w, "pin", true);
-      t.low_V = volts(c, e, w, "low_V", true);
-      t.high_V = volts(c, e, w, "high_V", true);
-      t.low_conf_V = number(c, e, w, "low_conf_V", false);
-      t.high_conf_V = number(c, e, w, "high_conf_V", false);
-      t.source = text(c, e, w, "source", false);
-      m.self_test.push_back(t);
-    }
-  }
-  if (auto s = seq(c, root, "noise")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "noise[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "axis", "kind", "density_ug_per_sqrt_hz", "density_dps_per_sqrt_hz", "conf",
-                           "f1_hz", "f2_hz", "note", "source"});
-      speccheck::NoiseMeasurement n;
-      n.device = text(c, e, w, "device", true);
-      n.axis = text(c, e, w, "axis", true);
-      n.kind = kind_of(c, e, w);
-      const bool acc = n.kind == sensor::SensorKind::accelerometer;
-      const std::string key = acc ? "density_ug_per_sqrt_hz" : "density_dps_per_sqrt_hz";
-      const double k = acc ? units::ug_to_mps2(1.0) : units::dps_to_radps(1.0);
-      n.density_si = number(c, e, w, key, true) * k;
-      if (!(n.density_si > 0.0)) c.fail(e[key], w + "." + key, "must be > 0");
-      n.conf_si = number(c, e, w, "conf", false) * k;
-      n.f1_hz = number(c, e, w, "f1_hz", false);
-      n.f2_hz = number(c, e, w, "f2_hz", false);
-      n.note = text(c, e, w, "note", false);
-      n.source = text(c, e, w, "source", false);
-      m.noise.push_back(n);
-    }
-  }
-  if (auto s = seq(c, root, "tempco")) {
-    i = 0;
-    for (const auto& e : s) {
-      const std::string w = "tempco[" + std::to_string(i++) + "]";
-      check_keys(c, e, w, {"device", "axis", "kind", "slope_mV_per_degC", "conf_mV_per_degC", "T_lo_degC", "T_hi_degC",
-                           "source"});
-      speccheck::TempcoMeasurement t;
-      t.device = text(c, e, w, "device", true);
-      t.axis = text(c, e, w, "axis", true);
-      t.kind = kind_of(c, e, w);
-      t.slope_V_per_K = units::mV_to_V(number(c, e, w, "slope_mV_per_degC", true));
-      t.conf_V_per_K = units::mV_to_V(number(c, e, w, "conf_mV_per_degC", false));
-      t.T_lo_K = units::degC_to_K(number(c, e, w, "T_lo_degC", false));
-      t.T_hi_K = units::degC_to_K(number(c, e, w, "T_hi_degC", false));
-      t.source = text(c, e, w, "source", false);
-      m.tempco.push_back(t);
-    }
-  }
+  read_list(c, root, "zero_g", m.zero_g, zero_g_entry);
+  read_list(c, root, "one_g", m.one_g, one_g_entry);
+  read_list(c, root, "gyro_null", m.gyro_null, gyro_null_entry);
+  read_list(c, root, "gyro_rate", m.gyro_rate, gyro_rate_entry);
+  read_list(c, root, "self_test", m.self_test, self_test_entry);
+  read_list(c, root, "noise", m.noise, noise_entry);
+  read_list(c, root, "tempco", m.tempco, tempco_entry);
   return f;
 }
 

@@ -1,3 +1,5 @@
+// Why this file is long: the two-position formula, the tumble-from-recordings pipeline (one function
+// per step) and the tumble simulator share one spelling of poses (parse_pose, pose_label, "+x".."0").
 #include "memsnav/calib/tumble.hpp"
 
 #include <Eigen/SVD>
@@ -163,15 +165,10 @@ TumbleInterval combine(const std::vector<TumbleInterval>& all, const std::vector
   return c;
 }
 
-}  // namespace
-
-TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, const TumbleOptions& opt) {
-  const std::string src0 = recs.empty() ? std::string("<tumble>") : recs.front().name;
-  if (opt.axes < 1 || opt.axes > 3) throw InputError(src0, 0, "axes", "a tumble needs 1, 2 or 3 measured axes");
-  if (recs.empty()) throw InputError(src0, 0, "", "no tumble recordings given");
+// Static intervals of every recording with their statistics, appended to R.intervals. Returns, per
+// interval, the index of its recording when that recording's pose was named, else -1.
+std::vector<int> collect_intervals(const std::vector<TumbleRecording>& recs, const TumbleOptions& opt, TumbleResult& R) {
   const auto na = static_cast<Eigen::Index>(opt.axes);
-  TumbleResult R;
-  R.axes = opt.axes;
   std::vector<int> named_rec;  // per interval: index of its recording when the pose was named, else -1
   for (std::size_t r = 0; r < recs.size(); ++r) {
     const TumbleRecording& rec = recs[r];
@@ -214,12 +211,17 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
       named_rec.push_back(rec.pose.empty() ? -1 : static_cast<int>(r));
     }
   }
+  return named_rec;
+}
+
+// The classification frame (R.centre, R.one_g per axis): the median of the interval means (most tumble
+// poses read ~0 g on a given axis) and the largest deviation from it as 1 g, or the user's priors.
+void classification_frame(const TumbleOptions& opt, const std::string& src0, TumbleResult& R) {
+  const auto na = static_cast<Eigen::Index>(opt.axes);
   if (R.intervals.empty()) throw InputError(src0, 0, "", "no static interval found in any recording");
   if (R.intervals.size() == 1 && !(opt.nominal_bias && opt.nominal_scale_per_g))
     throw InputError(src0, 0, "", "only one static interval found (" + where(R.intervals.front()) +
                                       "): a tumble needs every measured axis at +1 g and at -1 g");
-  // Classification frame: centre = median of the interval means (most tumble poses read ~0 g on a
-  // given axis), 1 g = the largest deviation from it; or the user's priors.
   for (Eigen::Index k = 0; k < na; ++k) {
     std::vector<double> m;
     for (const auto& iv : R.intervals) m.push_back(iv.mean(k));
@@ -234,6 +236,11 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
                                         " reads the same in every static interval: it was never turned to +-1 g "
                                         "(or give --nominal-scale-per-g)");
   }
+}
+
+// Detected pose of every interval ("+x" ... "-z", "0", "tilted"); a named pose that disagrees is noted.
+void classify_intervals(const TumbleOptions& opt, TumbleResult& R) {
+  const auto na = static_cast<Eigen::Index>(opt.axes);
   const double c_tilt = std::cos(opt.max_tilt_deg * std::numbers::pi / 180.0);
   const double s_tilt = std::sin(opt.max_tilt_deg * std::numbers::pi / 180.0);
   for (auto& iv : R.intervals) {
@@ -259,44 +266,62 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
                         " (dominant-axis fraction " + std::to_string(iv.dominant_fraction) + ")");
     }
   }
-  // Group: intervals of a file whose pose was named are one unit (merged); every other interval is a
-  // unit of its own. Then one unit per pose, or the duplicate policy.
+}
+
+// The poses a unit of opt.axes axes needs, in report order ("0" last and optional).
+std::vector<std::string> pose_order(int axes) {
   std::vector<std::string> order;
-  for (int k = 0; k < opt.axes; ++k) {
+  for (int k = 0; k < axes; ++k) {
     order.push_back(pose_label(k, 1.0));
     order.push_back(pose_label(k, -1.0));
   }
-  if (opt.axes < 3) order.push_back("0");
-  std::map<std::string, std::vector<std::vector<std::size_t>>> units;  // pose -> units -> interval idx
-  {
-    std::map<std::pair<std::string, int>, std::size_t> named_unit;
-    for (std::size_t i = 0; i < R.intervals.size(); ++i) {
-      const std::string& p = R.intervals[i].pose;
-      if (p == "tilted") continue;
-      auto& u = units[p];
-      if (named_rec[i] >= 0) {
-        const auto key = std::make_pair(p, named_rec[i]);
-        const auto it = named_unit.find(key);
-        if (it != named_unit.end()) {
-          u[it->second].push_back(i);
-          continue;
-        }
-        named_unit[key] = u.size();
+  if (axes < 3) order.push_back("0");
+  return order;
+}
+
+using PoseUnits = std::map<std::string, std::vector<std::vector<std::size_t>>>;  // pose -> units -> interval idx
+
+// Intervals of a file whose pose was named are one unit (merged); every other interval is a unit of its
+// own; tilted intervals are left out.
+PoseUnits group_units(const TumbleResult& R, const std::vector<int>& named_rec) {
+  PoseUnits units;
+  std::map<std::pair<std::string, int>, std::size_t> named_unit;
+  for (std::size_t i = 0; i < R.intervals.size(); ++i) {
+    const std::string& p = R.intervals[i].pose;
+    if (p == "tilted") continue;
+    auto& u = units[p];
+    if (named_rec[i] >= 0) {
+      const auto key = std::make_pair(p, named_rec[i]);
+      const auto it = named_unit.find(key);
+      if (it != named_unit.end()) {
+        u[it->second].push_back(i);
+        continue;
       }
-      u.push_back({i});
+      named_unit[key] = u.size();
     }
+    u.push_back({i});
   }
-  auto found_list = [&]() {
-    std::string s;
-    for (const auto& iv : R.intervals) {
-      s += "\n  " + where(iv) + ": " + iv.pose;
-      if (iv.pose == "tilted")
-        s += " (dominant axis carries " + std::to_string(iv.dominant_fraction) + " of 1 g)";
-      else if (iv.pose != iv.detected_pose)
-        s += " (named; the readings look like " + iv.detected_pose + ")";
-    }
-    return s;
-  };
+  return units;
+}
+
+// Every static interval with its pose, for error messages.
+std::string found_list(const TumbleResult& R) {
+  std::string s;
+  for (const auto& iv : R.intervals) {
+    s += "\n  " + where(iv) + ": " + iv.pose;
+    if (iv.pose == "tilted")
+      s += " (dominant axis carries " + std::to_string(iv.dominant_fraction) + " of 1 g)";
+    else if (iv.pose != iv.detected_pose)
+      s += " (named; the readings look like " + iv.detected_pose + ")";
+  }
+  return s;
+
+}
+
+// Missing poses and (with the error policy) duplicated ones are reported together; with opt.partial a
+// missing pose leaves its axis undetermined instead.
+void check_coverage(const std::vector<std::string>& order, const PoseUnits& units, const TumbleOptions& opt,
+                    const std::string& src0, TumbleResult& R) {
   std::vector<std::string> missing;
   for (const auto& p : order) {
     if (p == "0") continue;  // optional
@@ -307,9 +332,9 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
   std::string dup_msg;
   if (opt.duplicates == TumbleOptions::Duplicates::error)
     for (const auto& p : order) {
-      if (!units.count(p) || units[p].size() < 2) continue;
-      dup_msg += "\ntumble pose " + p + " found " + std::to_string(units[p].size()) + " times:";
-      for (const auto& idx : units[p]) dup_msg += "\n  " + where(combine(R.intervals, idx));
+      if (!units.count(p) || units.at(p).size() < 2) continue;
+      dup_msg += "\ntumble pose " + p + " found " + std::to_string(units.at(p).size()) + " times:";
+      for (const auto& idx : units.at(p)) dup_msg += "\n  " + where(combine(R.intervals, idx));
     }
   if (!dup_msg.empty())
     dup_msg += "\n(use --duplicates merge, longest or aligned to accept, or cut the recording; a repeated pose often "
@@ -320,7 +345,7 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
     for (int k = 0; k < opt.axes; ++k)
       any = any || (units.count(pose_label(k, 1.0)) && units.count(pose_label(k, -1.0)));
     if (!any)
-      throw InputError(src0, 0, "", "no axis has both its +1 g and -1 g pose; static intervals found:" + found_list());
+      throw InputError(src0, 0, "", "no axis has both its +1 g and -1 g pose; static intervals found:" + found_list(R));
   } else if (!missing.empty() || !dup_msg.empty()) {
     std::string m;
     for (const auto& p : missing) m += (m.empty() ? "" : ", ") + p;
@@ -329,11 +354,16 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
       msg = "tumble pose(s) " + m + " missing (" + std::to_string(opt.axes) +
             "-axis unit needs each measured axis at +1 g and -1 g)";
     if (!dup_msg.empty()) msg += (msg.empty() ? dup_msg.substr(1) : dup_msg);
-    throw InputError(src0, 0, "", msg + "\nstatic intervals found:" + found_list());
+    throw InputError(src0, 0, "", msg + "\nstatic intervals found:" + found_list(R));
   }
+}
+
+// One interval per pose (R.poses), duplicates resolved by opt.duplicates; used intervals are marked.
+void choose_poses(const std::vector<std::string>& order, const PoseUnits& units, const TumbleOptions& opt,
+                  TumbleResult& R) {
   for (const auto& p : order) {
     if (!units.count(p)) continue;
-    auto& u = units[p];
+    const auto& u = units.at(p);
     std::vector<TumbleInterval> cand;
     for (const auto& idx : u) cand.push_back(combine(R.intervals, idx));
     std::size_t pick = 0;
@@ -356,15 +386,20 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
     for (std::size_t i : chosen.merged) R.intervals[i].used = true;
     R.poses.push_back(chosen);
   }
-  auto pose_of = [&](const std::string& p) -> const TumbleInterval* {
-    for (const auto& q : R.poses)
-      if (q.pose == p) return &q;
-    return nullptr;
-  };
-  const TumbleInterval* zero = pose_of("0");
+}
+
+const TumbleInterval* pose_of(const TumbleResult& R, const std::string& p) {
+  for (const auto& q : R.poses)
+    if (q.pose == p) return &q;
+  return nullptr;
+}
+
+// The per-axis two-position formula (R.axis); an axis without both poses is NaN (partial).
+void fit_axes(const TumbleOptions& opt, TumbleResult& R) {
+  const TumbleInterval* zero = pose_of(R, "0");
   for (int k = 0; k < opt.axes; ++k) {
-    const TumbleInterval* pp = pose_of(pose_label(k, 1.0));
-    const TumbleInterval* pm = pose_of(pose_label(k, -1.0));
+    const TumbleInterval* pp = pose_of(R, pose_label(k, 1.0));
+    const TumbleInterval* pm = pose_of(R, pose_label(k, -1.0));
     if (!pp || !pm) {  // partial: not determined
       TumbleAxis a;
       a.scale_per_g = a.bias = a.zero_g_mismatch = std::numeric_limits<double>::quiet_NaN();
@@ -377,49 +412,55 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
     if (zero) a.zero_g_mismatch_se = std::hypot(zero->sem(k), a.bias_se);
     R.axis.push_back(a);
   }
-  const bool complete = R.undetermined.empty();
-  if (opt.axes == 3 && complete) {
-    // Tilt correction: v+ = b + S c+, v- = b - S c-, c = on-axis share of 1 g from the other two axes.
-    std::vector<TumbleAxis> ax = R.axis;
-    const TumbleInterval* P[3][2];
-    for (int k = 0; k < 3; ++k) {
-      P[k][0] = pose_of(pose_label(k, 1.0));
-      P[k][1] = pose_of(pose_label(k, -1.0));
-    }
-    int it = 0;
-    for (; it < 100; ++it) {
-      double change = 0.0;
-      std::vector<TumbleAxis> nx = ax;
-      for (int k = 0; k < 3; ++k) {
-        double c[2];
-        for (int s2 = 0; s2 < 2; ++s2) {
-          double off = 0.0;
-          for (int jx = 0; jx < 3; ++jx)
-            if (jx != k) {
-              const double f = (P[k][s2]->mean(jx) - ax[static_cast<std::size_t>(jx)].bias) / ax[static_cast<std::size_t>(jx)].scale_per_g;
-              off += f * f;
-            }
-          c[s2] = std::sqrt(std::max(0.0, 1.0 - off));
-        }
-        if (!(c[0] + c[1] > 0.5))
-          throw InputError(where(*P[k][0]), 0, "", "tilt correction failed: poses of axis " + std::string(kAxisName[k]) +
-                                                       " are too far off the axis");
-        const double vp = P[k][0]->mean(k), vm = P[k][1]->mean(k);
-        auto& a = nx[static_cast<std::size_t>(k)];
-        a.scale_per_g = (vp - vm) / (c[0] + c[1]);
-        a.bias = (vp * c[1] + vm * c[0]) / (c[0] + c[1]);
-        const double se = std::hypot(P[k][0]->sem(k), P[k][1]->sem(k)) / (c[0] + c[1]);
-        a.scale_se = se;
-        a.bias_se = se;
-        change = std::max(change, std::abs(a.scale_per_g - ax[static_cast<std::size_t>(k)].scale_per_g) /
-                                      std::abs(a.scale_per_g));
-      }
-      ax = nx;
-      if (change < 1e-13) break;
-    }
-    R.axis_tilt_corrected = ax;
-    R.tilt_iterations = it + 1;
+}
+
+// 3-axis units: scale and bias corrected for the tilt of each pose (R.axis_tilt_corrected).
+void tilt_correct(TumbleResult& R) {
+  // Tilt correction: v+ = b + S c+, v- = b - S c-, c = on-axis share of 1 g from the other two axes.
+  std::vector<TumbleAxis> ax = R.axis;
+  const TumbleInterval* P[3][2];
+  for (int k = 0; k < 3; ++k) {
+    P[k][0] = pose_of(R, pose_label(k, 1.0));
+    P[k][1] = pose_of(R, pose_label(k, -1.0));
   }
+  int it = 0;
+  for (; it < 100; ++it) {
+    double change = 0.0;
+    std::vector<TumbleAxis> nx = ax;
+    for (int k = 0; k < 3; ++k) {
+      double c[2];
+      for (int s2 = 0; s2 < 2; ++s2) {
+        double off = 0.0;
+        for (int jx = 0; jx < 3; ++jx)
+          if (jx != k) {
+            const double f = (P[k][s2]->mean(jx) - ax[static_cast<std::size_t>(jx)].bias) / ax[static_cast<std::size_t>(jx)].scale_per_g;
+            off += f * f;
+          }
+        c[s2] = std::sqrt(std::max(0.0, 1.0 - off));
+      }
+      if (!(c[0] + c[1] > 0.5))
+        throw InputError(where(*P[k][0]), 0, "", "tilt correction failed: poses of axis " + std::string(kAxisName[k]) +
+                                                     " are too far off the axis");
+      const double vp = P[k][0]->mean(k), vm = P[k][1]->mean(k);
+      auto& a = nx[static_cast<std::size_t>(k)];
+      a.scale_per_g = (vp - vm) / (c[0] + c[1]);
+      a.bias = (vp * c[1] + vm * c[0]) / (c[0] + c[1]);
+      const double se = std::hypot(P[k][0]->sem(k), P[k][1]->sem(k)) / (c[0] + c[1]);
+      a.scale_se = se;
+      a.bias_se = se;
+      change = std::max(change, std::abs(a.scale_per_g - ax[static_cast<std::size_t>(k)].scale_per_g) /
+                                    std::abs(a.scale_per_g));
+    }
+    ax = nx;
+    if (change < 1e-13) break;
+  }
+  R.axis_tilt_corrected = ax;
+  R.tilt_iterations = it + 1;
+}
+
+// |a| and tilt of every chosen pose under the fitted axes (R.checks).
+void pose_checks(const TumbleOptions& opt, TumbleResult& R) {
+  const auto na = static_cast<Eigen::Index>(opt.axes);
   for (const auto& q : R.poses) {
     TumblePoseCheck c;
     c.pose = q.pose;
@@ -445,44 +486,68 @@ TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, co
     }
     R.checks.push_back(c);
   }
-  if (opt.axes == 3 && complete) {
-    auto norm_with = [](const std::vector<TumbleAxis>& ax, const Eigen::Vector3d& m) {
-      Eigen::Vector3d a;
-      for (Eigen::Index k = 0; k < 3; ++k) {
-        const auto& x = ax[static_cast<std::size_t>(k)];
-        a(k) = (m(k) - x.bias) / x.scale_per_g;
-      }
-      return a.norm();
-    };
-    double s1 = 0.0, s2 = 0.0, m1 = 0.0, m2 = 0.0;
-    std::size_t nu = 0;
-    for (const auto& iv : R.intervals) {
-      if (iv.used) continue;
-      const double e1 = norm_with(R.axis, iv.mean) - 1.0, e2 = norm_with(R.axis_tilt_corrected, iv.mean) - 1.0;
-      s1 += e1 * e1;
-      s2 += e2 * e2;
-      m1 = std::max(m1, std::abs(e1));
-      m2 = std::max(m2, std::abs(e2));
-      ++nu;
+}
+
+// 3-axis units: the unused intervals as an independent check, and the six-position cross-axis fit.
+void unused_check_and_six_position(const std::string& src0, TumbleResult& R) {
+  auto norm_with = [](const std::vector<TumbleAxis>& ax, const Eigen::Vector3d& m) {
+    Eigen::Vector3d a;
+    for (Eigen::Index k = 0; k < 3; ++k) {
+      const auto& x = ax[static_cast<std::size_t>(k)];
+      a(k) = (m(k) - x.bias) / x.scale_per_g;
     }
-    if (nu > 0) {
-      R.unused_check.intervals = nu;
-      R.unused_check.rms_g = std::sqrt(s1 / static_cast<double>(nu));
-      R.unused_check.max_g = m1;
-      R.unused_check.rms_g_tilt_corrected = std::sqrt(s2 / static_cast<double>(nu));
-      R.unused_check.max_g_tilt_corrected = m2;
-    }
-    std::vector<Eigen::Vector3d> v, f;
-    for (const auto& q : R.poses) {
-      int pa = 0, ps = 0;
-      parse_pose(q.pose, pa, ps);
-      Eigen::Vector3d e = Eigen::Vector3d::Zero();
-      e(pa) = ps;
-      v.push_back(q.mean);
-      f.push_back(e);
-    }
-    R.six = six_position_fit(v, f, src0);
+    return a.norm();
+  };
+  double s1 = 0.0, s2 = 0.0, m1 = 0.0, m2 = 0.0;
+  std::size_t nu = 0;
+  for (const auto& iv : R.intervals) {
+    if (iv.used) continue;
+    const double e1 = norm_with(R.axis, iv.mean) - 1.0, e2 = norm_with(R.axis_tilt_corrected, iv.mean) - 1.0;
+    s1 += e1 * e1;
+    s2 += e2 * e2;
+    m1 = std::max(m1, std::abs(e1));
+    m2 = std::max(m2, std::abs(e2));
+    ++nu;
   }
+  if (nu > 0) {
+    R.unused_check.intervals = nu;
+    R.unused_check.rms_g = std::sqrt(s1 / static_cast<double>(nu));
+    R.unused_check.max_g = m1;
+    R.unused_check.rms_g_tilt_corrected = std::sqrt(s2 / static_cast<double>(nu));
+    R.unused_check.max_g_tilt_corrected = m2;
+  }
+  std::vector<Eigen::Vector3d> v, f;
+  for (const auto& q : R.poses) {
+    int pa = 0, ps = 0;
+    parse_pose(q.pose, pa, ps);
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e(pa) = ps;
+    v.push_back(q.mean);
+    f.push_back(e);
+  }
+  R.six = six_position_fit(v, f, src0);
+}
+
+}  // namespace
+
+TumbleResult tumble_from_recordings(const std::vector<TumbleRecording>& recs, const TumbleOptions& opt) {
+  const std::string src0 = recs.empty() ? std::string("<tumble>") : recs.front().name;
+  if (opt.axes < 1 || opt.axes > 3) throw InputError(src0, 0, "axes", "a tumble needs 1, 2 or 3 measured axes");
+  if (recs.empty()) throw InputError(src0, 0, "", "no tumble recordings given");
+  TumbleResult R;
+  R.axes = opt.axes;
+  const std::vector<int> named_rec = collect_intervals(recs, opt, R);
+  classification_frame(opt, src0, R);
+  classify_intervals(opt, R);
+  const std::vector<std::string> order = pose_order(opt.axes);
+  const PoseUnits units = group_units(R, named_rec);
+  check_coverage(order, units, opt, src0, R);
+  choose_poses(order, units, opt, R);
+  fit_axes(opt, R);
+  const bool complete = R.undetermined.empty();
+  if (opt.axes == 3 && complete) tilt_correct(R);
+  pose_checks(opt, R);
+  if (opt.axes == 3 && complete) unused_check_and_six_position(src0, R);
   return R;
 }
 

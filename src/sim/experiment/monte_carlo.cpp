@@ -1,5 +1,5 @@
 // The report's test plan (section 6) as Monte Carlo experiments over simulated units.
-// Over 600 lines on purpose: the six experiments share the simulation, accumulation, envelope and
+// Why this file is long: the six experiments share the simulation, accumulation, envelope and
 // theory helpers at the top, and each experiment is one function of ~60-120 lines that reads like the
 // report's table it reproduces; splitting them would scatter those shared helpers across files.
 #include "memsnav/experiment/monte_carlo.hpp"
