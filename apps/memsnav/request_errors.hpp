@@ -32,13 +32,16 @@ inline std::string option_for(const std::string& field, const OptionNames& names
 }
 
 /// Runs job(); an app::RequestError from it becomes a usage error (CLI::ValidationError, exit 64) whose
-/// message starts with the option (option_for(field, names)) followed by the job's message.
+/// message starts with the option (option_for(field, names)) followed by the job's message (just the
+/// message when the field is empty).
 template <class Job>
 auto run_request(const OptionNames& names, Job&& job) -> decltype(job()) {
   try {
     return job();
   } catch (const app::RequestError& e) {
-    throw CLI::ValidationError(option_for(e.field(), names), e.message());
+    const std::string option = option_for(e.field(), names);
+    if (option.empty()) throw CLI::ValidationError(e.message());  // a request as a whole ("nothing to do")
+    throw CLI::ValidationError(option, e.message());
   }
 }
 

@@ -27,8 +27,12 @@ CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args)
 const std::string kData = MEMSNAV_SHARED_DATA_DIR;
 
 fs::path scratch() {
-  static const memsnav::test::ScratchDir d("cli-calib");
-  return d.path();
+  // A fresh folder per call (the tests remove theirs) inside the per-process scratch directory.
+  static const memsnav::test::ScratchDir root("cli-calib");
+  static int calls = 0;
+  const fs::path d = root / ("t" + std::to_string(calls++));
+  fs::create_directories(d);
+  return d;
 }
 
 }  // namespace

@@ -134,10 +134,10 @@ TEST(CliCalibMerged, TumbleFilesAndReadingsShareOneFormula) {
   EXPECT_NEAR(jf["sf_V_per_g"].get<double>(), 0.98, 1e-12);
   // One recording per pose cannot be mixed with the other ways in.
   const CmdResult mix = run("calib tumble --plus-file " + plus.string() + " --minus-file " + minus.string() + " --plus 3.4 --minus 1.5");
-  EXPECT_EQ(mix.rc, 2) << mix.out;
-  EXPECT_NE(mix.out.find("field '--plus-file'"), std::string::npos) << mix.out;
+  EXPECT_EQ(mix.rc, 64) << mix.out;  // a contradictory request is a usage error
+  EXPECT_EQ(mix.out.rfind("--plus-file: ", 0), 0u) << mix.out;
   const CmdResult none = run("calib tumble");
-  EXPECT_EQ(none.rc, 2) << none.out;
+  EXPECT_EQ(none.rc, 64) << none.out;
   EXPECT_NE(none.out.find("nothing to calibrate"), std::string::npos) << none.out;
 }
 
@@ -159,8 +159,8 @@ TEST(CliCalibMerged, RequestErrorsNameTheOption) {
   };
   for (const auto& c : cases) {
     const CmdResult r = run(c.args);
-    EXPECT_EQ(r.rc, 2) << c.args << "\n" << r.out;
-    EXPECT_NE(r.out.find("<command line>: field '" + c.option + "'"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(r.rc, 64) << c.args << "\n" << r.out;  // usage error, the option named first
+    EXPECT_EQ(r.out.rfind(c.option + ": ", 0), 0u) << c.args << "\n" << r.out;
   }
 }
 

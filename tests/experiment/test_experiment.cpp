@@ -335,14 +335,15 @@ TEST(ExperimentCli, JsonShapeAndDeterminism) {
   EXPECT_TRUE(p["summary"]["mean_final_error_m"].is_number());
 }
 
-TEST(ExperimentCli, BadArgumentsExitTwo) {
+TEST(ExperimentCli, BadArgumentsAreUsageErrors) {
+  // An unknown name or an out-of-range value on the command line: exit 64 (README, exit status).
   int st = 0;
   run_cli("experiment nosuch --runs 3", &st);
-  EXPECT_EQ(st, 2);
+  EXPECT_EQ(st, 64);
   run_cli("experiment stationary --runs 3 --method nosuch", &st);
-  EXPECT_EQ(st, 2);
+  EXPECT_EQ(st, 64);
   run_cli("experiment stationary --runs 0", &st);
-  EXPECT_EQ(st, 2);
+  EXPECT_EQ(st, 64);
 }
 
 TEST(ExperimentCli, PlotsWritePng) {

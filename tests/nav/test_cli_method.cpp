@@ -52,11 +52,11 @@ TEST(CliMethod, ProcessPlanarWritesItsTrackAndLegacyIsUnchanged) {
   EXPECT_NE(r.out.find("(60 samples, method planar)"), std::string::npos) << r.out;
 }
 
-TEST(CliMethod, ProcessUnknownMethodExitsTwoListingTheNavigators) {
+TEST(CliMethod, ProcessUnknownMethodIsAUsageErrorListingTheNavigators) {
   const memsnav::test::ScratchDir d("nav-nosuch");
   const auto r = run_memsnav("process '" + kGolden.string() + "' --method nosuch --out '" + (d / "o").string() + "'");
-  EXPECT_EQ(r.rc, 2) << r.out;
-  EXPECT_NE(r.out.find("field '--method'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.rc, 64) << r.out;
+  EXPECT_EQ(r.out.rfind("--method: ", 0), 0u) << r.out;
   EXPECT_NE(r.out.find("legacy, planar"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d / "o" / "trajectory.csv"));
 }
@@ -79,7 +79,7 @@ TEST(CliMethod, ExperimentPlanarEqualsItsOldNameModern) {
 
 TEST(CliMethod, ExperimentUnknownMethodListsEveryName) {
   const auto r = run_memsnav("experiment stationary --runs 2 --method nosuch");
-  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_EQ(r.rc, 64) << r.out;  // a bad command line
   for (const char* n : {"legacy", "legacy-threshold", "recal-50", "modern", "planar"})
     EXPECT_NE(r.out.find(n), std::string::npos) << n << ": " << r.out;
 }

@@ -163,10 +163,10 @@ TEST(CliRun, MethodPlanarRunsAndUnknownMethodListsTheNavigators) {
   EXPECT_EQ(r.out.rfind("Final position: X = 4.4598 m, Y = 0.5242 m, heading = 89.48 deg (120 samples)\n", 0), 0U)
       << r.out;
   EXPECT_EQ(nlohmann::json::parse(slurp(d / "l" / "run.json"))["method"], "legacy");
-  // An unknown name: exit 2 (a bad value, like any other bad input), naming the option and every navigator.
+  // An unknown name: a usage error (exit 64) naming the option first and every navigator.
   r = run("--method nosuch --out '" + (d / "n").string() + "'", d);
-  EXPECT_EQ(r.rc, 2);
-  EXPECT_NE(r.err.find("field '--method'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.rc, 64);
+  EXPECT_EQ(r.err.rfind("--method: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("nosuch"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("legacy, planar"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "n"));

@@ -153,5 +153,4 @@ TEST(PsdCli, ReadsWhatAllanReads) {
   }
   const auto r = memsnav::test::run_memsnav("psd " + ns.string() + " --time t_ns --channel rate --json");
   ASSERT_EQ(r.rc, 0) << r.out;
-  std::filesystem::remove_all(ns.parent_path());
 }
