@@ -1,15 +1,14 @@
 // `memsnav run` end to end through the built executable (MEMSNAV_EXE).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include "cli_run.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,7 +20,8 @@ struct Result {
 };
 
 fs::path work(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("memsnav_cli_run_" + std::to_string(::getpid())) / name;
+  static const memsnav::test::ScratchDir root("cli-run");
+  const auto d = root / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -34,16 +34,12 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-Result run(const std::string& args, const fs::path& dir) {
-  const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + MEMSNAV_EXE + "' run " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+// `memsnav run ARGS` with stdout and stderr apart; dir is the test's working folder (unused by the runner).
+Result run(const std::string& args, const fs::path& /*dir*/) {
+  memsnav::test::RunOptions o;
+  o.streams = memsnav::test::Streams::separate;
+  const auto c = memsnav::test::run_memsnav("run " + args, o);
+  return Result{c.rc, c.out, c.err};
 }
 
 std::size_t count_lines(const std::string& s) {
@@ -167,10 +163,10 @@ TEST(CliRun, MethodPlanarRunsAndUnknownMethodListsTheNavigators) {
   EXPECT_EQ(r.out.rfind("Final position: X = 4.4598 m, Y = 0.5242 m, heading = 89.48 deg (120 samples)\n", 0), 0U)
       << r.out;
   EXPECT_EQ(nlohmann::json::parse(slurp(d / "l" / "run.json"))["method"], "legacy");
-  // An unknown name: exit 2 (a bad value, like any other bad input), naming the option and every navigator.
+  // An unknown name: a usage error (exit 64) naming the option first and every navigator.
   r = run("--method nosuch --out '" + (d / "n").string() + "'", d);
-  EXPECT_EQ(r.rc, 2);
-  EXPECT_NE(r.err.find("field '--method'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.rc, 64);
+  EXPECT_EQ(r.err.rfind("--method: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("nosuch"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("legacy, planar"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "n"));

@@ -15,6 +15,7 @@
 
 #include "cli_run.hpp"
 #include "memsnav/app/calib_tumble.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,13 +27,8 @@ CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args)
 const std::string kData = MEMSNAV_SHARED_DATA_DIR;
 
 fs::path scratch() {
-  static const fs::path d = [] {
-    auto p = fs::temp_directory_path() / ("memsnav_cli_calib_merged_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  static const memsnav::test::ScratchDir d("cli-calib-merged");
+  return d.path();
 }
 
 fs::path const_csv(const std::string& name, const std::string& channel, double value, int n = 40) {
@@ -138,10 +134,10 @@ TEST(CliCalibMerged, TumbleFilesAndReadingsShareOneFormula) {
   EXPECT_NEAR(jf["sf_V_per_g"].get<double>(), 0.98, 1e-12);
   // One recording per pose cannot be mixed with the other ways in.
   const CmdResult mix = run("calib tumble --plus-file " + plus.string() + " --minus-file " + minus.string() + " --plus 3.4 --minus 1.5");
-  EXPECT_EQ(mix.rc, 2) << mix.out;
-  EXPECT_NE(mix.out.find("field '--plus-file'"), std::string::npos) << mix.out;
+  EXPECT_EQ(mix.rc, 64) << mix.out;  // a contradictory request is a usage error
+  EXPECT_EQ(mix.out.rfind("--plus-file: ", 0), 0u) << mix.out;
   const CmdResult none = run("calib tumble");
-  EXPECT_EQ(none.rc, 2) << none.out;
+  EXPECT_EQ(none.rc, 64) << none.out;
   EXPECT_NE(none.out.find("nothing to calibrate"), std::string::npos) << none.out;
 }
 
@@ -163,8 +159,8 @@ TEST(CliCalibMerged, RequestErrorsNameTheOption) {
   };
   for (const auto& c : cases) {
     const CmdResult r = run(c.args);
-    EXPECT_EQ(r.rc, 2) << c.args << "\n" << r.out;
-    EXPECT_NE(r.out.find("<command line>: field '" + c.option + "'"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(r.rc, 64) << c.args << "\n" << r.out;  // usage error, the option named first
+    EXPECT_EQ(r.out.rfind(c.option + ": ", 0), 0u) << c.args << "\n" << r.out;
   }
 }
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,7 +27,10 @@ CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args)
 const std::string kData = MEMSNAV_SHARED_DATA_DIR;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_cli_calib_" + std::to_string(::getpid()));
+  // A fresh folder per call (the tests remove theirs) inside the per-process scratch directory.
+  static const memsnav::test::ScratchDir root("cli-calib");
+  static int calls = 0;
+  const fs::path d = root / ("t" + std::to_string(calls++));
   fs::create_directories(d);
   return d;
 }
