@@ -9,8 +9,8 @@
 #include "clock.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
-#include "memsnav/io/speccheck_series.hpp"
-#include "memsnav/io/table_reader.hpp"
+#include "memsnav/io/channels.hpp"
+#include "memsnav/io/sources.hpp"
 
 namespace memsnav::app {
 
@@ -42,45 +42,7 @@ void check_request(const AllanRequest& q) {
     throw RequestError("unit", "unknown unit '" + q.unit + "' (dps, radps, g, mg, mps2, counts, V, mV)");
 }
 
-struct Clock {
-  double tau0 = 0.0;  // initial estimate
-  double gap_s = 0.0;
-  bool bursty = false;
-  std::string source;
-};
-
-// Rows read ahead to judge the clock, processed afterwards (the file is read once).
-struct Held {
-  std::vector<double> row;
-  std::size_t line = 0;
-};
-
-// A look at the first rows: median and mean time step.
-Clock probe_clock(io::TableReader& r, std::size_t ti, double tscale, const AllanRequest& q, std::vector<Held>& held) {
-  std::vector<double> row, dts;
-  double prev = 0.0;
-  bool first = true;
-  while (dts.size() < detail::kClockProbeSteps && r.next(row)) {
-    held.push_back({row, r.line_number()});
-    const double t = row[ti] * tscale;
-    if (!first) {
-      const double dt = t - prev;
-      if (!(dt > 0.0))
-        throw InputError(r.file(), r.line_number(), r.columns()[ti],
-                         fmt::format("time does not increase (step {:.9g} s)", dt));
-      dts.push_back(dt);
-    }
-    prev = t;
-    first = false;
-  }
-  if (dts.size() < 2) throw InputError(r.file(), 0, r.columns()[ti], "fewer than 3 rows: no sample interval");
-  const detail::ClockRule rule = detail::clock_rule(dts, q.max_gap_s, q.gap_factor);
-  Clock c;
-  c.bursty = rule.bursty;
-  c.tau0 = rule.tau0_s;
-  c.gap_s = rule.gap_s;
-  return c;
-}
+constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
 
 std::size_t cap_factor(std::uint64_t n_phase) { return n_phase > 1 ? static_cast<std::size_t>((n_phase - 1) / 4) : 0; }
 
@@ -198,157 +160,155 @@ std::size_t exact_budget_m(const AllanRequest& q, std::size_t channels) {
   return m;
 }
 
-// The sample clock: the request's rate, the time column (probed), or the file's '# rate_hz:' line.
-Clock decide_clock(io::TableReader& r, std::optional<std::size_t> ti, double tscale, const AllanRequest& q,
-                   std::vector<std::string>& notes, std::vector<Held>& held) {
-  Clock clk;
+// Source options of the request: the one reading path with allan's clock policy. A given rate
+// replaces the time column (times = index / rate, no gap detection).
+io::SourceOptions source_options(const AllanRequest& q, const std::string& column_units) {
+  io::SourceOptions o;
+  o.check_profile = false;  // allan needs no profile
+  o.time.gap_factor = q.gap_factor;
+  o.time.probe = detail::kClockProbeSteps;
+  if (q.max_gap_s) o.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*q.max_gap_s * 1e9));
   if (q.rate_hz) {
-    clk.tau0 = 1.0 / *q.rate_hz;
-    clk.source = "rate as given";
-    if (ti) notes.push_back("sample rate given: time column '" + r.columns()[*ti] + "' ignored (no gap detection)");
-  } else if (ti) {
-    clk = probe_clock(r, *ti, tscale, q, held);
-    clk.source = clk.bursty ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
-                            : "time column, mean interval within segments";
-  } else if (auto meta = r.meta("rate_hz")) {
-    // The project's recordings without a time column carry their rate as metadata (psd reads it too).
-    double hz = 0.0;
-    try {
-      hz = std::stod(*meta);
-    } catch (const std::exception&) {
-      hz = 0.0;
-    }
-    if (!(hz > 0.0) || !std::isfinite(hz)) throw InputError(r.file(), 0, "rate_hz", "rate must be a positive number (Hz)");
-    clk.tau0 = 1.0 / hz;
-    clk.source = "the file's '# rate_hz:' line";
+    o.time_column = "none";
+    o.table_rate_hz = *q.rate_hz;
   } else {
-    throw InputError(r.file(), 0, "",
-                     "no time column (" + time_column_names() + ") and no '# rate_hz:' line: "
-                     "the sample rate or the time column must be given");
+    o.time_column = q.time_column;
   }
-  return clk;
+  o.column_units = column_units;
+  return o;
 }
 
 }  // namespace
 
 AllanResult allan(const AllanRequest& q) {
   check_request(q);
-  io::TableReader r(q.file);
+  const std::string spec = "csv:" + q.file.string();
+  auto src = io::open_source(spec, source_options(q, ""));
   AllanRun run;
   run.file = q.file.string();
   run.kind = q.kind;
   run.integrated = q.integrated;
-  double tscale = 1.0;
-  const auto ti = io::find_time_column(r, q.time_column, tscale);
-  std::vector<std::size_t> ci;
+  // With a given rate the time column (if any) is a column of the layout: found by the one list.
+  std::vector<std::string> cols;
+  for (const auto& c : src->layout().channels) cols.push_back(c.name);
+  const auto ignored_time = q.rate_hz ? find_time_column(cols, q.time_column) : std::nullopt;
   std::vector<std::string> names = q.channels;
   if (names.empty()) {
-    for (std::size_t i = 0; i < r.columns().size(); ++i)
-      if (!ti || i != *ti) { names.push_back(r.columns()[i]); break; }
-    if (names.empty()) throw InputError(r.file(), 0, "", "no data column");
-    if (r.columns().size() > (ti ? 2u : 1u))
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (!ignored_time || i != ignored_time->index) { names.push_back(cols[i]); break; }
+    if (names.empty()) throw InputError(run.file, 0, "", "no data column");
+    if (cols.size() - (ignored_time ? 1u : 0u) > 1u)
       run.notes.push_back("no channel named: using column '" + names.front() + "'");
   }
-  for (const auto& n : names) ci.push_back(r.require_column(n));
   std::vector<io::AllanUnit> unit;
-  std::vector<double> limit;
-  for (const auto& n : names) {
-    unit.push_back(*io::allan_unit(n, q.unit));
-    // Integrated input is an angle/phase: only the unit-free bound applies.
-    limit.push_back(q.integrated ? io::physical_limit(io::AllanUnit{}) : io::physical_limit(unit.back()));
+  for (const auto& n : names) unit.push_back(*io::allan_unit(n, q.unit));
+  // A unit given for the channels is their unit in the reader too (range and plausibility checks);
+  // integrated input is a phase, checked by its name's unit only.
+  if (!q.unit.empty() && !q.integrated) {
+    std::string cu;
+    for (const auto& n : names) cu += (cu.empty() ? "" : ",") + n + "=" + q.unit;
+    src = io::open_source(spec, source_options(q, cu));
   }
+  io::ChannelSelection sel;
+  sel.channels = names;
+  io::ChannelStream stream(std::move(src), sel);
+  const bool use_time = !q.rate_hz && stream.source().info().time_source.rfind("column ", 0) == 0;
+  if (ignored_time)
+    run.notes.push_back("sample rate given: time column '" + ignored_time->name + "' ignored (no gap detection)");
 
-  std::vector<Held> held;
-  const Clock clk = decide_clock(r, ti, tscale, q, run.notes, held);
-  run.bursty_time = clk.bursty;
-  const bool use_time = ti.has_value() && !q.rate_hz;
-
+  io::ChannelColumns block;
+  bool more = stream.next_block(block, kBlock);  // the clock is judged on the probe before any row arrives
+  const TimeAxisCheck* axis = stream.source().time_axis();
+  double tau0_guess = 0.0, gap_s = 0.0;
+  if (q.rate_hz) {
+    tau0_guess = 1.0 / *q.rate_hz;
+    run.rate_source = "rate as given";
+  } else if (use_time) {
+    if (axis->count() < 3) throw InputError(run.file, 0, axis->field(), "fewer than 3 rows: no sample interval");
+    run.bursty_time = axis->bursty();
+    tau0_guess = axis->nominal_dt_ns() * 1e-9;
+    gap_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
+    run.rate_source = run.bursty_time
+                          ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
+                          : "time column, mean interval within segments";
+  } else {
+    tau0_guess = 1.0 / stream.source().info().rate_hz;
+    run.rate_source = "the file's '# rate_hz:' line";
+  }
   allan::StreamOptions so;
   so.kind = q.kind;
-  so.tau0_s = clk.tau0;
-  so.factors = tau_factors(q, clk.tau0, run.notes);
-  so.max_exact_m = exact_budget_m(q, ci.size());
+  so.tau0_s = tau0_guess;
+  so.factors = tau_factors(q, tau0_guess, run.notes);
+  so.max_exact_m = exact_budget_m(q, names.size());
   std::vector<StreamingAllan> est;
-  for (std::size_t c = 0; c < ci.size(); ++c) est.emplace_back(so);
+  for (std::size_t c = 0; c < names.size(); ++c) est.emplace_back(so);
 
   const bool keep_all = q.taus == TauGrid::all;
-  std::vector<std::vector<std::vector<double>>> segs(ci.size(), std::vector<std::vector<double>>(1));
-  constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
-  std::vector<std::vector<double>> buf(ci.size());
-  for (auto& b : buf) b.reserve(kBlock);
-  const auto flush = [&] {
-    for (std::size_t c = 0; c < ci.size(); ++c) {
-      if (buf[c].empty()) continue;
-      if (q.integrated) est[c].push_phase(buf[c]);
-      else est[c].push_rate(buf[c]);
-      if (keep_all) segs[c].back().insert(segs[c].back().end(), buf[c].begin(), buf[c].end());
-      buf[c].clear();
+  std::vector<std::vector<std::vector<double>>> segs(names.size(), std::vector<std::vector<double>>(1));
+  // Rows [b, e) of the block, all in one segment.
+  const auto push = [&](std::size_t b, std::size_t e) {
+    if (e <= b) return;
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const std::span<const double> y(block.values[c].data() + b, e - b);
+      if (q.integrated) est[c].push_phase(y);
+      else est[c].push_rate(y);
+      if (keep_all) segs[c].back().insert(segs[c].back().end(), y.begin(), y.end());
     }
   };
-
-  std::vector<double> row;
-  std::size_t line = 0, next_held = 0;
-  const auto next_row = [&] {
-    if (next_held < held.size()) {
-      row.swap(held[next_held].row);
-      line = held[next_held++].line;
-      if (next_held == held.size()) std::vector<Held>().swap(held);
-      return true;
-    }
-    if (!r.next(row)) return false;
-    line = r.line_number();
-    return true;
-  };
-  double t_prev = 0.0, seg_t0 = 0.0;
+  // Gaps come from the one time-axis check (gap_before of each block); the rate is the mean interval
+  // within the segments.
+  std::int64_t t_prev = 0, seg_t0 = 0, duration_ns = 0;
   std::uint64_t seg_rows = 0, intervals = 0;
-  double duration = 0.0;
-  while (next_row()) {
+  std::size_t next_gap = 0;
+  const auto close_segment = [&] {
+    if (seg_rows > 1) {
+      intervals += seg_rows - 1;
+      duration_ns += t_prev - seg_t0;
+    }
+  };
+  // Rows [b, e) of the block join the current segment.
+  const auto account = [&](std::size_t b, std::size_t e) {
+    if (e <= b) return;
+    if (seg_rows == 0) seg_t0 = block.t_ns[b];
+    seg_rows += e - b;
+    t_prev = block.t_ns[e - 1];
+  };
+  for (; more; more = stream.next_block(block, kBlock)) {
+    std::size_t b = 0;
     if (use_time) {
-      const double t = row[*ti] * tscale;
-      if (seg_rows > 0 || run.rows > 0) {
-        const double dt = t - t_prev;
-        if (!(dt > 0.0))
-          throw InputError(r.file(), line, r.columns()[*ti],
-                           fmt::format("time does not increase (step {:.9g} s after t = {:.9g} s)", dt, t_prev));
-        if (dt > clk.gap_s) {
-          flush();
-          run.gaps.push_back({t, dt, line});
-          if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
-          for (auto& e : est) e.break_segment();
-          if (keep_all)
-            for (auto& s : segs) s.emplace_back();
-          seg_rows = 0;
-          ++run.segments;
-        }
+      for (std::size_t g : block.gap_before) {
+        push(b, g);
+        account(b, g);
+        const TimeGap& tg = axis->gaps()[next_gap++];
+        run.gaps.push_back({static_cast<double>(tg.t_ns) * 1e-9, static_cast<double>(tg.dt_ns) * 1e-9, tg.line});
+        close_segment();
+        for (auto& e : est) e.break_segment();
+        if (keep_all)
+          for (auto& sg : segs) sg.emplace_back();
+        seg_rows = 0;
+        ++run.segments;
+        b = g;
       }
-      if (seg_rows == 0) seg_t0 = t;
-      t_prev = t;
+      account(b, block.rows());
     }
-    for (std::size_t c = 0; c < ci.size(); ++c) {
-      const double v = row[ci[c]];
-      if (!(std::fabs(v) <= limit[c])) io::check_physical(v, limit[c], unit[c], r.file(), line, names[c]);
-      buf[c].push_back(v);
-    }
-    ++seg_rows;
-    ++run.rows;
-    if (buf[0].size() >= kBlock) flush();
-    if (q.progress && (run.rows & ((std::uint64_t{1} << 20) - 1)) == 0) q.progress("rows", run.rows, 0);
+    push(b, block.rows());
+    const std::uint64_t before = run.rows;
+    run.rows += block.rows();
+    if (q.progress && (before >> 20) != (run.rows >> 20)) q.progress("rows", run.rows, 0);
   }
-  flush();
-  if (run.rows < 2) throw InputError(r.file(), 0, names.front(), "fewer than 2 samples");
-  double tau0 = clk.tau0;
+  if (run.rows < 2) throw InputError(run.file, 0, names.front(), "fewer than 2 samples");
+  double tau0 = tau0_guess;
   if (use_time) {
-    if (seg_rows > 1) { intervals += seg_rows - 1; duration += t_prev - seg_t0; }
-    if (intervals > 0 && duration > 0.0) tau0 = duration / static_cast<double>(intervals);
+    close_segment();
+    if (intervals > 0 && duration_ns > 0) tau0 = static_cast<double>(duration_ns) * 1e-9 / static_cast<double>(intervals);
   }
   run.rate_hz = 1.0 / tau0;
-  run.rate_source = clk.source;
   if (!run.gaps.empty())
     run.notes.push_back(fmt::format("{} gap(s) in time (step > {:.6g} s): the record was split into {} segments; "
                                     "no difference spans a gap, the sums of the segments are combined",
-                                    run.gaps.size(), clk.gap_s, run.segments));
+                                    run.gaps.size(), gap_s, run.segments));
 
-  for (std::size_t c = 0; c < ci.size(); ++c) {
+  for (std::size_t c = 0; c < names.size(); ++c) {
     est[c].set_tau0(tau0);
     io::AllanChannelResult ch;
     ch.name = names[c];

@@ -11,25 +11,6 @@
 
 namespace memsnav::app::detail {
 
-ClockRule clock_rule(std::vector<double>& dts, std::optional<double> max_gap_s, double gap_factor) {
-  ClockRule c;
-  std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
-  const double median = dts[dts.size() / 2];
-  // Steps of more than 1000 median intervals are gaps under any rule; kept out of the mean so that one
-  // absurd timestamp (1e12 s) cannot make a regular clock look bursty and hide itself.
-  double mean = 0.0;
-  std::size_t n = 0;
-  for (double d : dts)
-    if (d <= 1000.0 * median) { mean += d; ++n; }
-  mean /= static_cast<double>(n);
-  c.median_s = median;
-  c.mean_s = mean;
-  c.bursty = median < 0.5 * mean;
-  c.tau0_s = c.bursty ? mean : median;
-  c.gap_s = max_gap_s ? *max_gap_s : (c.bursty ? 100.0 * mean : gap_factor * median);
-  return c;
-}
-
 namespace {
 std::string fmt(double v, int prec) {
   char b[64];
@@ -38,7 +19,7 @@ std::string fmt(double v, int prec) {
 }
 }  // namespace
 
-Pieces cut_at_gaps(const io::Series& s, std::optional<double> max_gap_s) {
+Pieces cut_at_gaps(const io::Series& s) {
   Pieces p;
   const std::size_t n = s.values.size();
   if (s.rate_hz > 0.0 || s.t_s.empty()) {
@@ -47,10 +28,7 @@ Pieces cut_at_gaps(const io::Series& s, std::optional<double> max_gap_s) {
     p.rate_note = s.rate_note;
     return p;
   }
-  std::vector<double> probe;
-  for (std::size_t i = 1; i < n && probe.size() < kClockProbeSteps; ++i) probe.push_back(s.t_s[i] - s.t_s[i - 1]);
-  if (probe.size() < 2) throw InputError(s.file, 0, s.time_column, "fewer than 3 rows: no sample interval");
-  const ClockRule rule = clock_rule(probe, max_gap_s, 3.0);
+  if (n < 3) throw InputError(s.file, 0, s.time_column, "fewer than 3 rows: no sample interval");
   std::size_t begin = 0;
   double duration = 0.0;
   std::size_t intervals = 0;
@@ -63,9 +41,12 @@ Pieces cut_at_gaps(const io::Series& s, std::optional<double> max_gap_s) {
       intervals += end - begin - 1;
     }
   };
+  // Gaps are the time-axis check's (the one clock rule of the reader).
+  std::size_t next_gap = 0;
   for (std::size_t i = 1; i < n; ++i) {
     const double dt = s.t_s[i] - s.t_s[i - 1];
-    if (dt > rule.gap_s) {
+    if (next_gap < s.gap_before.size() && s.gap_before[next_gap] == i) {
+      ++next_gap;
       p.gaps.push_back({s.t_s[i], dt, s.t_line[i]});
       close(i);
       begin = i;
@@ -86,7 +67,7 @@ Pieces cut_at_gaps(const io::Series& s, std::optional<double> max_gap_s) {
                 s.time_column;
   if (!p.gaps.empty())
     p.rate_note += " within " + std::to_string(p.ranges.size()) + " pieces (" + std::to_string(p.gaps.size()) +
-                   " gap(s) longer than " + fmt(rule.gap_s, 6) + " s)";
+                   " gap(s) longer than " + fmt(s.gap_threshold_s, 6) + " s)";
   if (std::fabs(median - mean) > 0.2 * mean)
     p.rate_note += " (timestamps are bursty: median interval " + fmt(median * 1e3, 3) +
                    " ms; samples are treated as uniformly spaced at the mean rate)";

@@ -38,6 +38,7 @@ PsdResult psd(const PsdRequest& q) {
   so.rate_hz = q.rate_hz;
   so.time_column = q.time_column;
   so.unit = q.unit;
+  so.max_gap_s = q.max_gap_s;
   std::optional<sensor::AdcConfig> adc;
   double fc = 0.0;
   if (!q.profile.empty()) {
@@ -66,7 +67,7 @@ PsdResult psd(const PsdRequest& q) {
     r.filter_note = fmt::format("RC filter fc {:.3f} Hz as given", fc);
   }
   const io::Series s = io::read_series(q.file, so);
-  const detail::Pieces pieces = detail::cut_at_gaps(s, q.max_gap_s);
+  const detail::Pieces pieces = detail::cut_at_gaps(s);
   r.file = s.file;
   r.channel = s.channel;
   r.unit_suffix = s.unit_suffix;

@@ -59,6 +59,7 @@ class Recordings {
   std::vector<std::optional<Volts>> read(const std::filesystem::path& file) const {
     io::SourceOptions so;
     so.adc_bits = tb_.adc.bits;
+    so.table_adc_bits = tb_.adc.bits;  // the test bed's ADC recorded these tables too
     // Without a time column: the file's '# rate_hz:' line, else the test bed's nominal interval.
     const double nominal_hz = 1.0 / tb_.sample_interval_s;
     so.table_rate_hz = nominal_hz;
@@ -121,14 +122,9 @@ class Recordings {
       v.counts = is_counts[c];
       v.pieces = pieces;
       const double scale = v.counts ? tb_.adc.volts_per_count() : 1.0;
-      const double limit = io::physical_limit(*io::allan_unit(sel.channels[c]));
+      // Values are finite and plausible for their unit: the csv source checked them (unit_info max_abs).
       v.v.reserve(all.rows());
-      for (std::size_t i = 0; i < all.rows(); ++i) {
-        const double x = all.values[c][i];
-        if (!(std::fabs(x) <= limit))
-          io::check_physical(x, limit, *io::allan_unit(sel.channels[c]), fname, all.line[i], sel.channels[c]);
-        v.v.push_back(x * scale);
-      }
+      for (std::size_t i = 0; i < all.rows(); ++i) v.v.push_back(all.values[c][i] * scale);
       out[slot_of[c]] = std::move(v);
     }
     return out;

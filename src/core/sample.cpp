@@ -79,9 +79,18 @@ std::string lower(std::string_view s) {
 }  // namespace
 
 UnitInfo unit_info(Unit u) {
+  UnitInfo r = kUnits[12];  // unitless
   for (const auto& i : kUnits)
-    if (i.unit == u) return i;
-  return kUnits[12];  // unitless
+    if (i.unit == u) r = i;
+  // Plausible limits per quantity, in SI, then in the unit's own values.
+  switch (r.quantity) {
+    case Quantity::angular_rate: r.max_abs = 1e5 / r.si_factor; break;
+    case Quantity::acceleration: r.max_abs = 1e6 / r.si_factor; break;
+    case Quantity::voltage: r.max_abs = 1e4 / r.si_factor; break;
+    case Quantity::counts: r.max_abs = 4294967296.0; break;
+    default: break;
+  }
+  return r;
 }
 
 std::string_view unit_suffix(Unit u) { return unit_info(u).suffix; }

@@ -73,7 +73,7 @@ std::int64_t TimeAxisCheck::push_value(double value, double ns_per_unit, std::si
 void TimeAxisCheck::push_slow(std::int64_t t_ns, std::size_t line) {
   if (n_ == 0) {
     first_ns_ = t_ns;
-    if (opt_.max_gap_ns > 0 || opt_.nominal_dt_ns > 0) settle();
+    if (opt_.nominal_dt_ns > 0) settle();
   } else {
     if (t_ns == prev_ns_) {
       if (opt_.duplicates == TimeAxisOptions::Duplicates::refuse)
@@ -111,13 +111,20 @@ void TimeAxisCheck::settle() {
   if (!probe_.empty()) {
     std::vector<std::int64_t> d;
     d.reserve(probe_.size());
-    for (const auto& s : probe_) {
-      d.push_back(s.dt_ns);
-      mean += static_cast<double>(s.dt_ns);
-    }
-    mean /= static_cast<double>(d.size());
+    for (const auto& s : probe_) d.push_back(s.dt_ns);
     std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
     median_ns_ = d[d.size() / 2];
+    // Steps of more than 1000 median intervals are gaps under any rule; kept out of the mean so that
+    // one absurd timestamp cannot make a regular clock look bursty and hide itself.
+    const double cap = 1000.0 * static_cast<double>(median_ns_);
+    std::size_t n = 0;
+    for (const std::int64_t x : d)
+      if (static_cast<double>(x) <= cap) {
+        mean += static_cast<double>(x);
+        ++n;
+      }
+    mean /= static_cast<double>(n);  // n >= 1: the median itself is below the cap
+    probe_mean_ns_ = mean;
     bursty_ = static_cast<double>(median_ns_) < 0.5 * mean;
   }
   if (opt_.nominal_dt_ns > 0) median_ns_ = opt_.nominal_dt_ns;

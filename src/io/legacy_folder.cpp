@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
@@ -11,6 +12,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/parse.hpp"
@@ -201,7 +203,7 @@ struct LegacyFolderReader::Impl {
   std::array<std::string, 4> names;
   int bits = 10;
   std::int64_t max_count = 1023;
-  std::int64_t t_prev_ns = 0;
+  std::optional<TimeAxisCheck> time;
 };
 
 LegacyFolderReader::LegacyFolderReader(const fs::path& dir, int adc_bits) : impl_(std::make_unique<Impl>()) {
@@ -214,6 +216,7 @@ LegacyFolderReader::LegacyFolderReader(const fs::path& dir, int adc_bits) : impl
     impl_->in[k] = std::make_unique<LineReader>(p);  // InputError "cannot open" names the file
     impl_->names[k] = impl_->in[k]->name();
   }
+  impl_->time.emplace(impl_->names[0], std::string(kFields[0]));
 }
 
 LegacyFolderReader::~LegacyFolderReader() = default;
@@ -233,15 +236,7 @@ bool LegacyFolderReader::next(LegacySample& s) {
   }
   const std::size_t line_no = m.in[0]->line_number();
   const std::int64_t t = parse_time_ns(line, m.names[0], line_no);
-  if (n_ > 0 && t <= m.t_prev_ns) {
-    if (t == m.t_prev_ns)
-      throw InputError(m.names[0], line_no, kFields[0],
-                       "duplicated time " + format_ns_as_s(t) + " (same as line " + std::to_string(line_no - 1) +
-                           "); times must strictly increase");
-    throw InputError(m.names[0], line_no, kFields[0],
-                     "non-increasing time " + format_ns_as_s(t) + " after " + format_ns_as_s(m.t_prev_ns) +
-                         " on line " + std::to_string(line_no - 1) + "; times must strictly increase");
-  }
+  m.time->push(t, line_no);  // the one monotonic / duplicate check
   std::int64_t c[3];
   for (std::size_t k = 1; k < 4; ++k) {
     if (!m.in[k]->next(line)) {
@@ -256,7 +251,6 @@ bool LegacyFolderReader::next(LegacySample& s) {
   s.acc_x_counts = c[0];
   s.acc_y_counts = c[1];
   s.gyro_counts = c[2];
-  m.t_prev_ns = t;
   ++n_;
   return true;
 }

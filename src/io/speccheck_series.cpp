@@ -7,8 +7,8 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
 #include "memsnav/core/units.hpp"
-#include "memsnav/io/parse.hpp"
-#include "memsnav/io/table_reader.hpp"
+#include "memsnav/io/channels.hpp"
+#include "memsnav/io/sources.hpp"
 
 namespace memsnav::io {
 namespace {
@@ -21,153 +21,79 @@ std::string fmt(double v, int prec) {
 
 }  // namespace
 
-std::optional<std::size_t> find_time_column(const TableReader& table, const std::string& requested, double& to_s) {
-  to_s = 1.0;
-  const auto tc = memsnav::find_time_column(table.columns(), requested);
-  if (!tc) {
-    if (!requested.empty()) return table.require_column(requested);  // throws, listing the columns
-    return std::nullopt;
-  }
-  to_s = tc->ns_per_unit / 1e9;  // exactly 1 for seconds
-  return tc->index;
-}
-
-double physical_limit(const AllanUnit& unit) {
-  if (unit.quantity == "gyro" && unit.to_si > 0.0) return 1e5 / unit.to_si;
-  if (unit.quantity == "accel" && unit.to_si > 0.0) return 1e6 / unit.to_si;
-  if (unit.label == "counts") return 4294967296.0;
-  if (unit.label == "V") return 1e4;
-  if (unit.label == "mV") return 1e7;
-  return 1e100;
-}
-
-void check_physical(double v, double limit, const AllanUnit& unit, const std::string& file, std::size_t line,
-                    const std::string& field) {
-  if (std::fabs(v) <= limit) return;
-  char b[160];
-  std::snprintf(b, sizeof b, "value %.6g %s is not physical (|value| > %.6g %s): a corrupt line?", v,
-                unit.label.c_str(), limit, unit.label.c_str());
-  throw InputError(file, line, field, b);
-}
-
-namespace {
-
-// One pass over the table for the chosen columns (slot -> column index, nullopt = absent).
-std::vector<std::optional<Series>> read_columns(TableReader& table, const std::vector<std::optional<std::size_t>>& cols_of,
-                                                const SeriesReadOptions& options) {
-  const std::string file = table.file();
-  const auto& cols = table.columns();
-  double to_s = 1.0;
-  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
-  std::optional<int> bits = options.adc_bits;
-  if (!bits) {
-    if (auto b = table.meta("adc_bits")) bits = static_cast<int>(parse_integer(*b, file, 0, "adc_bits"));
-  }
-  struct Slot {
-    std::size_t col;
-    double limit;
-    AllanUnit unit;
-    bool counts;
-  };
-  std::vector<std::optional<Series>> out(cols_of.size());
-  std::vector<std::pair<std::size_t, Slot>> slots;  // slot index, column
-  for (std::size_t k = 0; k < cols_of.size(); ++k) {
-    if (!cols_of[k]) continue;
-    Series s;
-    s.file = file;
-    s.metadata = table.metadata();
-    s.channel = cols[*cols_of[k]];
-    if (tcol) s.time_column = cols[*tcol];
-    const std::optional<Unit> u =
-        options.unit.empty() ? unit_from_channel_name(s.channel) : unit_from_string(options.unit);
-    if (!u && !options.unit.empty()) throw InputError(file, 0, s.channel, "unknown unit '" + options.unit + "'");
-    s.unit = u.value_or(Unit::unitless);
-    s.unit_suffix = std::string(unit_suffix(s.unit));
-    s.quantity = channel_quantity(s.channel, s.unit);
-    const auto unit = allan_unit(s.channel, options.unit);
-    slots.push_back({k, Slot{*cols_of[k], physical_limit(*unit), *unit, s.unit_suffix == "counts"}});
-    out[k] = std::move(s);
-  }
-  std::vector<double> row, t_s;
-  std::vector<std::size_t> t_line;
-  std::size_t rows = 0;
-  while (table.next(row)) {
-    const std::size_t line = table.line_number();
-    for (auto& [k, sl] : slots) {
-      const double v = row[sl.col];
-      const std::string& name = out[k]->channel;
-      if (!std::isfinite(v)) throw InputError(file, line, name, "value is not a finite number");
-      check_physical(v, sl.limit, sl.unit, file, line, name);
-      if (sl.counts) {
-        if (v != std::floor(v)) throw InputError(file, line, name, "ADC counts must be integers");
-        if (v < 0.0 || (bits && v > static_cast<double>((1LL << *bits) - 1)))
-          throw InputError(file, line, name,
-                           "ADC count " + fmt(v, 0) + " outside 0.." + (bits ? std::to_string((1LL << *bits) - 1) : "inf"));
-      }
-      out[k]->values.push_back(v);
-    }
-    if (tcol) {
-      const double t = row[*tcol] * to_s;
-      if (!std::isfinite(t)) throw InputError(file, line, cols[*tcol], "time is not a finite number");
-      if (!t_s.empty() && !(t > t_s.back()))
-        throw InputError(file, line, cols[*tcol],
-                         t == t_s.back() ? "duplicated timestamp " + fmt(t, 9) + " s"
-                                         : "timestamp goes backwards (" + fmt(t, 9) + " s after " + fmt(t_s.back(), 9) +
-                                               " s)");
-      t_s.push_back(t);
-      t_line.push_back(line);
-    }
-    ++rows;
-  }
-  double rate = 0.0;
-  std::string note;
-  if (options.rate_hz) {
-    rate = *options.rate_hz;
-    note = "rate " + fmt(rate, 4) + " Hz as given";
-  } else if (t_s.empty()) {
-    if (auto r = table.meta("rate_hz")) {
-      rate = parse_double(*r, file, 0, "rate_hz");
-      if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "rate must be > 0");
-      note = "rate " + fmt(rate, 4) + " Hz from the file's '# rate_hz:' line";
-    }
-  }
-  for (auto& [k, sl] : slots) {
-    Series& s = *out[k];
-    if (rows < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
-    if (rate == 0.0 && t_s.empty())
-      throw InputError(file, 0, "",
-                       "no time column (" + time_column_names() + ") and no '# rate_hz:' line: "
-                       "the sample rate must be given");
-    s.rate_hz = rate;
-    s.rate_note = note;
-    s.t_s = t_s;
-    s.t_line = t_line;
-  }
-  return out;
-}
-
-}  // namespace
-
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options) {
-  TableReader table(path);
-  const auto& cols = table.columns();
-  double to_s = 1.0;
-  const std::optional<std::size_t> tcol = find_time_column(table, options.time_column, to_s);
-  std::size_t ccol = 0;
-  if (options.channel.empty()) {
-    std::vector<std::size_t> cands;
+  const std::string spec = "csv:" + path.string();
+  SourceOptions so;
+  so.check_profile = false;  // a series needs no profile
+  so.table_adc_bits = options.adc_bits;
+  if (options.max_gap_s) so.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*options.max_gap_s * 1e9));
+  if (options.rate_hz) {
+    so.time_column = "none";  // a given rate replaces the timestamps
+    so.table_rate_hz = options.rate_hz;
+  } else {
+    so.time_column = options.time_column;
+  }
+  auto src = open_source(spec, so);
+  const std::string file = src->position().file;
+  std::vector<std::string> cols;
+  for (const auto& c : src->layout().channels) cols.push_back(c.name);
+  // With a given rate the time column is a column of the layout: not a candidate channel.
+  const auto time_col = options.rate_hz ? memsnav::find_time_column(cols, options.time_column) : std::nullopt;
+  std::string channel = options.channel;
+  if (channel.empty()) {
+    std::vector<std::string> cands;
     for (std::size_t i = 0; i < cols.size(); ++i)
-      if (!tcol || i != *tcol) cands.push_back(i);
+      if (!time_col || i != time_col->index) cands.push_back(cols[i]);
     if (cands.size() != 1) {
       std::string list;
       for (const auto& c : cols) list += (list.empty() ? "" : ", ") + c;
-      throw InputError(table.file(), 0, "", "several channels in the file, choose one (columns: " + list + ")");
+      if (src->info().time_source.rfind("column ", 0) == 0) list = src->time_axis()->field() + ", " + list;
+      throw InputError(file, 0, "", "several channels in the file, choose one (columns: " + list + ")");
     }
-    ccol = cands[0];
-  } else {
-    ccol = table.require_column(options.channel);
+    channel = cands.front();
   }
-  return *read_columns(table, {ccol}, options).front();
+  if (!options.unit.empty()) {
+    if (!unit_from_string(options.unit)) throw InputError(file, 0, channel, "unknown unit '" + options.unit + "'");
+    so.column_units = channel + "=" + options.unit;
+    src = open_source(spec, so);
+  }
+  ChannelSelection sel;
+  sel.channels = {channel};
+  ChannelStream stream(std::move(src), sel);
+  Series s;
+  s.file = file;
+  s.channel = channel;
+  s.unit = stream.channels().front().file_unit;
+  s.unit_suffix = std::string(unit_suffix(s.unit));
+  s.quantity = channel_quantity(s.channel, s.unit);
+  const bool timed = !options.rate_hz && stream.source().info().time_source.rfind("column ", 0) == 0;
+  ChannelColumns block;
+  while (stream.next_block(block)) {
+    const std::size_t base = s.values.size();
+    s.values.insert(s.values.end(), block.values[0].begin(), block.values[0].end());
+    if (timed) {
+      for (std::size_t i = 0; i < block.rows(); ++i) s.t_s.push_back(static_cast<double>(block.t_ns[i]) * 1e-9);
+      s.t_line.insert(s.t_line.end(), block.line.begin(), block.line.end());
+      for (std::size_t g : block.gap_before) s.gap_before.push_back(base + g);
+    }
+  }
+  const Source& src_done = stream.source();
+  const RecordingInfo& info = src_done.info();
+  for (const auto& kv : info.extra) s.metadata.push_back(kv);
+  if (timed) {
+    const TimeAxisCheck* axis = src_done.time_axis();
+    s.time_column = axis->field();
+    s.gap_threshold_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
+    s.bursty_time = axis->bursty();
+  } else if (options.rate_hz) {
+    s.rate_hz = *options.rate_hz;
+    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";
+  } else {
+    s.rate_hz = info.rate_hz;
+    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the file's '# rate_hz:' line";
+  }
+  if (s.values.size() < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
+  return s;
 }
 
 std::optional<double> si_scale(const Series& s, const sensor::AnalogSensorProfile* sensor,

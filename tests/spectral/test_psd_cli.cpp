@@ -111,8 +111,9 @@ TEST(PsdCli, FiveSecondGapIsDetectedAndTheRateIsTheRealOne) {
   EXPECT_EQ(memsnav::test::run_memsnav("psd " + gap.string() + " --max-gap-s -1").rc, 64);
 }
 
-TEST(PsdCli, OneAbsurdTimestampIsAGapNotARate) {
-  const auto f = write_100hz("t1e12.csv", 5000, [](int i) { return i == 4999 ? 1e12 : 0.01 * i; }, none);
+TEST(PsdCli, OneFarTimestampIsAGapNotARate) {
+  // 1e9 s: finite and within int64 ns, so a gap (1e12 s is beyond it: an error, tests/io one path).
+  const auto f = write_100hz("t1e9.csv", 5000, [](int i) { return i == 4999 ? 1e9 : 0.01 * i; }, none);
   const auto r = memsnav::test::run_memsnav("psd " + f.string() + " --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));

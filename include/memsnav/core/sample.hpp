@@ -15,7 +15,8 @@
 
 namespace memsnav {
 
-inline constexpr std::size_t kMaxChannels = 16;
+// 32: the widest tables read (mpu6050-set2 sensor-stats.csv, 21 columns); Frame::saturated is 32 bits.
+inline constexpr std::size_t kMaxChannels = 32;
 
 /// Physical unit of a channel. Names in files carry the unit as a suffix (acc_x_counts, gyro_z_dps) or
 /// in parentheses ("Gyroscope X (deg/s)").
@@ -75,6 +76,11 @@ struct UnitInfo {
   /// True when factor/offset give SI from the unit alone. False for counts, V and mV (the sensor's
   /// profile and calibration are needed: that conversion is the SI IMU-sample stage's job) and unitless.
   bool physical = false;
+  /// Largest magnitude a sample in this unit can plausibly have, in this unit: 1e5 rad/s for angular
+  /// rates, 1e6 m/s^2 (1e5 g) for accelerations, 2^32 for counts, 1e4 V for voltages, 1e100 otherwise
+  /// (keeps squared sums of any length finite). Readers refuse a larger finite value (1e308 from a
+  /// corrupt line) with a file:line:field error instead of letting the estimators turn it into inf.
+  double max_abs = 1e100;
 };
 
 /// Canonical suffix used in channel names for a unit ("counts", "V", "mV", "g", "mg", "ug", "mps2",

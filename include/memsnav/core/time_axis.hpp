@@ -50,10 +50,14 @@ struct TimeAxisOptions {
   /// What to do with a timestamp equal to the previous one. refuse: InputError "duplicated timestamp".
   /// keep: accepted and counted (loggers whose clock is coarser than their rate).
   enum class Duplicates { refuse, keep } duplicates = Duplicates::refuse;
-  /// A step longer than gap_factor x the reference interval is recorded as a gap. The reference is
-  /// nominal_dt_ns when > 0, else the median of the first `probe` intervals.
+  /// The one clock rule (allan, psd, spec-check and every reader): the median and the mean of the
+  /// first `probe` intervals are taken (the mean leaving out steps over 1000 x the median); the clock
+  /// is bursty when median < mean / 2. A step longer than gap_factor x the reference interval is a
+  /// gap; the reference is nominal_dt_ns when > 0, else the median of the probe. Bursty clocks use
+  /// bursty_gap_factor x the mean instead.
   double gap_factor = 3.0;
-  /// Fixed gap threshold, ns (overrides gap_factor when > 0).
+  /// Fixed gap threshold, ns (overrides both factors when > 0; the probe's median, mean and
+  /// burstiness are still measured).
   std::int64_t max_gap_ns = 0;
   /// Nominal interval, ns (0 = unknown: use the median of the first `probe` intervals).
   std::int64_t nominal_dt_ns = 0;
@@ -75,6 +79,8 @@ struct TimeGap {
 
 /// Strictly increasing times, checked sample by sample. Errors are InputError(file, line, field):
 /// non-finite or out-of-range time ("time is not a finite number" / "time X s is out of range"),
+/// where the range is that of int64 nanoseconds (|t| <= 9.2e18 ns, about 292 years): a finite time in
+/// range that jumps far ahead (1e9 s in a 100 Hz file) is a gap, one beyond it (1e12 s) an error,
 /// duplicate ("duplicate timestamp X s, same as line N (duplicated times are refused)"), decrease
 /// ("time goes backwards: X s after Y s (line N)").
 class TimeAxisCheck {
@@ -113,6 +119,11 @@ class TimeAxisCheck {
   double mean_dt_s() const;
   /// Median < half the mean over the probe (timestamps come in bursts).
   bool bursty() const { return bursty_; }
+  /// Mean interval of the probe, ns, leaving out steps over 1000 x the median (0 before settled()
+  /// or with fewer than 2 samples).
+  double probe_mean_dt_ns() const { return probe_mean_ns_; }
+  /// Nominal interval judged from the probe, ns: the mean for a bursty clock, else the median.
+  double nominal_dt_ns() const { return bursty_ ? probe_mean_ns_ : static_cast<double>(median_ns_); }
   std::optional<std::int64_t> first_ns() const { return n_ ? std::optional<std::int64_t>(first_ns_) : std::nullopt; }
   std::optional<std::int64_t> last_ns() const { return n_ ? std::optional<std::int64_t>(prev_ns_) : std::nullopt; }
   const std::string& file() const { return file_; }
@@ -128,6 +139,7 @@ class TimeAxisCheck {
   std::size_t prev_line_ = 0;
   bool settled_ = false, bursty_ = false;
   std::int64_t threshold_ns_ = 0, median_ns_ = 0;
+  double probe_mean_ns_ = 0.0;
   struct Step {
     std::int64_t t_ns, dt_ns;
     std::size_t line;

@@ -51,7 +51,7 @@ struct LegacySample {
 
 /// Streams timing/accelx/accely/gyro.txt in lock step (plain text; "<name>.xz" is read when the plain
 /// file is absent). Checks: malformed/NaN/inf numbers, non-integer counts, counts outside
-/// 0 .. 2^adc_bits - 1, times not strictly increasing (duplicates reported as such), files of different
+/// 0 .. 2^adc_bits - 1, times not strictly increasing (TimeAxisCheck: duplicates reported as such), files of different
 /// lengths, empty files. Field names in errors: t_s, acc_x_counts, acc_y_counts, gyro_z_counts.
 class LegacyFolderReader {
  public:

@@ -43,6 +43,9 @@ struct SourceOptions {
   /// Units of columns whose names carry none: "gyro_x=dps,acc_x=g" (unit_from_string spellings), or
   /// "*=g" for every channel without a unit. Overrides a unit parsed from the name.
   std::string column_units;
+  /// ADC bits of the counts columns of a table that is not a project recording and has no
+  /// "# adc_bits:" line (nullopt: counts are only checked to be integers, not range-checked).
+  std::optional<int> table_adc_bits;
   /// Lines to skip at the very start of a table (a logger's truncated first line).
   std::size_t skip_rows = 0;
   /// Header line: nullopt = detect (a line with a non-number is a header), true / false to force.

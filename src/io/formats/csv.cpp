@@ -1,6 +1,7 @@
 #include "memsnav/io/formats/csv.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <system_error>
 
@@ -84,6 +85,7 @@ CsvRecordingSource::CsvRecordingSource(const std::filesystem::path& path, CsvRec
 void CsvRecordingSource::read_metadata(const SourceOptions& o) {
   const std::string& file = table_.file();
   info_.file = file;
+  std::optional<int> file_bits;
   for (const auto& [key, value] : table_.metadata()) {
     if (key == "memsnav-recording") {
       recording_ = true;
@@ -103,13 +105,21 @@ void CsvRecordingSource::read_metadata(const SourceOptions& o) {
       if (key == "adc_bits") {
         const long long b = parse_integer(value, file, 0, "adc_bits");
         if (b < 1 || b > 31) throw InputError(file, 0, "adc_bits", "must be 1..31, got " + value);
-        if (bits_ && *bits_ != b)
-          throw InputError(file, 0, "adc_bits",
-                           "the file says " + value + " bits but the test bed has " + std::to_string(*bits_));
-        bits_ = static_cast<int>(b);
+        file_bits = static_cast<int>(b);
       }
       info_.extra.emplace_back(key, value);
     }
+  }
+  // Counts are range-checked only against bits known for this file: its "# adc_bits:" line, or the
+  // test bed's bits for the project's recordings, SourceOptions::table_adc_bits for other tables.
+  // Otherwise a generic table's counts (any logger's ADC) are only checked to be integers.
+  if (!recording_ && !file_bits) bits_ = o.table_adc_bits;
+  if (file_bits) {
+    if (recording_ && bits_ && *bits_ != *file_bits)
+      throw InputError(file, 0, "adc_bits",
+                       "the file says " + std::to_string(*file_bits) + " bits but the test bed has " +
+                           std::to_string(*bits_));
+    bits_ = file_bits;
   }
   if (info_.device.empty()) info_.device = "replay:" + file;
   if (!info_.profile.empty()) {
@@ -192,6 +202,7 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
     }
     layout_.channels.push_back(ChannelInfo{name, *unit});
     ch_col_.push_back(i);
+    max_abs_.push_back(unit_info(*unit).max_abs);
   }
   if (recording_ && !t_col_) throw InputError(file, header_line, "t_s", "no t_s column (time in seconds) in the header");
   if (layout_.channels.empty())
@@ -223,6 +234,7 @@ bool CsvRecordingSource::next(Frame& out) {
   const long long max_count = bits_ ? (1LL << *bits_) - 1 : 0;
   for (std::size_t c = 0; c < ch_col_.size(); ++c) {
     const double v = row_[ch_col_[c]];
+    if (!(std::fabs(v) <= max_abs_[c])) not_physical(c, v);
     if (layout_.channels[c].unit == Unit::counts) {
       if (v != std::floor(v))
         throw InputError(file, line_, layout_.channels[c].name, "counts must be integers, got " + fmt_d(v));
@@ -238,6 +250,14 @@ bool CsvRecordingSource::next(Frame& out) {
   ++rows_;
   stamp(out);
   return true;
+}
+
+void CsvRecordingSource::not_physical(std::size_t c, double v) const {
+  const UnitInfo u = unit_info(layout_.channels[c].unit);
+  char b[160];
+  std::snprintf(b, sizeof b, "value %.6g %s is not physical (|value| > %.6g %s): a corrupt line?", v,
+                std::string(u.label).c_str(), u.max_abs, std::string(u.label).c_str());
+  throw InputError(table_.file(), line_, layout_.channels[c].name, b);
 }
 
 SourcePosition CsvRecordingSource::position() const { return SourcePosition{table_.file(), line_}; }

@@ -29,9 +29,10 @@ namespace memsnav::io {
 inline constexpr int kRecordingFormatVersion = 1;
 
 struct CsvRecordingOptions {
-  /// ADC resolution for the counts range check (0 .. 2^bits - 1), e.g. from the test bed. The file's
-  /// "# adc_bits:" line must agree when both are given (InputError otherwise); when neither is given
-  /// only integrality of counts is checked.
+  /// ADC resolution for the counts range check (0 .. 2^bits - 1) of the project's recordings
+  /// ("# memsnav-recording:"), e.g. from the test bed; their "# adc_bits:" line must agree when both
+  /// are given (InputError otherwise). Other tables use their own "# adc_bits:" line, else
+  /// SourceOptions::table_adc_bits; when no bits are known only integrality of counts is checked.
   std::optional<int> adc_bits;
   /// Table settings (time column, rate, column units, skip rows, time-axis policy, profile check).
   /// adc_bits of SourceOptions is ignored here (the field above is the one in force).
@@ -41,7 +42,8 @@ struct CsvRecordingOptions {
 /// Replays a CSV recording or table as a Source. Checks, each an InputError naming file, line and field:
 /// a time column (or a rate); times finite and strictly increasing (TimeAxisCheck); in a recording
 /// every channel name ends in a known unit suffix; no duplicate column; at least one and at most
-/// kMaxChannels channels; values finite (NaN/inf rejected); counts channels integer and within
+/// kMaxChannels channels; values finite (NaN/inf rejected) and plausible for their unit
+/// (|value| <= unit_info(unit).max_abs, "value ... is not physical"); counts channels integer and within
 /// 0 .. 2^bits - 1 when bits are known; metadata "memsnav-recording" (when present) equal to 1,
 /// "rate_hz" a positive number, "adc_bits" an integer 1..31, "profile" a known profile
 /// (check_profile). Counts at 0 or 2^bits - 1 set the frame's saturation bit (the ADC clipped).
@@ -64,6 +66,7 @@ class CsvRecordingSource : public Source {
  private:
   void read_metadata(const SourceOptions& o);
   void read_header(const SourceOptions& o);
+  [[noreturn]] void not_physical(std::size_t c, double v) const;
   TableReader table_;
   Layout layout_;
   RecordingInfo info_;
@@ -72,6 +75,7 @@ class CsvRecordingSource : public Source {
   std::optional<TimeColumn> t_col_;
   double dt_ns_ = 0.0;  // interval when times come from a rate
   std::vector<std::size_t> ch_col_;  // table column of each channel
+  std::vector<double> max_abs_;      // unit_info(unit).max_abs of each channel
   std::vector<double> row_;
   TimeAxisCheck time_;
   std::size_t rows_ = 0;
