@@ -39,6 +39,7 @@ PsdResult psd(const PsdRequest& q) {
   so.time_column = q.time_column;
   so.unit = q.unit;
   so.max_gap_s = q.max_gap_s;
+  so.keep_duplicate_times = q.keep_duplicate_times;
   std::optional<sensor::AdcConfig> adc;
   double fc = 0.0;
   if (!q.profile.empty()) {

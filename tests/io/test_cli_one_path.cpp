@@ -140,13 +140,19 @@ TEST(OneReadingPath, DuplicateAndBackwardTimesGiveTheSameErrorInBoth) {
   }
 }
 
-TEST(OneReadingPath, XioTimeColumnByName) {
+TEST(OneReadingPath, XioTimeColumnByNameAndDuplicateTimes) {
+  // The x-io NGIMU file repeats timestamps (line 4 equals line 3): refused by both commands with the
+  // one check's words, accepted by both with --keep-duplicate-times.
   const fs::path f = fs::path(MEMSNAV_SHARED_DATA_DIR) / "xio-ngimu-loop" / "short_walk.csv";
   ASSERT_TRUE(fs::exists(f)) << f;
   for (const std::string cmd : {"psd", "allan"}) {
-    const auto r = run_memsnav(cmd + " " + f.string() + " --time 'Time (s)' --channel 'Gyroscope Z (deg/s)' --json" +
-                               (cmd == "allan" ? " --quiet" : ""));
-    ASSERT_EQ(r.rc, 0) << cmd << ": " << r.out.substr(0, 2000);
-    EXPECT_GT(json_of(r.out)["rate_hz"].get<double>(), 0.0) << cmd;
+    const std::string args = cmd + " " + f.string() + " --time 'Time (s)' --channel 'Gyroscope Z (deg/s)' --json" +
+                             (cmd == "allan" ? " --quiet" : "");
+    const auto r = run_memsnav(args);
+    EXPECT_EQ(r.rc, 2) << cmd << ": " << r.out.substr(0, 2000);
+    EXPECT_NE(r.out.find(f.string() + ":4: field 'Time (s)': duplicate timestamp"), std::string::npos) << cmd << ": " << r.out;
+    const auto k = run_memsnav(args + " --keep-duplicate-times");
+    ASSERT_EQ(k.rc, 0) << cmd << ": " << k.out.substr(0, 2000);
+    EXPECT_GT(json_of(k.out)["rate_hz"].get<double>(), 0.0) << cmd;
   }
 }

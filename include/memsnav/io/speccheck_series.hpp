@@ -21,6 +21,7 @@ struct SeriesReadOptions {
   std::optional<int> adc_bits;     ///< for the counts range check (0 .. 2^bits - 1)
   std::string time_column;         ///< empty = find_time_column's list
   std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
+  bool keep_duplicate_times = false;  ///< TimeAxisOptions::Duplicates::keep (loggers with a coarse clock)
   std::optional<double> max_gap_s; ///< fixed gap threshold, s (TimeAxisOptions::max_gap_ns); else the one clock rule
 };
 
