@@ -90,8 +90,11 @@ TEST(OneReadingPath, CountsWithoutKnownBitsAreOnlyCheckedToBeIntegers) {
 TEST(OneReadingPath, ImuTkCountsAsAGenericTable) {
   const fs::path mat = fs::path(MEMSNAV_SHARED_DATA_DIR) / "imu_tk-xsens" / "xsens_gyro.mat";
   ASSERT_TRUE(fs::exists(mat)) << mat;
-  const auto r = run_memsnav("allan " + mat.string() + " --unit counts --quiet --json");
+  const auto r = run_memsnav("allan " + mat.string() + " --time c0 --channel c3 --unit counts --quiet --json");
   ASSERT_EQ(r.rc, 0) << r.out.substr(0, 2000);
+  // psd reads the same counts (values ~32,800: more than 10 bits, no "# adc_bits:" line).
+  const auto p = run_memsnav("psd " + mat.string() + " --time c0 --channel c3 --unit counts --json");
+  ASSERT_EQ(p.rc, 0) << p.out.substr(0, 2000);
 }
 
 TEST(OneReadingPath, MaxGapKeepsTheMedianAndBurstiness) {
