@@ -1,5 +1,7 @@
 #include "memsnav/io/channels.hpp"
 
+#include <algorithm>
+
 #include "memsnav/core/error.hpp"
 
 namespace memsnav::io {
@@ -68,33 +70,38 @@ ChannelStream::ChannelStream(std::unique_ptr<Source> source, const ChannelSelect
 
 ChannelStream::~ChannelStream() = default;
 
-bool ChannelStream::fetch(Held& h) {
+bool ChannelStream::fetch() {
   if (ended_) return false;
-  if (!source_->next(h.frame)) {
+  if (!source_->next(frame_)) {
     ended_ = true;
     return false;
   }
-  h.line = source_->position_line();
+  line_ = source_->position_line();
   return true;
 }
 
-void ChannelStream::emit(const Held& h, ChannelColumns& out) {
-  const TimeAxisCheck* axis = source_->time_axis();
-  if (axis) {
-    const auto& gaps = axis->gaps();
-    while (next_gap_ < gaps.size() && gaps[next_gap_].index < delivered_) ++next_gap_;
-    if (next_gap_ < gaps.size() && gaps[next_gap_].index == delivered_) out.gap_before.push_back(out.rows());
-  }
-  out.t_ns.push_back(h.frame.t_ns);
+void ChannelStream::append(ChannelColumns& out) const {
+  out.t_ns.push_back(frame_.t_ns);
   std::uint32_t sat = 0;
   for (std::size_t c = 0; c < channels_.size(); ++c) {
     const std::size_t i = channels_[c].index;
-    out.values[c].push_back(factor_[c] * h.frame.value[i] + offset_[c]);
-    if (h.frame.is_saturated(i)) sat |= 1U << c;
+    out.values[c].push_back(factor_[c] * frame_.value[i] + offset_[c]);
+    if (frame_.is_saturated(i)) sat |= 1U << c;
   }
   out.saturated.push_back(sat);
-  out.line.push_back(h.line);
-  ++delivered_;
+  out.line.push_back(line_);
+}
+
+void ChannelStream::mark_gaps(ChannelColumns& out, std::size_t from) {
+  const TimeAxisCheck* axis = source_->time_axis();
+  if (!axis) return;
+  const std::uint64_t first = delivered_ - (out.rows() - from);  // sample index of row `from`
+  const auto& gaps = axis->gaps();
+  while (next_gap_ < gaps.size() && gaps[next_gap_].index < first) ++next_gap_;
+  while (next_gap_ < gaps.size() && gaps[next_gap_].index < delivered_) {
+    out.gap_before.push_back(from + static_cast<std::size_t>(gaps[next_gap_].index - first));
+    ++next_gap_;
+  }
 }
 
 bool ChannelStream::next_block(ChannelColumns& out, std::size_t max_rows) {
@@ -103,17 +110,35 @@ bool ChannelStream::next_block(ChannelColumns& out, std::size_t max_rows) {
   if (max_rows == 0) max_rows = 1;
   const TimeAxisCheck* axis = source_->time_axis();
   // Hold rows back until the gap threshold is fixed, so that gap_before is complete for them.
-  while (axis && !axis->settled() && !ended_) {
-    Held h;
-    if (!fetch(h)) break;
-    held_.push_back(h);
+  if (axis && !axis->settled() && !ended_) {
+    held_.values.resize(channels_.size());
+    while (!axis->settled() && fetch()) append(held_);
   }
-  while (out.rows() < max_rows && !held_.empty()) {
-    emit(held_.front(), out);
-    held_.pop_front();
+  if (held_pos_ < held_.rows()) {
+    const std::size_t n = std::min(max_rows, held_.rows() - held_pos_);
+    if (held_pos_ == 0 && n == held_.rows()) {
+      std::swap(out, held_);  // the whole probe in one block: no copy
+      held_pos_ = held_.rows();
+    } else {
+      const auto b = static_cast<std::ptrdiff_t>(held_pos_), e = static_cast<std::ptrdiff_t>(held_pos_ + n);
+      out.t_ns.assign(held_.t_ns.begin() + b, held_.t_ns.begin() + e);
+      for (std::size_t c = 0; c < channels_.size(); ++c)
+        out.values[c].assign(held_.values[c].begin() + b, held_.values[c].begin() + e);
+      out.saturated.assign(held_.saturated.begin() + b, held_.saturated.begin() + e);
+      out.line.assign(held_.line.begin() + b, held_.line.begin() + e);
+      held_pos_ += n;
+    }
+    if (held_pos_ >= held_.rows()) {
+      held_ = ChannelColumns{};
+      held_pos_ = 0;
+    }
+    delivered_ += n;
   }
-  Held h;
-  while (out.rows() < max_rows && fetch(h)) emit(h, out);
+  while (out.rows() < max_rows && fetch()) {
+    append(out);
+    ++delivered_;
+  }
+  mark_gaps(out, 0);
   return out.rows() > 0;
 }
 

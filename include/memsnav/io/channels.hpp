@@ -5,7 +5,6 @@
 // sensor profile and calibration (the SI IMU-sample stage) and are returned as they are, marked.
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,16 +86,16 @@ class ChannelStream {
   std::uint64_t rows() const { return delivered_; }
 
  private:
-  struct Held {
-    Frame frame;
-    std::size_t line;
-  };
-  bool fetch(Held& h);
-  void emit(const Held& h, ChannelColumns& out);
+  bool fetch();
+  void append(ChannelColumns& out) const;  // frame_ as one row, without gap marking
+  void mark_gaps(ChannelColumns& out, std::size_t from);  // gap_before for rows [from, out.rows())
   std::unique_ptr<Source> source_;
   std::vector<SelectedChannel> channels_;
   std::vector<double> factor_, offset_;
-  std::deque<Held> held_;
+  Frame frame_;
+  std::size_t line_ = 0;
+  ChannelColumns held_;    // rows read before the gap threshold was fixed (column form: compact)
+  std::size_t held_pos_ = 0;
   std::size_t next_gap_ = 0;
   std::uint64_t delivered_ = 0;
   bool ended_ = false;

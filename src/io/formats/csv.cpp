@@ -246,7 +246,11 @@ bool CsvRecordingSource::next(Frame& out) {
     }
     out.value[c] = v;
   }
-  for (std::size_t c = ch_col_.size(); c < kMaxChannels; ++c) out.value[c] = 0.0;
+  // Values past the layout are zeroed once per frame object (callers reuse one frame).
+  if (&out != zeroed_) {
+    for (std::size_t c = ch_col_.size(); c < kMaxChannels; ++c) out.value[c] = 0.0;
+    zeroed_ = &out;
+  }
   ++rows_;
   stamp(out);
   return true;

@@ -80,6 +80,7 @@ class CsvRecordingSource : public Source {
   TimeAxisCheck time_;
   std::size_t rows_ = 0;
   std::size_t line_ = 0;
+  const Frame* zeroed_ = nullptr;  // frame whose values past the layout were zeroed
 };
 
 /// Streams Frames into a CSV recording; the file appears under its name only on close() (atomic).
