@@ -34,6 +34,7 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(LibLZMA REQUIRED)
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
+find_package(FastFloat REQUIRED)  # header-only number parser of the text readers (Debian libfast-float-dev)
 
 # Tests and benchmarks read the source tree's data directly; the tool itself finds its data relative
 # to its executable (cmake/memsnav_install.cmake, include/memsnav/io/data_dir.hpp).
