@@ -38,7 +38,8 @@ bool valid_scheme(const std::string& s) {
 
 CsvRecordingOptions csv_options(const SourceOptions& o) {
   CsvRecordingOptions co;
-  co.adc_bits = o.adc_bits;
+  co.adc_bits = o.table_adc_bits;       // given for every table
+  co.recording_adc_bits = o.adc_bits;   // the test bed's, for the project's recordings
   co.table = o;
   return co;
 }

@@ -77,6 +77,7 @@ const char* const kBom = "\xEF\xBB\xBF";
 CsvRecordingSource::CsvRecordingSource(const std::filesystem::path& path, CsvRecordingOptions options)
     : table_(path, table_options(options.table)),
       bits_(options.adc_bits),
+      recording_bits_(options.recording_adc_bits),
       time_(path.string(), "t_s", options.table.time) {
   read_metadata(options.table);
   read_header(options.table);
@@ -111,11 +112,11 @@ void CsvRecordingSource::read_metadata(const SourceOptions& o) {
     }
   }
   // Counts are range-checked only against bits known for this file: its "# adc_bits:" line, or the
-  // test bed's bits for the project's recordings, SourceOptions::table_adc_bits for other tables.
-  // Otherwise a generic table's counts (any logger's ADC) are only checked to be integers.
-  if (!recording_ && !file_bits) bits_ = o.table_adc_bits;
+  // bits given by the caller (CsvRecordingOptions::adc_bits), or the test bed's bits for the project's
+  // recordings. Otherwise a generic table's counts (any logger's ADC) are only checked to be integers.
+  if (recording_ && !bits_) bits_ = recording_bits_;
   if (file_bits) {
-    if (recording_ && bits_ && *bits_ != *file_bits)
+    if (bits_ && *bits_ != *file_bits)
       throw InputError(file, 0, "adc_bits",
                        "the file says " + std::to_string(*file_bits) + " bits but the test bed has " +
                            std::to_string(*bits_));

@@ -29,11 +29,13 @@ namespace memsnav::io {
 inline constexpr int kRecordingFormatVersion = 1;
 
 struct CsvRecordingOptions {
-  /// ADC resolution for the counts range check (0 .. 2^bits - 1) of the project's recordings
-  /// ("# memsnav-recording:"), e.g. from the test bed; their "# adc_bits:" line must agree when both
-  /// are given (InputError otherwise). Other tables use their own "# adc_bits:" line, else
-  /// SourceOptions::table_adc_bits; when no bits are known only integrality of counts is checked.
+  /// ADC resolution for the counts range check (0 .. 2^bits - 1) of any table, given by the caller.
+  /// The file's "# adc_bits:" line must agree when both are given (InputError otherwise).
   std::optional<int> adc_bits;
+  /// Bits for the project's recordings ("# memsnav-recording:") only, e.g. the test bed's, when
+  /// adc_bits is not given. When no bits are known (neither these nor the file's "# adc_bits:" line)
+  /// only integrality of counts is checked.
+  std::optional<int> recording_adc_bits;
   /// Table settings (time column, rate, column units, skip rows, time-axis policy, profile check).
   /// adc_bits of SourceOptions is ignored here (the field above is the one in force).
   SourceOptions table;
@@ -71,6 +73,7 @@ class CsvRecordingSource : public Source {
   Layout layout_;
   RecordingInfo info_;
   std::optional<int> bits_;
+  std::optional<int> recording_bits_;
   bool recording_ = false;
   std::optional<TimeColumn> t_col_;
   double dt_ns_ = 0.0;  // interval when times come from a rate
