@@ -38,7 +38,8 @@ bool valid_scheme(const std::string& s) {
 
 CsvRecordingOptions csv_options(const SourceOptions& o) {
   CsvRecordingOptions co;
-  if (o.adc_bits > 0) co.adc_bits = o.adc_bits;  // 0: unknown, only integrality of counts is checked
+  co.adc_bits = o.table_adc_bits;       // given for every table
+  if (o.adc_bits > 0) co.recording_adc_bits = o.adc_bits;  // the test bed's, for the project's recordings (0: unknown)
   co.table = o;
   return co;
 }
