@@ -179,11 +179,43 @@ io::SourceOptions source_options(const AllanRequest& q, const std::string& colum
   return o;
 }
 
+// One channel's deviations after the whole record was pushed: the tau grid's policy (skipped taus of a
+// list, the cap for long factors, every tau from the kept segments) and the noise fit. Notes about the
+// grid are added once, for the first channel.
+io::AllanChannelResult channel_result(const AllanRequest& q, const std::string& name, const io::AllanUnit& unit,
+                                      StreamingAllan& est, const std::vector<std::vector<double>>& segs,
+                                      double tau0, bool first, AllanRun& run) {
+  est.set_tau0(tau0);
+  io::AllanChannelResult ch;
+  ch.name = name;
+  ch.unit = unit;
+  ch.n = run.rows;
+  const std::uint64_t nph = est.phase_points();
+  auto pts = est.results(q.confidence);
+  if (q.taus == TauGrid::list) {
+    for (std::size_t m : est.skipped()) {
+      const double t = static_cast<double>(m) * tau0;
+      ch.skipped_tau_s.push_back(t);
+      if (first)
+        run.notes.push_back(fmt::format("tau {:g} s omitted: needs at least {} samples per segment, the record has {}",
+                                        t, allan::min_phase_points(q.kind, m), nph));
+    }
+  } else {
+    const std::size_t cap = cap_factor(nph);
+    pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const TauPoint& p) { return p.m > cap; }), pts.end());
+    if (pts.empty() && first) run.notes.push_back(fmt::format("record too short for any tau ({} samples)", run.rows));
+  }
+  if (q.taus == TauGrid::all) pts = all_taus(segs, q.integrated, q.kind, tau0, pts, q.confidence);
+  ch.points = std::move(pts);
+  ch.fit = allan::fit_noise(ch.points);
+  return ch;
+}
+
 }  // namespace
 
 AllanResult allan(const AllanRequest& q) {
   check_request(q);
-  const std::string spec = "csv:" + q.file.string();
+  const std::string spec = q.file.string();  // a path or any source spec (open_source resolves both)
   auto src = io::open_source(spec, source_options(q, ""));
   AllanRun run;
   run.file = q.file.string();
@@ -309,33 +341,8 @@ AllanResult allan(const AllanRequest& q) {
                                     "no difference spans a gap, the sums of the segments are combined",
                                     run.gaps.size(), gap_s, run.segments));
 
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    est[c].set_tau0(tau0);
-    io::AllanChannelResult ch;
-    ch.name = names[c];
-    ch.unit = unit[c];
-    ch.n = run.rows;
-    const std::uint64_t nph = est[c].phase_points();
-    auto pts = est[c].results(q.confidence);
-    if (q.taus == TauGrid::list) {
-      for (std::size_t m : est[c].skipped()) {
-        const double t = static_cast<double>(m) * tau0;
-        ch.skipped_tau_s.push_back(t);
-        if (c == 0)
-          run.notes.push_back(fmt::format("tau {:g} s omitted: needs at least {} samples per segment, the record has {}",
-                                          t, allan::min_phase_points(q.kind, m), nph));
-      }
-    } else {
-      const std::size_t cap = cap_factor(nph);
-      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const TauPoint& p) { return p.m > cap; }), pts.end());
-      if (pts.empty() && c == 0)
-        run.notes.push_back(fmt::format("record too short for any tau ({} samples)", run.rows));
-    }
-    if (keep_all) pts = all_taus(segs[c], q.integrated, q.kind, tau0, pts, q.confidence);
-    ch.points = std::move(pts);
-    ch.fit = allan::fit_noise(ch.points);
-    run.channels.push_back(std::move(ch));
-  }
+  for (std::size_t c = 0; c < names.size(); ++c)
+    run.channels.push_back(channel_result(q, names[c], unit[c], est[c], segs[c], tau0, c == 0, run));
   return run;
 }
 

@@ -64,7 +64,7 @@ class Recordings {
     const double nominal_hz = 1.0 / tb_.sample_interval_s;
     so.table_rate_hz = nominal_hz;
     // "csv:" names the format (test-bed recordings are CSV tables): no sniffing of the file first.
-    std::unique_ptr<Source> src = io::open_source("csv:" + file.string(), so);
+    std::unique_ptr<Source> src = io::open_source(file.string(), so);  // a path or any source spec
     const Layout& lay = src->layout();
     io::ChannelSelection sel;
     std::vector<std::size_t> slot_of;

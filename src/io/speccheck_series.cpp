@@ -22,7 +22,7 @@ std::string fmt(double v, int prec) {
 }  // namespace
 
 Series read_series(const std::filesystem::path& path, const SeriesReadOptions& options) {
-  const std::string spec = "csv:" + path.string();
+  const std::string spec = path.string();  // a path or any source spec (open_source resolves both)
   SourceOptions so;
   so.check_profile = false;  // a series needs no profile
   so.table_adc_bits = options.adc_bits;
@@ -69,8 +69,13 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   s.quantity = channel_quantity(s.channel, s.unit);
   const bool timed = !options.rate_hz && stream.source().info().time_source.rfind("column ", 0) == 0;
   ChannelColumns block;
+  std::int64_t t_first = 0, t_last = 0;
   while (stream.next_block(block)) {
     const std::size_t base = s.values.size();
+    if (block.rows() > 0) {
+      if (base == 0) t_first = block.t_ns.front();
+      t_last = block.t_ns.back();
+    }
     s.values.insert(s.values.end(), block.values[0].begin(), block.values[0].end());
     if (timed) {
       for (std::size_t i = 0; i < block.rows(); ++i) s.t_s.push_back(static_cast<double>(block.t_ns[i]) * 1e-9);
@@ -89,11 +94,17 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   } else if (options.rate_hz) {
     s.rate_hz = *options.rate_hz;
     s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";
-  } else {
+  } else if (info.rate_hz > 0.0) {
     s.rate_hz = info.rate_hz;
     s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the file's '# rate_hz:' line";
+  } else if (s.values.size() >= 2 && t_last > t_first) {
+    // A source with its own clock but no time-column check (a legacy folder's timing.txt): its mean interval.
+    s.rate_hz = static_cast<double>(s.values.size() - 1) / (static_cast<double>(t_last - t_first) * 1e-9);
+    s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz from the source's times (" + info.time_source + "), mean interval";
   }
   if (s.values.size() < 2) throw InputError(file, 0, s.channel, "fewer than 2 samples");
+  if (!timed && !(s.rate_hz > 0.0))
+    throw InputError(file, 0, "", "no sample rate: no time column, no '# rate_hz:' line, and no rate given");
   return s;
 }
 

@@ -43,7 +43,7 @@ TEST(ProcessSources, CsvRecordingMatchesThePipelineOnTheRunFolder) {
 TEST(ProcessSources, RecordingWithoutOutOrTooShortIsRefused) {
   const memsnav::test::ScratchDir d("nav-process-sources-bad");
   const auto no_out = run_memsnav("process '" + kSampleRun.string() + "'");
-  EXPECT_EQ(no_out.rc, 2) << no_out.out;  // a request error names the option
+  EXPECT_EQ(no_out.rc, 64) << no_out.out;  // a request error is a usage error naming the option
   EXPECT_NE(no_out.out.find("--out"), std::string::npos) << no_out.out;
   const auto few = run_memsnav("process '" + kSampleRun.string() + "' --calibrate-first 100000 --out '" +
                                (d / "p").string() + "'");

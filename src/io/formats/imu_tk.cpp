@@ -1,6 +1,7 @@
 #include "memsnav/io/formats/imu_tk.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/parse.hpp"
@@ -29,7 +30,7 @@ std::pair<std::filesystem::path, std::filesystem::path> parse_imu_tk_spec(const 
 
 ImuTkSource::ImuTkSource(const std::filesystem::path& acc, const std::filesystem::path& gyro,
                          const SourceOptions& options)
-    : time_(acc.empty() ? gyro.string() : acc.string(), "t_s", options.time) {
+    : time_(acc.empty() ? gyro.string() : acc.string(), "t_s", options.time), bits_(options.table_adc_bits) {
   if (acc.empty() && gyro.empty()) throw InputError("imu_tk:", 0, "", "no file");
   if (!acc.empty()) {
     open_triad(acc_, acc);
@@ -76,9 +77,27 @@ bool ImuTkSource::next(Frame& out) {
     }
     for (std::size_t k = 1; k < 4; ++k) out.value[c++] = rg_[k];
   }
+  if (bits_) check_counts(out, c, a);
   out.t_ns = time_.push_value(t, 1e9, line_);
   stamp(out);
   return true;
+}
+
+// The same rule as the csv source for tables: counts are range-checked only against an ADC the caller
+// names (imu_tk's own counts are 16-bit and otherwise only read as numbers).
+void ImuTkSource::check_counts(Frame& f, std::size_t n, bool acc_row) const {
+  const double max_count = static_cast<double>((1LL << *bits_) - 1);
+  for (std::size_t c = 0; c < n; ++c) {
+    const double v = f.value[c];
+    if (v < 0.0 || v > max_count || v != std::floor(v)) {
+      const bool from_acc = acc_row && c < 3;
+      const auto& r = from_acc ? *acc_ : *gyro_;
+      std::ostringstream text;
+      text << "count " << v << " outside 0.." << static_cast<long long>(max_count) << " (" << *bits_ << "-bit ADC)";
+      throw InputError(r.file(), r.line_number(), "c" + std::to_string(from_acc ? c + 1 : c % 3 + 1), text.str());
+    }
+    if (v == 0.0 || v == max_count) f.saturated |= 1U << c;
+  }
 }
 
 SourcePosition ImuTkSource::position() const { return SourcePosition{first_file_, line_}; }

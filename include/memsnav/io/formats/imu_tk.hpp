@@ -33,6 +33,8 @@ class ImuTkSource : public Source {
   RecordingInfo info_;
   std::vector<double> ra_, rg_;
   TimeAxisCheck time_;
+  std::optional<int> bits_;  // SourceOptions::table_adc_bits: range-check counts against this ADC
+  void check_counts(Frame& f, std::size_t n, bool acc_row) const;
   std::string first_file_;
   std::size_t line_ = 0;
 };
