@@ -3,8 +3,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <stdexcept>
+#include <cerrno>
+#include <cstring>
 #include <system_error>
+
+#include "memsnav/core/error.hpp"
 
 namespace memsnav::io {
 
@@ -12,7 +15,9 @@ AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
   tmp_ = path_;
   tmp_ += ".tmp." + std::to_string(::getpid());
   out_.open(tmp_, std::ios::out | std::ios::trunc | std::ios::binary);
-  if (!out_) throw std::runtime_error("cannot create " + tmp_.string());
+  // An output that cannot be written is a problem of the user's environment (missing folder, no
+  // permission, full disk): InputError naming the path (exit 2), not an internal error.
+  if (!out_) throw InputError(path_.string(), 0, "", std::string("cannot create: ") + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {
@@ -25,7 +30,7 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::commit() {
   out_.flush();
-  if (!out_) throw std::runtime_error("write failed: " + tmp_.string());
+  if (!out_) throw InputError(path_.string(), 0, "", "write failed (disk full?)");
   out_.close();
   // fsync so that a power loss after rename cannot leave an empty file under the final name.
   const int fd = ::open(tmp_.c_str(), O_RDONLY);
@@ -35,7 +40,7 @@ void AtomicFile::commit() {
   }
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp_.string() + " to " + path_.string() + ": " + ec.message());
+  if (ec) throw InputError(path_.string(), 0, "", "cannot rename " + tmp_.string() + " into place: " + ec.message());
   committed_ = true;
 }
 

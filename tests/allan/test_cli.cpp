@@ -1,6 +1,5 @@
 // `memsnav allan` end to end: JSON shape, gaps, imu.yaml keys, bad input, real data files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.hpp"
 #include "memsnav/sim/rng.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -22,30 +23,18 @@ struct Out {
   int rc = -1;
   std::string out;
 };
-// stderr goes to a file named after this process: CTest runs the tests of this file in parallel processes.
-std::string err_path() { return "/tmp/memsnav_allan_test_err_" + std::to_string(::getpid()) + ".txt"; }
+// The last run's stderr, for err_text(): stdout and stderr are kept apart (the JSON is on stdout).
+memsnav::test::CmdResult g_last;
 Out run(const std::string& args) {
-  const std::string cmd = std::string(MEMSNAV_EXE) + " allan " + args + " 2>" + err_path();
-  Out o;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return o;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) o.out.append(buf, n);
-  const int st = ::pclose(p);
-  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return o;
+  g_last = memsnav::test::run_memsnav("allan " + args, memsnav::test::Streams::separate);
+  return Out{g_last.rc, g_last.out};
 }
-std::string err_text() {
-  std::ifstream f(err_path());
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+std::string err_text() { return g_last.err; }
+// One scratch folder per test process (CTest runs the tests of this file in parallel processes).
 fs::path tmpdir() {
-  const fs::path d = fs::temp_directory_path() / ("memsnav_allan_cli_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const memsnav::test::ScratchDir d("allan-cli");
+  fs::create_directories(d.path());  // a test may have removed it
+  return d.path();
 }
 const fs::path kData(MEMSNAV_SHARED_DATA_DIR);
 }  // namespace

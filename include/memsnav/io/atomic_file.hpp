@@ -16,7 +16,7 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream() { return out_; }
-  /// Flush, fsync and rename into place. Throws std::runtime_error naming the file on failure.
+  /// Flush, fsync and rename into place. Throws InputError naming the file on failure (exit 2: an environment problem).
   void commit();
   const std::filesystem::path& path() const { return path_; }
 
