@@ -44,6 +44,19 @@ void check_params(const legacy::Params& p) {
 }
 
 // A navigator other than legacy over the folder: each sample through the conversion stage.
+// The navigator's final state into the result (m, deg clockwise) and the track file committed.
+void finish(const nav::Navigator& navigator, std::optional<io::TrajectoryCsvWriter>& track, ProcessResult& res) {
+  const nav::NavState st = navigator.state();
+  res.x_m = st.p_nb_n.x();
+  res.y_m = st.p_nb_n.y();
+  res.heading_deg = navigator.heading_deg();
+  res.samples = st.samples;
+  if (track) {
+    track->close();
+    res.files.push_back(kTrajectoryFile);
+  }
+}
+
 void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::path& out_dir, ProcessResult& res) {
   nav::NavConfig cfg;
   cfg.front_end = nav::front_end(p);
@@ -86,15 +99,7 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
   if (reader.samples() < 2)
     throw InputError((r.dir / io::legacy_files::kTiming).string(), reader.samples(), "t_s",
                      "only one sample: navigation needs at least 2 (one interval)");
-  const nav::NavState st = navigator->state();
-  res.x_m = st.p_nb_n.x();
-  res.y_m = st.p_nb_n.y();
-  res.heading_deg = navigator->heading_deg();
-  res.samples = st.samples;
-  if (track) {
-    track->close();
-    res.files.push_back(kTrajectoryFile);
-  }
+  finish(*navigator, track, res);
 }
 
 // Any other source (CSV recording or table, MPU6050, sim:...): each frame through the conversion stage
@@ -177,15 +182,7 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
   while (src->next(f)) push(f);
   if (navigator->state().samples < 2)
     throw InputError(spec, src->position().line, "t_s", "only one sample: navigation needs at least 2 (one interval)");
-  const nav::NavState st = navigator->state();
-  res.x_m = st.p_nb_n.x();
-  res.y_m = st.p_nb_n.y();
-  res.heading_deg = navigator->heading_deg();
-  res.samples = st.samples;
-  if (track) {
-    track->close();
-    res.files.push_back(kTrajectoryFile);
-  }
+  finish(*navigator, track, res);
 }
 
 }  // namespace
