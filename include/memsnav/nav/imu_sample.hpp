@@ -46,6 +46,7 @@ struct ImuSample {
   std::array<bool, 3> acc_clipped{};                     ///< axis saturated at acquisition (not trustworthy)
   std::array<bool, 3> gyro_clipped{};
   std::optional<double> temperature_K;                   ///< sensor temperature, K
+  std::optional<Eigen::Vector3d> m_b;                    ///< magnetic field, T, body FRD (magnetometer)
   AxisMask present = 0;                                  ///< axes the recording carries
   /// ADC counts behind each analog axis (NaN when the channel is in physical units). Kept so that a
   /// navigator reproducing the report's counts arithmetic bit for bit (legacy) can use them.

@@ -40,10 +40,65 @@ struct NavInit {
   ImuCalibration calibration;                        ///< what the samples were corrected with
 };
 
-/// Configuration shared by the navigators (each reads what it needs).
+/// Sensor noise figures, Kalibr imu.yaml names and units (what `memsnav allan --imu-yaml` writes).
+/// Continuous-time densities; a filter at rate f uses sigma_discrete = density * sqrt(f).
+struct ImuNoise {
+  double accelerometer_noise_density = 1.0e-3;  ///< m/s^2/sqrt(Hz) (velocity random walk)
+  double accelerometer_random_walk = 1.0e-4;    ///< m/s^3/sqrt(Hz) (bias instability as a random walk)
+  double gyroscope_noise_density = 1.0e-4;      ///< rad/s/sqrt(Hz) (angle random walk)
+  double gyroscope_random_walk = 1.0e-6;        ///< rad/s^2/sqrt(Hz)
+};
+
+/// Zero-velocity (stance) detection, nav/zero_velocity.hpp. Thresholds are in each statistic's own
+/// dimensionless units (SHOE: the GLRT statistic of Skog et al. 2010 normalised by the noise sigmas).
+struct DetectorConfig {
+  std::string kind = "adaptive";    ///< shoe | ared (angular-rate energy) | amv (acc moving variance) |
+                                    ///< mag (acc magnitude) | adaptive
+  std::size_t window = 5;           ///< samples in the test window
+  double threshold = 0.0;           ///< 0 = the kind's documented default
+  double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
+  double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
+  double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
+};
+
+/// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
+struct AidingConfig {
+  double zupt_sigma_mps = 0.01;          ///< zero-velocity update, m/s per axis
+  double zaru_sigma_radps = 1.0e-3;      ///< zero-angular-rate update, rad/s per axis
+  double heading_hold_sigma_rad = 1.0e-3;///< heading hold while still, rad
+  double mag_sigma_rad = 0.05;           ///< magnetometer heading, rad
+  double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
+  double mag_dip_tolerance_rad = 0.1;    ///< dip-angle gate, rad
+  double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
+};
+
+/// Step-and-heading (--method pdr).
+struct PdrConfig {
+  double weinberg_k = 0.48;      ///< step length = k * (a_max - a_min)^(1/4), m / (m/s^2)^(1/4)
+  double min_step_s = 0.25;      ///< shortest step interval, s
+  double peak_mps2 = 1.0;        ///< minimum peak of |f| - g that counts as a step, m/s^2
+};
+
+/// Configuration shared by the navigators (each reads what it needs). Loaded from YAML by
+/// io/nav_config.hpp (`memsnav navigate --config`); every field has a documented default.
 struct NavConfig {
   FrontEnd front_end;            ///< ADC and sensitivities (legacy redoes the report's counts arithmetic)
   double threshold_mps2 = 0.0;   ///< legacy: |a| below this is zeroed, m/s^2 (report 5.2.4: 0.15); 0 = off
+  double gravity_mps2 = 9.80665; ///< local gravity magnitude, m/s^2
+  double rate_hz = 0.0;          ///< nominal sample rate, Hz; 0 = from the timestamps
+  double align_s = 0.5;          ///< still time at the start used for roll/pitch (and bias) alignment, s
+  ImuNoise noise;
+  DetectorConfig detector;
+  AidingConfig aiding;
+  PdrConfig pdr;
+};
+
+/// An external position fix (GNSS, a surveyed landmark): position in n with its 1-sigma per axis.
+struct PositionFix {
+  std::int64_t t_ns = 0;
+  Eigen::Vector3d p_nb_n = Eigen::Vector3d::Zero();   ///< m
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  ///< m, 1-sigma per axis
+  Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  ///< fix antenna relative to the IMU, body, m
 };
 
 class Navigator {
@@ -72,6 +127,9 @@ class Navigator {
   /// its biases itself; false when the caller must run a calibration and reset() with the new one
   /// (legacy and planar: the run's gyro-then-accelerometer calibration, report 5.3).
   virtual bool recalibrate() { return false; }
+  /// An external position fix at f.t_ns (no later than the last sample pushed). Returns false when the
+  /// navigator does not use fixes.
+  virtual bool fix(const PositionFix& /*f*/) { return false; }
 };
 
 /// A navigator by name; nullptr when the name is unknown (see navigator_names()).
