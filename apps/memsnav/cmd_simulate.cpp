@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "option_parse.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 #include "memsnav/core/units.hpp"
@@ -36,9 +37,9 @@ struct SimArgs {
   std::uint64_t unit = 0;
   std::string out;
   std::string format = "csv";
-  std::int64_t samples = -1;
-  double duration_s = -1.0;
-  double preroll_s = -1.0;
+  std::optional<std::uint64_t> samples;
+  std::optional<double> duration_s;
+  std::optional<double> preroll_s;
   std::string errors = "report";
   std::vector<std::string> enable, disable;
   std::string yaml;
@@ -108,7 +109,7 @@ void simulate(const SimArgs& a) {
   sc.seed = a.seed;
   sc.unit_index = a.unit;
   sc.params.filter_substeps = a.substeps;
-  if (a.samples >= 0) sc.max_frames = a.samples;
+  if (a.samples) sc.max_frames = static_cast<std::size_t>(*a.samples);
   std::string scen = a.scenario;
   if (!a.yaml.empty()) {
     if (!scen.empty() && scen != "script")
@@ -116,11 +117,11 @@ void simulate(const SimArgs& a) {
     scen = a.yaml;
   }
   if (scen.empty()) throw InputError("<command line>", 0, "scenario", "SCENARIO (or --yaml FILE) is required");
-  double stationary_len = a.duration_s >= 0.0 ? a.duration_s : 120.0;
-  if (a.duration_s < 0.0 && a.samples > 0) stationary_len = static_cast<double>(a.samples) * 0.26;
-  auto traj = cli::simcli::make_scenario(scen, a.preroll_s, stationary_len);
-  if (a.duration_s >= 0.0) sc.duration_s = a.duration_s;
-  else if (a.samples > 0) sc.duration_s = std::max(traj->duration_s(), static_cast<double>(a.samples) * 0.26);
+  double stationary_len = a.duration_s.value_or(120.0);
+  if (!a.duration_s && a.samples.value_or(0) > 0) stationary_len = static_cast<double>(*a.samples) * 0.26;
+  auto traj = cli::simcli::make_scenario(scen, a.preroll_s.value_or(-1.0), stationary_len);
+  if (a.duration_s) sc.duration_s = *a.duration_s;
+  else if (a.samples.value_or(0) > 0) sc.duration_s = std::max(traj->duration_s(), static_cast<double>(*a.samples) * 0.26);
   const sensor::TestBedConfig cfg = cli::simcli::load_config(a.testbed, a.profiles);
 
   RecordingInfo info;
@@ -204,13 +205,16 @@ const memsnav::cli::Registrar reg{"simulate", [](CLI::App& root) {
   c->add_option("--format", a->format, "csv | legacy | both (default csv)");
   c->add_option("--samples", a->samples, "Stop after N frames (default: end of the scenario)");
   c->add_option("--duration-s", a->duration_s,
-                "Record T seconds, s (stationary: its length, default 120 s; others: rest after the end)");
-  c->add_option("--preroll-s", a->preroll_s, "Still time before the motion, s (default 20 s; walk 20 s)");
+                "Record T seconds, s (stationary: its length, default 120 s; others: rest after the end)")
+      ->check(cli::at_least(0.0, "s"));
+  c->add_option("--preroll-s", a->preroll_s, "Still time before the motion, s (default 20 s; walk 20 s)")
+      ->check(cli::at_least(0.0, "s"));
   c->add_option("--errors", a->errors, "Error preset: report (default) | all | none | list (print the switches)");
   c->add_option("--enable", a->enable, "Turn error sources on (comma list; see --errors list); repeatable");
   c->add_option("--disable", a->disable, "Turn error sources off (comma list); repeatable");
   c->add_option("--yaml", a->yaml, "Scripted path file (segments: move, turn, wait; see scenarios/*.yaml)");
-  c->add_option("--substeps", a->substeps, "RC-filter sub-steps per sample interval (default 1)");
+  c->add_option("--substeps", a->substeps, "RC-filter sub-steps per sample interval (default 1)")
+      ->check(cli::at_least(1.0, ""));
   c->add_flag("--quiet", a->quiet, "No progress or notes on stderr");
   c->callback([a] { simulate(*a); });
 }};

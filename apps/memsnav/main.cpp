@@ -17,6 +17,22 @@ std::vector<std::pair<std::string, CommandSetup>>& registry() {
   return r;
 }
 int g_exit_code = kExitOk;
+
+// CLI11 converts "-1" into an unsigned option by wrapping it to 2^64-1 (an `experiment --runs -1` that
+// never ends). Every unsigned option, on every subcommand, refuses a sign instead: a usage error.
+void refuse_negative_unsigned(CLI::App& app) {
+  const CLI::Validator non_negative(
+      [](std::string& text) -> std::string {
+        const auto p = text.find_first_not_of(" \t");
+        if (p != std::string::npos && text[p] == '-') return "must be a non-negative whole number, got " + text;
+        return {};
+      },
+      "");
+  for (CLI::Option* o : app.get_options()) {
+    if (o->get_type_name().rfind("UINT", 0) == 0) o->check(non_negative);
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_negative_unsigned(*sub);
+}
 }  // namespace
 
 Registrar::Registrar(std::string name, CommandSetup setup) { registry().emplace_back(std::move(name), std::move(setup)); }
@@ -35,6 +51,7 @@ int main(int argc, char** argv) {
   auto& reg = registry();
   std::sort(reg.begin(), reg.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [name, setup] : reg) setup(app);
+  refuse_negative_unsigned(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,6 +2,7 @@
 // Option texts with a structure of their own ("F1,F2", "x=FILE") parsed into typed request fields.
 // Syntax errors are usage errors naming the option; the values' ranges are checked by the job.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -34,6 +35,26 @@ inline std::pair<std::string, std::string> split_key_option(const std::string& t
     return {"", text};
   }
   return {text.substr(0, p), text.substr(p + 1)};
+}
+
+/// A number option that must be at least `lo` (e.g. a duration): "--duration-s: must be >= 0 s, got -3".
+/// Empty description, so the help text stays the option's own.
+inline CLI::Validator at_least(double lo, const std::string& unit) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", lo);
+  return CLI::Validator(
+      [lo, unit, lo_text = std::string(buf)](std::string& text) -> std::string {
+        std::size_t pos = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(text, &pos);
+        } catch (const std::exception&) {
+          pos = 0;
+        }
+        if (pos == 0 || !(v >= lo)) return "must be >= " + lo_text + (unit.empty() ? "" : " " + unit) + ", got " + text;
+        return {};
+      },
+      "");
 }
 
 }  // namespace memsnav::cli
