@@ -211,8 +211,12 @@ const memsnav::cli::Registrar reg{"profile", [](CLI::App& root) {
                                   "or <source>/profiles). See docs/profiles.md.");
   cmd->require_subcommand(1);
   auto* list = cmd->add_subcommand("list", "List bundled profiles: name, type, description");
-  list->callback([] {
+  auto list_json = std::make_shared<bool>(false);
+  list->add_flag("--json", *list_json,
+                 "Print one JSON array of {name, type, description}; a broken file is listed with its error");
+  list->callback([list_json] {
     bool bad = false;
+    json all = json::array();
     for (const auto& n : memsnav::io::list_profiles()) {
       // One broken file must not hide the others: report it and fail at the end.
       try {
@@ -220,12 +224,15 @@ const memsnav::cli::Registrar reg{"profile", [](CLI::App& root) {
         std::string desc;
         if (t == "testbed") desc = memsnav::io::load_testbed(n).description;
         else desc = memsnav::io::load_profile(n).description;
-        fmt::print("{:<24} {:<14} {}\n", n, t, desc);
+        if (*list_json) all.push_back({{"name", n}, {"type", t}, {"description", desc}});
+        else fmt::print("{:<24} {:<14} {}\n", n, t, desc);
       } catch (const memsnav::InputError& e) {
         std::cerr << "memsnav: error: " << e.what() << "\n";
+        if (*list_json) all.push_back({{"name", n}, {"type", nullptr}, {"error", e.what()}});
         bad = true;
       }
     }
+    if (*list_json) std::cout << all.dump(2) << "\n";
     if (bad) memsnav::cli::set_exit_code(memsnav::cli::kExitBadInput);
   });
   auto name = std::make_shared<std::string>();

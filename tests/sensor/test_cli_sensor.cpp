@@ -67,6 +67,23 @@ TEST(CliSensor, ProfileListAndShow) {
   EXPECT_NE(r.out.find("0.004887586 V/count"), std::string::npos) << r.out;
 }
 
+TEST(CliSensor, ProfileListJson) {
+  const auto r = memsnav::test::run_memsnav("profile list --json", memsnav::test::Streams::stdout_only);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.is_array());
+  bool found = false;
+  for (const auto& e : j) {
+    EXPECT_TRUE(e["name"].is_string());
+    EXPECT_TRUE(e["description"].is_string());
+    if (e["name"] == "adxl203") {
+      found = true;
+      EXPECT_EQ(e["type"], "accelerometer");
+    }
+  }
+  EXPECT_TRUE(found) << r.out;
+}
+
 TEST(CliSensor, BadProfileExit2NamesFileLineField) {
   const auto p = dir() / "broken.yaml";
   std::ofstream(p) << "type: gyroscope\nname: G\ndatasheet: d\naxes: [z]\nrange_dps: 100\n"
