@@ -93,6 +93,26 @@ TumbleFilesResult from_files(const TumbleRequest& q) {
   return r;
 }
 
+// Without acc_cols: the file's acc_x_*, acc_y_*, acc_z_* channels, the first `axes` of them (what
+// `calib simulate tumble` and the recorder write), so a recording memsnav made needs no column option.
+std::vector<std::string> default_acc_columns(const std::string& file, int axes) {
+  io::SourceOptions o;
+  o.adc_bits = 0;
+  o.check_profile = false;
+  o.table_rate_hz = 1.0;
+  const Layout layout = io::open_source("csv:" + file, o)->layout();
+  std::vector<std::string> cols;
+  for (const char* axis : {"acc_x_", "acc_y_", "acc_z_"}) {
+    for (const auto& c : layout.channels)
+      if (c.name.rfind(axis, 0) == 0) {
+        cols.push_back(c.name);
+        break;
+      }
+  }
+  if (static_cast<int>(cols.size()) > axes) cols.resize(static_cast<std::size_t>(axes));
+  return cols;
+}
+
 calib::TumbleRecording read_recording(const TumbleRequest& q, const std::string& file, int axes) {
   calib::TumbleRecording tr;
   tr.name = file;
@@ -104,7 +124,7 @@ calib::TumbleRecording read_recording(const TumbleRequest& q, const std::string&
     return tr;
   }
   if (f != "csv") throw RequestError("format", "unknown format '" + f + "' (mpu6050, csv, imu_tk)");
-  const auto& cols = q.acc_cols;
+  const std::vector<std::string> cols = q.acc_cols.empty() ? default_acc_columns(file, axes) : q.acc_cols;
   if (cols.empty() || cols.size() > 3 || static_cast<int>(cols.size()) != axes)
     throw RequestError("acc_cols", "give 1-3 accelerometer columns (x[,y[,z]]) matching axes");
   const io::ChannelData d = read_table_channels(file, cols, q.t_col);
@@ -187,8 +207,13 @@ std::string plot_intervals(const std::string& dir, const std::vector<calib::Tumb
 }
 
 TumbleRecordingsResult from_recordings(const TumbleRequest& q) {
+  if (q.positions.empty() && q.recordings.empty()) throw RequestError("recordings", "give at least one recording");
+  const std::string f0 = q.positions.empty() ? q.recordings.front() : q.positions.front().substr(0, q.positions.front().rfind('='));
   int axes = q.axes;
-  if (axes == 0) axes = q.acc_cols.empty() ? 3 : static_cast<int>(q.acc_cols.size());
+  if (axes == 0 && !q.acc_cols.empty()) axes = static_cast<int>(q.acc_cols.size());
+  // A CSV without --acc-cols: as many axes as its accelerometer channels (a 1-axis recording is 1-axis).
+  if (axes == 0 && resolve_imu_format(q.format, f0) == "csv") axes = static_cast<int>(default_acc_columns(f0, 3).size());
+  if (axes == 0) axes = 3;
   if (axes < 1 || axes > 3) throw RequestError("axes", "must be 1, 2 or 3");
   std::vector<calib::TumbleRecording> recs;
   for (const auto& p : q.positions) {
@@ -201,8 +226,13 @@ TumbleRecordingsResult from_recordings(const TumbleRequest& q) {
   for (const auto& f : q.recordings) recs.push_back(read_recording(q, f, axes));
   std::string unit = q.unit;
   if (unit.empty()) {
-    const std::string f0 = q.positions.empty() ? q.recordings.front() : q.positions.front().substr(0, q.positions.front().rfind('='));
     unit = fs::path(f0).extension() == ".mat" ? "counts" : resolve_imu_format(q.format, f0) == "mpu6050" ? "g" : "units";
+    // A CSV channel carries its unit in its name (acc_x_V, acc_x_counts).
+    if (unit == "units") {
+      const auto cols = q.acc_cols.empty() ? default_acc_columns(f0, axes) : q.acc_cols;
+      const auto u = cols.empty() ? std::nullopt : unit_from_channel_name(cols.front());
+      if (u && *u != Unit::unitless) unit = std::string(unit_suffix(*u));
+    }
   }
   calib::TumbleOptions o = tumble_options(q, axes);
   if (unit == "g") {  // readings already in g (MPU6050): the priors are known

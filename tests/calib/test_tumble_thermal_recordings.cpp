@@ -5,6 +5,8 @@
 // and the MPU6050 set, whose span is too small) and the gyro's own TEMP-pin path on the src/sim test bed.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include "cli_run.hpp"
 
 #include <sys/wait.h>
@@ -418,4 +420,27 @@ TEST(TumbleCli, SimulatedTumbleEndToEnd) {
   const CmdResult m = run("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V");
   EXPECT_EQ(m.rc, 2) << m.out;
   EXPECT_NE(m.out.find("-y missing"), std::string::npos) << m.out;
+}
+
+// What memsnav itself writes must calibrate with no option beyond the file: `calib simulate tumble
+// --axes 1|2` (default pose sequence, so several 0 g poses) then `calib tumble --recording FILE`.
+TEST(TumbleRecordings, OwnOneAndTwoAxisSimulationsCalibrateByDefault) {
+  memsnav::test::ScratchDir d("tumble_own");
+  for (const int axes : {1, 2}) {
+    const std::string f = (d.path() / ("tumble" + std::to_string(axes) + ".csv")).string();
+    const auto s = run("calib simulate tumble --axes " + std::to_string(axes) + " --out " + f);
+    ASSERT_EQ(s.rc, 0) << s.out;
+    const auto r = run("calib tumble --recording " + f);
+    ASSERT_EQ(r.rc, 0) << r.out;
+    EXPECT_NE(r.out.find(std::to_string(axes) + "-axis"), std::string::npos) << r.out;
+    // Truth of the simulator's default unit: SF 1.010 (x), 0.985 (y) V/g; bias 2.49, 2.52 V.
+    const double sf[] = {1.010, 0.985}, bias[] = {2.49, 2.52};
+    for (int k = 0; k < axes; ++k) {
+      const std::regex re(std::string("axis ") + "xy"[k] + ": SF = ([0-9.]+) \\+- [0-9.e-]+ V/g .*bias = ([0-9.]+)");
+      std::smatch m;
+      ASSERT_TRUE(std::regex_search(r.out, m, re)) << r.out;
+      EXPECT_NEAR(std::stod(m[1]), sf[k], 1e-3) << r.out;
+      EXPECT_NEAR(std::stod(m[2]), bias[k], 1e-3) << r.out;
+    }
+  }
 }

@@ -76,6 +76,8 @@ struct TumbleOptions {
   /// Same pose found in more than one static interval (or file): error (default; the message names the
   /// files and time ranges), merge (sample-weighted mean), longest (keep the longest interval) or
   /// aligned (keep the one closest to the axis: largest dominant-axis fraction; hand-held tumbles).
+  /// The 0 g pose of a 1-/2-axis unit repeats by nature (every pose with gravity on an unmeasured
+  /// axis): with the error policy its intervals are merged, as `calib simulate tumble --axes 1|2` makes.
   enum class Duplicates { error, merge, longest, aligned };
   Duplicates duplicates = Duplicates::error;
   /// An interval is a tumble pose when its dominant axis carries >= cos(max_tilt_deg) of the 1 g

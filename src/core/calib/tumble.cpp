@@ -332,7 +332,8 @@ void check_coverage(const std::vector<std::string>& order, const PoseUnits& unit
   std::string dup_msg;
   if (opt.duplicates == TumbleOptions::Duplicates::error)
     for (const auto& p : order) {
-      if (!units.count(p) || units.at(p).size() < 2) continue;
+      // A 0 g pose repeats by nature (1-/2-axis: gravity along any unmeasured direction): merged.
+      if (p == "0" || !units.count(p) || units.at(p).size() < 2) continue;
       dup_msg += "\ntumble pose " + p + " found " + std::to_string(units.at(p).size()) + " times:";
       for (const auto& idx : units.at(p)) dup_msg += "\n  " + where(combine(R.intervals, idx));
     }
@@ -368,7 +369,9 @@ void choose_poses(const std::vector<std::string>& order, const PoseUnits& units,
     for (const auto& idx : u) cand.push_back(combine(R.intervals, idx));
     std::size_t pick = 0;
     if (u.size() > 1) {
-      if (opt.duplicates == TumbleOptions::Duplicates::merge) {
+      const bool merge = opt.duplicates == TumbleOptions::Duplicates::merge ||
+                         (p == "0" && opt.duplicates == TumbleOptions::Duplicates::error);
+      if (merge) {
         std::vector<std::size_t> all;
         for (const auto& idx : u) all.insert(all.end(), idx.begin(), idx.end());
         cand = {combine(R.intervals, all)};
