@@ -217,17 +217,10 @@ ProcessResult process(const ProcessRequest& r, const legacy::Params& params) {
       for (const char* f : io::legacy_files::kOutputs) res.files.emplace_back(f);
     return res;
   }
-  try {
-    if (folder) run_navigator(r, params, res.out_dir, res);
-    else run_source(r, params, res.out_dir, res);
-  } catch (...) {
-    // A track of an earlier run would look like this run's result.
-    if (r.write_outputs) {
-      std::error_code ec;
-      fs::remove(res.out_dir / kTrajectoryFile, ec);
-    }
-    throw;
-  }
+  // The track is written under a temporary name and renamed on success: a failed run keeps an
+  // earlier run's trajectory.csv as it was.
+  if (folder) run_navigator(r, params, res.out_dir, res);
+  else run_source(r, params, res.out_dir, res);
   return res;
 }
 

@@ -446,15 +446,10 @@ legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, con
 
 legacy::Result process_legacy_folder(const fs::path& in_dir, const fs::path& out_dir, const LegacyProcessOptions& options,
                                      legacy::Bias* bias_used, BiasSource* source) {
-  try {
-    return run_pipeline(in_dir, out_dir, options, bias_used, source);
-  } catch (...) {
-    // Never leave a result that looks complete: the temporaries are already gone (AtomicFile), and
-    // outputs of an earlier run would now be mistaken for this run's.
-    if (options.write_intermediates)
-      for (const char* f : legacy_files::kOutputs) remove_quietly(out_dir / f);
-    throw;
-  }
+  // The new set is written beside the old one (temporaries) and renamed only after every sample was
+  // computed: a failed run removes its temporaries (AtomicFile) and keeps an earlier run's good
+  // outputs as they were.
+  return run_pipeline(in_dir, out_dir, options, bias_used, source);
 }
 
 }  // namespace memsnav::io

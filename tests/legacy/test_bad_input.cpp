@@ -1,9 +1,10 @@
 // Every bad-input case of issue 2: the error names file, line and field; through the CLI the exit status
-// is 2 (InputError) with the message on stderr; and no output file is left, not even a stale one from an
-// earlier successful run (docs/pipeline.md, "Bad input").
+// is 2 (InputError) with the message on stderr; no new output and no temporary is left, and the outputs
+// of an earlier successful run are kept as they were (docs/pipeline.md, "Bad input").
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "legacy_test_util.hpp"
 #include "memsnav/core/error.hpp"
@@ -14,6 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using memsnav::test::run_cli;
 using memsnav::test::ScratchDir;
+using memsnav::test::read_text;
 using memsnav::test::write_text;
 
 void write_good_folder(const fs::path& d) {
@@ -22,6 +24,12 @@ void write_good_folder(const fs::path& d) {
   write_text(d / "accely.txt", "511\n509\n515\n511\n");
   write_text(d / "gyro.txt", "512\n530\n512\n512\n");
   write_text(d / "cal.txt", "2.5\n2.49\n2.502\n");
+}
+
+bool any_temporary_exists(const fs::path& d) {
+  for (const auto& e : fs::directory_iterator(d))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
 }
 
 bool any_output_exists(const fs::path& d) {
@@ -114,16 +122,15 @@ TEST_P(BadInput, ErrorNamesFileLineField) {
   EXPECT_FALSE(any_output_exists(dir.path()));
 }
 
-// CLI level: outputs of an "earlier run" present (written here; FailedRunClearsOutDirOnly below uses a
+// CLI level: outputs of an "earlier run" present (written here; FailedRunKeepsEarlierOutputs below uses a
 // real earlier run), then the bad input: exit 2, message on stderr with file:line: field, nothing on
-// stdout, and the stale outputs are gone.
-TEST_P(BadInput, CliExitsTwoAndLeavesNoOutputs) {
+// stdout, no temporaries, and the earlier outputs untouched.
+TEST_P(BadInput, CliExitsTwoAndKeepsEarlierOutputs) {
   const BadCase& c = GetParam();
   ScratchDir dir(std::string("cli_") + c.name);
   write_good_folder(dir.path());
   const std::string d = "'" + dir.path().string() + "'";
-  for (const char* f : memsnav::io::legacy_files::kOutputs) write_text(dir.path() / f, "0\n");
-  ASSERT_TRUE(any_output_exists(dir.path()));
+  for (const char* f : memsnav::io::legacy_files::kOutputs) write_text(dir.path() / f, std::string(f) + " of an earlier run\n");
   corrupt(dir.path(), c);
   const auto r = run_cli("process " + d + " --json " + c.args, dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
@@ -133,15 +140,18 @@ TEST_P(BadInput, CliExitsTwoAndLeavesNoOutputs) {
   if (*c.field) where += ": field '" + std::string(c.field) + "'";
   EXPECT_NE(r.err.find(where), std::string::npos) << "expected '" << where << "' in: " << r.err;
   EXPECT_NE(r.err.find(c.what), std::string::npos) << r.err;
-  EXPECT_FALSE(any_output_exists(dir.path()));
+  EXPECT_FALSE(any_temporary_exists(dir.path()));
+  for (const char* f : memsnav::io::legacy_files::kOutputs)
+    EXPECT_EQ(read_text(dir.path() / f), std::string(f) + " of an earlier run\n") << f;
 }
 
 INSTANTIATE_TEST_SUITE_P(Legacy, BadInput, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
 
-// A failed run with --out removes the outputs of an earlier run there, and leaves the input untouched.
-TEST(BadInputOut, FailedRunClearsOutDirOnly) {
-  ScratchDir dir("out_clear");
+// A failed run with --out keeps the outputs of an earlier good run there byte for byte (the new set is
+// written beside them and swapped in only on success), and leaves the input untouched.
+TEST(BadInputOut, FailedRunKeepsEarlierOutputs) {
+  ScratchDir dir("out_keep");
   const fs::path in = dir.path() / "in", out = dir.path() / "out";
   fs::create_directories(in);
   write_good_folder(in);
@@ -149,10 +159,14 @@ TEST(BadInputOut, FailedRunClearsOutDirOnly) {
   ASSERT_EQ(ok.status, 0) << ok.err;
   ASSERT_TRUE(fs::exists(out / "yposition.txt"));
   EXPECT_FALSE(fs::exists(in / "yposition.txt"));
+  std::vector<std::string> before;
+  for (const char* f : memsnav::io::legacy_files::kOutputs) before.push_back(read_text(out / f));
   write_text(in / "timing.txt", "0\n0.165\n0.165\n0.495\n");
   const auto bad = run_cli("process '" + in.string() + "' --out '" + out.string() + "'", dir.path());
   EXPECT_EQ(bad.status, 2);
-  EXPECT_FALSE(any_output_exists(out));
+  EXPECT_FALSE(any_temporary_exists(out));
+  std::size_t k = 0;
+  for (const char* f : memsnav::io::legacy_files::kOutputs) EXPECT_EQ(read_text(out / f), before[k++]) << f;
   for (const char* f : {"timing.txt", "accelx.txt", "accely.txt", "gyro.txt", "cal.txt"})
     EXPECT_TRUE(fs::exists(in / f)) << f;
 }
