@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "command.hpp"
+#include "memsnav/io/clip_json.hpp"
 #include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/sources.hpp"
@@ -65,8 +66,8 @@ void run(const ProcessArgs& a) {
        {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}, {"out", "--out"}},
       [&] { return app::process(q); });
   if (a.json) {
-    fmt::print("{{\"method\": \"{}\", \"x_m\": {}, \"y_m\": {}, \"heading_deg\": {}, \"samples\": {}}}\n", r.method,
-               num(r.x_m), num(r.y_m), num(r.heading_deg), r.samples);
+    fmt::print("{{\"method\": \"{}\", \"x_m\": {}, \"y_m\": {}, \"heading_deg\": {}, \"samples\": {}, \"clipped\": {}}}\n",
+               r.method, num(r.x_m), num(r.y_m), num(r.heading_deg), r.samples, io::clip_json(r.clipped).dump());
     return;
   }
   const char* from = r.bias_source == io::BiasSource::cal_file        ? "cal.txt"
@@ -80,6 +81,8 @@ void run(const ProcessArgs& a) {
   }
   fmt::print("Final position: X = {:.6g} m, Y = {:.6g} m, heading = {:.2f} deg ({} samples{})\n", r.x_m, r.y_m,
              r.heading_deg, r.samples, r.method == "legacy" ? "" : ", method " + r.method);
+  // A clipped count is not a measurement: say so beside the result it may have spoiled.
+  if (r.clipped.any()) fmt::print("Warning: {}\n", r.clipped.describe());
 }
 
 const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {

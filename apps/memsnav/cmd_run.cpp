@@ -114,6 +114,7 @@ void run(const RunArgs& a) {
   fmt::print("Final position: X = {:.4f} m, Y = {:.4f} m, heading = {:.2f} deg ({} samples{})\n", r.position.x_m,
              r.position.y_m, r.position.heading_deg, r.position.samples,
              a.method == "legacy" ? "" : ", method " + a.method);
+  if (r.clipped.any()) fmt::print("Warning: {}\n", r.clipped.describe());
   fmt::print("Run folder: {}\n", r.folder.string());
 }
 

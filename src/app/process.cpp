@@ -67,8 +67,8 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
   lo.bias = r.bias;
   lo.calibrate_first = r.calibrate_first;
   res.bias = io::resolve_bias(r.dir, lo, &res.bias_source);
-  static const Layout layout{{{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_counts", Unit::counts}}};
-  nav::ImuConverter conv(layout, cfg.front_end, r.dir.string());
+  nav::ImuConverter conv(io::legacy_layout(), cfg.front_end, r.dir.string());
+  ClipCounter clips(io::legacy_layout());
   nav::NavInit init;
   init.calibration = nav::calibration_from(res.bias);
   conv.set_calibration(init.calibration);
@@ -87,6 +87,8 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
     f.value[0] = static_cast<double>(ls.acc_x_counts);
     f.value[1] = static_cast<double>(ls.acc_y_counts);
     f.value[2] = static_cast<double>(ls.gyro_counts);
+    f.saturated = ls.saturated;
+    clips.add(f);
     conv.convert(f, s);
     if (first) {
       init.t_ns = f.t_ns;
@@ -99,6 +101,7 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
   if (reader.samples() < 2)
     throw InputError((r.dir / io::legacy_files::kTiming).string(), reader.samples(), "t_s",
                      "only one sample: navigation needs at least 2 (one interval)");
+  res.clipped = clips.summary();
   finish(*navigator, track, res);
 }
 
@@ -125,7 +128,11 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
   const std::size_t n_head = start_flow ? 2 * n_cal : n_cal;
   std::vector<Frame> head;
   Frame f;
-  while (head.size() < n_head && src->next(f)) head.push_back(f);
+  ClipCounter clips(layout);
+  while (head.size() < n_head && src->next(f)) {
+    clips.add(f);
+    head.push_back(f);
+  }
   nav::ImuCalibration cal;
   if (r.bias) {
     cal = nav::calibration_from(*r.bias);
@@ -156,6 +163,7 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
   Frame first;
   const bool any = !head.empty() ? (first = head.front(), true) : src->next(first);
   if (!any) throw InputError(spec, 0, "", "no samples to navigate after the calibration frames");
+  if (head.empty()) clips.add(first);
   if (start_flow) head.push_back(first);
   res.bias = nav::legacy_bias(cal);
   conv.set_calibration(cal);
@@ -179,9 +187,13 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
     if (track) track->push(fr.t_ns, navigator->state().p_nb_n, navigator->heading_deg());
   };
   for (const Frame& h : head) push(h);
-  while (src->next(f)) push(f);
+  while (src->next(f)) {
+    clips.add(f);
+    push(f);
+  }
   if (navigator->state().samples < 2)
     throw InputError(spec, src->position().line, "t_s", "only one sample: navigation needs at least 2 (one interval)");
+  res.clipped = clips.summary();
   finish(*navigator, track, res);
 }
 
@@ -208,7 +220,7 @@ ProcessResult process(const ProcessRequest& r, const legacy::Params& params) {
     o.bias = r.bias;
     o.calibrate_first = r.calibrate_first;
     o.write_intermediates = r.write_outputs;
-    const legacy::Result lr = io::process_legacy_folder(r.dir, res.out_dir, o, &res.bias, &res.bias_source);
+    const legacy::Result lr = io::process_legacy_folder(r.dir, res.out_dir, o, &res.bias, &res.bias_source, &res.clipped);
     res.x_m = lr.x_m;
     res.y_m = lr.y_m;
     res.heading_deg = lr.heading_deg;

@@ -11,6 +11,7 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/atomic_file.hpp"
+#include "memsnav/io/clip_json.hpp"
 #include "memsnav/io/formats/csv.hpp"
 #include "memsnav/io/formats/legacy.hpp"
 #include "memsnav/app/process.hpp"
@@ -187,7 +188,7 @@ bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 +
 // Feeds the flow from the source until it stops wanting frames: Start (at once or after the delay),
 // scripted Recalibrate, Stop on the first interrupt, abort on the second. Throws when the run failed.
 void drive(run::RunFlow& flow, Source& source, const RunSessionOptions& o, const RunSessionHooks& hooks,
-           const std::string& where) {
+           const std::string& where, ClipCounter& clips) {
   flow.source_ready();
   const bool delayed = o.start_delay_s > 0.0;
   if (!delayed) flow.start();  // replay: no button, the app presses Start (docs/run.md)
@@ -217,6 +218,7 @@ void drive(run::RunFlow& flow, Source& source, const RunSessionOptions& o, const
       flow.source_exhausted();
       break;
     }
+    clips.add(f);
     if (!first_t) first_t = f.t_ns;
     if (flow.state() == run::State::Communicating && f.t_ns - *first_t >= delay_ns) flow.start();
     try {
@@ -259,7 +261,8 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
 
   Recorder rec(folders.partial, source, o, hooks);
   run::RunFlow flow(o.config, std::move(conv), &rec);
-  drive(flow, source, o, hooks, where);
+  ClipCounter clips(source.layout());
+  drive(flow, source, o, hooks, where, clips);
 
   // Processing: close the raw files, run the pipeline on the stored legacy folder(s).
   rec.raw().close();
@@ -353,6 +356,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     cals.push_back(cj);
   }
   m["calibrations"] = cals;
+  m["clipped"] = io::clip_json(clips.summary());
   nlohmann::json sj = nlohmann::json::array();
   for (const auto& s : segs)
     sj.push_back({{"first_sample", s.first_sample}, {"samples", s.samples}, {"start", position_json(s.start)},
@@ -375,7 +379,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     throw std::runtime_error("cannot rename " + folders.partial.string() + " to " + folders.final_dir.string() + ": " +
                              ec.message());
   guard.armed = false;
-  return RunOutcome{pos, folders.final_dir, std::move(m)};
+  return RunOutcome{pos, folders.final_dir, std::move(m), clips.summary()};
 }
 
 RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks) {

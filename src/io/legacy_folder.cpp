@@ -251,6 +251,9 @@ bool LegacyFolderReader::next(LegacySample& s) {
   s.acc_x_counts = c[0];
   s.acc_y_counts = c[1];
   s.gyro_counts = c[2];
+  s.saturated = 0;
+  for (std::size_t k = 0; k < 3; ++k)
+    if (c[k] == 0 || c[k] == m.max_count) s.saturated |= 1U << k;
   ++n_;
   return true;
 }
@@ -399,7 +402,7 @@ legacy::Bias resolve_bias(const fs::path& in_dir, const LegacyProcessOptions& o,
 namespace {
 
 legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, const LegacyProcessOptions& o,
-                            legacy::Bias* bias_used, BiasSource* source) {
+                            legacy::Bias* bias_used, BiasSource* source, ClipSummary* clipped) {
   try {
     o.params.validate();
   } catch (const std::invalid_argument& e) {
@@ -418,7 +421,12 @@ legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, con
     for (const char* f : legacy_files::kOutputs) out.push_back(std::make_unique<OutBuf>(out_dir / f));
   }
   LegacySample s;
+  ClipCounter clips(legacy_layout());
+  Frame clip_frame;
   while (reader.next(s)) {
+    clip_frame.t_ns = s.t_ns;
+    clip_frame.saturated = s.saturated;
+    clips.add(clip_frame);
     const bool interval = integ.push(s.t_ns, static_cast<double>(s.acc_x_counts),
                                      static_cast<double>(s.acc_y_counts), static_cast<double>(s.gyro_counts));
     if (out.empty()) continue;
@@ -439,17 +447,23 @@ legacy::Result run_pipeline(const fs::path& in_dir, const fs::path& out_dir, con
     throw InputError(input_path(in_dir, legacy_files::kTiming).string(), integ.samples(), "t_s",
                      "only one sample: the pipeline needs at least 2 (one interval)");
   for (auto& b : out) b->commit();
+  if (clipped) *clipped = clips.summary();
   return integ.result();
 }
 
 }  // namespace
 
+const Layout& legacy_layout() {
+  static const Layout layout{{{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_counts", Unit::counts}}};
+  return layout;
+}
+
 legacy::Result process_legacy_folder(const fs::path& in_dir, const fs::path& out_dir, const LegacyProcessOptions& options,
-                                     legacy::Bias* bias_used, BiasSource* source) {
+                                     legacy::Bias* bias_used, BiasSource* source, ClipSummary* clipped) {
   // The new set is written beside the old one (temporaries) and renamed only after every sample was
   // computed: a failed run removes its temporaries (AtomicFile) and keeps an earlier run's good
   // outputs as they were.
-  return run_pipeline(in_dir, out_dir, options, bias_used, source);
+  return run_pipeline(in_dir, out_dir, options, bias_used, source, clipped);
 }
 
 }  // namespace memsnav::io

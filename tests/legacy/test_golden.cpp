@@ -78,13 +78,14 @@ TEST(Golden, CliJsonAndThreshold) {
   const auto r = run_cli("process '" + kGolden.string() + "' --out '" + out.path().string() + "' --json", out.path());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j.size(), 5u);  // exactly method, x_m, y_m, heading_deg, samples
+  ASSERT_EQ(j.size(), 6u);  // exactly method, x_m, y_m, heading_deg, samples, clipped
   EXPECT_EQ(j.at("method"), "legacy");  // the default navigator
   const auto fin = read_numbers(kGolden / "expected/final.txt");
   EXPECT_NEAR(j.at("x_m").get<double>(), fin[0], 1e-9);
   EXPECT_NEAR(j.at("y_m").get<double>(), fin[1], 1e-9);
   EXPECT_NEAR(j.at("heading_deg").get<double>(), fin[2], 1e-9);
   EXPECT_EQ(j.at("samples").get<int>(), 60);
+  EXPECT_EQ(j.at("clipped").at("of").get<int>(), 60);
   EXPECT_FALSE(fs::exists(kGolden / "xposition.txt"));  // --out respected: nothing in the input
 
   const auto t = run_cli("process '" + kGolden.string() + "' --out '" + out.path().string() + "' --threshold 0.15",

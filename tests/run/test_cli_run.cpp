@@ -171,3 +171,29 @@ TEST(CliRun, MethodPlanarRunsAndUnknownMethodListsTheNavigators) {
   EXPECT_NE(r.err.find("legacy, planar"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "n"));
 }
+
+// A count at the ADC rail is flagged in the run's result: run.json "clipped" and a warning line.
+TEST(CliRun, ClippedCountsAreReportedInRunJsonAndText) {
+  const auto d = work("clipped");
+  const fs::path in = d / "in";
+  fs::create_directories(in);
+  std::string t, ax, ay, g;
+  for (int i = 0; i < 12; ++i) {
+    t += std::to_string(0.165 * i) + "\n";
+    ax += (i == 9 ? "1023" : "512") + std::string("\n");
+    ay += "511\n";
+    g += "512\n";
+  }
+  std::ofstream(in / "timing.txt") << t;
+  std::ofstream(in / "accelx.txt") << ax;
+  std::ofstream(in / "accely.txt") << ay;
+  std::ofstream(in / "gyro.txt") << g;
+  const auto r = run("--source 'legacy:" + in.string() + "' --points 2 --out '" + (d / "r").string() + "'", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("Warning: 1 of 12 samples clipped (acc_x_counts 1), first at t = 1.485 s (sample 10"),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(slurp(d / "r" / "run.json"));
+  EXPECT_EQ(j["clipped"]["samples"], 1);
+  EXPECT_EQ(j["clipped"]["first"][0]["index"], 9);
+}

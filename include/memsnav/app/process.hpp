@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "memsnav/app/request.hpp"
+#include "memsnav/core/clipping.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/legacy/pipeline.hpp"
 
@@ -45,6 +46,7 @@ struct ProcessResult {
   io::BiasSource bias_source = io::BiasSource::cal_file;
   std::filesystem::path out_dir;
   std::vector<std::string> files;  ///< outputs written into out_dir
+  ClipSummary clipped;             ///< samples at an ADC rail or flagged saturated (all samples read)
 };
 
 /// File name of the track written by navigators other than legacy.

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "memsnav/app/request.hpp"
+#include "memsnav/core/clipping.hpp"
 #include "memsnav/core/source.hpp"
 #include "memsnav/run/run_flow.hpp"
 
@@ -52,6 +53,7 @@ struct RunOutcome {
   run::Position position;          ///< final position (n frame), heading clockwise positive
   std::filesystem::path folder;    ///< the finished run folder
   nlohmann::json manifest;         ///< what run.json contains
+  ClipSummary clipped;             ///< frames received with a clipped channel (run.json "clipped")
 };
 
 /// Thrown when the run was aborted by a second interrupt, or stopped by the first one before anything

@@ -17,6 +17,8 @@
 #include <optional>
 #include <string>
 
+#include "memsnav/core/clipping.hpp"
+#include "memsnav/core/sample.hpp"
 #include "memsnav/legacy/pipeline.hpp"
 
 namespace memsnav::io {
@@ -47,6 +49,7 @@ struct LegacySample {
   std::int64_t acc_x_counts = 0;
   std::int64_t acc_y_counts = 0;
   std::int64_t gyro_counts = 0;
+  std::uint32_t saturated = 0;  ///< bit 0 acc x, 1 acc y, 2 gyro: count at 0 or 2^bits - 1 (clipped)
 };
 
 /// Streams timing/accelx/accely/gyro.txt in lock step (plain text; "<name>.xz" is read when the plain
@@ -127,11 +130,15 @@ legacy::Bias resolve_bias(const std::filesystem::path& in_dir, const LegacyProce
 
 /// Run the five-step pipeline on the legacy folder `in_dir`, writing the eight intermediate files into
 /// `out_dir` (created if needed; may equal in_dir). Streams: memory is constant in the number of
-/// samples. Needs at least 2 samples. On any error the temporaries are removed and so are the eight
-/// output files of an earlier run in out_dir, so a failed run never leaves a result that looks fresh;
-/// then the error is rethrown (InputError for bad input). `bias_used`/`source` report the bias.
+/// samples. Needs at least 2 samples. The new set is written beside the old (temporaries) and renamed
+/// only on success: on any error the temporaries are removed, an earlier run's outputs are kept, and
+/// the error is rethrown (InputError for bad input). `bias_used`/`source` report the bias, `clipped`
+/// the samples whose count sat at 0 or 2^bits - 1 (channels acc_x_counts, acc_y_counts, gyro_z_counts).
 legacy::Result process_legacy_folder(const std::filesystem::path& in_dir, const std::filesystem::path& out_dir,
                                      const LegacyProcessOptions& options, legacy::Bias* bias_used = nullptr,
-                                     BiasSource* source = nullptr);
+                                     BiasSource* source = nullptr, ClipSummary* clipped = nullptr);
+
+/// The three channels of a legacy folder as a layout (acc_x_counts, acc_y_counts, gyro_z_counts).
+const Layout& legacy_layout();
 
 }  // namespace memsnav::io

@@ -20,9 +20,8 @@ const std::filesystem::path& check_dir(const std::filesystem::path& dir) {
 
 LegacyFolderSource::LegacyFolderSource(const std::filesystem::path& dir, int adc_bits)
     : reader_(check_dir(dir), adc_bits),
-      max_count_((std::int64_t{1} << adc_bits) - 1),
       timing_file_((dir / legacy_files::kTiming).string()) {
-  layout_.channels = {{"acc_x_counts", Unit::counts}, {"acc_y_counts", Unit::counts}, {"gyro_z_counts", Unit::counts}};
+  layout_ = legacy_layout();
   info_.device = "replay:legacy:" + dir.string();
   info_.file = dir.string();
   info_.time_source = "timing.txt";
@@ -44,10 +43,8 @@ bool LegacyFolderSource::next(Frame& out) {
   out = Frame{};
   out.t_ns = s.t_ns;
   const std::int64_t c[3] = {s.acc_x_counts, s.acc_y_counts, s.gyro_counts};
-  for (std::size_t i = 0; i < 3; ++i) {
-    out.value[i] = static_cast<double>(c[i]);
-    if (c[i] == 0 || c[i] == max_count_) out.saturated |= 1U << i;
-  }
+  for (std::size_t i = 0; i < 3; ++i) out.value[i] = static_cast<double>(c[i]);
+  out.saturated = s.saturated;
   stamp(out);
   return true;
 }

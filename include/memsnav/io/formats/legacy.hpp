@@ -33,7 +33,6 @@ class LegacyFolderSource : public Source {
   Layout layout_;
   RecordingInfo info_;
   std::optional<legacy::Bias> cal_;
-  std::int64_t max_count_;
   std::string timing_file_;
 };
 
