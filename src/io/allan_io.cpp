@@ -193,31 +193,83 @@ std::string allan_fit_table(const AllanChannelResult& ch) {
   return o.str();
 }
 
+namespace {
+
+// One Kalibr value with where it came from: the sum fit (with its 1 sigma when the correlated fit gave
+// one) when the fit used the term, else the line reading, else nothing. `supported` is false when the
+// value rests on the sum fit alone and the line reading found no region with the term's slope, or the
+// 1 sigma is as large as half the value: written, but flagged.
+struct YamlTerm {
+  double value = 0.0;  // SI
+  double sd = 0.0;     // SI, 0 = not available
+  std::string source;  // "sum fit", "-1/2 line at tau = 1 s", "not visible"
+  bool supported = true;
+};
+
+YamlTerm yaml_term(double sum, double sum_sd, const allan::NoiseTerm& line, double to_si, const char* line_name) {
+  YamlTerm t;
+  if (sum > 0.0) {
+    t.value = sum * to_si;
+    t.sd = sum_sd * to_si;
+    t.source = "sum fit";
+    t.supported = line.valid && !(sum_sd > 0.5 * sum);
+  } else if (line.valid) {
+    t.value = line.value * to_si;
+    t.source = fmt::format("{} line at tau = {:.3g} s", line_name, line.tau_s);
+  } else {
+    t.source = "not visible in the data";
+  }
+  return t;
+}
+
+std::string yaml_label(const std::string& channel, const YamlTerm& t) {
+  std::string s = channel.empty() ? t.source : channel + ", " + t.source;
+  if (t.sd > 0.0) s += fmt::format(", 1 sigma {:.2e}", t.sd);
+  if (!t.supported) s += "; FLAG: weakly supported (no region with this slope, or 1 sigma > value/2)";
+  return s;
+}
+
+}  // namespace
+
 void write_imu_yaml(const std::filesystem::path& out, const AllanRun& run) {
-  // Kalibr wants one number per sensor type: the largest axis (conservative), from the sum fit
-  // (line reading when the sum fit did not need the term).
-  double gn = 0, gk = 0, an = 0, ak = 0;
-  bool have_g = false, have_a = false;
+  // Kalibr wants one number per sensor type: the largest axis (conservative). Every number is labelled
+  // with the axis and the estimate it came from, and flagged when the data barely supports it.
+  struct Pick {
+    YamlTerm n, k;
+    std::string n_from, k_from;
+    bool have = false;
+  } gyro, acc;
   std::ostringstream axes;
   for (const auto& ch : run.channels) {
     if (ch.unit.to_si <= 0.0) continue;
-    const double n = (ch.fit.sum_n > 0 ? ch.fit.sum_n : (ch.fit.n.valid ? ch.fit.n.value : 0.0)) * ch.unit.to_si;
-    const double k = (ch.fit.sum_k > 0 ? ch.fit.sum_k : (ch.fit.k.valid ? ch.fit.k.value : 0.0)) * ch.unit.to_si;
-    axes << fmt::format("#   {}: noise_density {:.6e}, random_walk {:.6e}\n", ch.name, n, k);
-    if (ch.unit.quantity == "gyro") { gn = std::max(gn, n); gk = std::max(gk, k); have_g = true; }
-    if (ch.unit.quantity == "accel") { an = std::max(an, n); ak = std::max(ak, k); have_a = true; }
+    const YamlTerm n = yaml_term(ch.fit.sum_n, ch.fit.sum_n_sd, ch.fit.n, ch.unit.to_si, "-1/2");
+    const YamlTerm k = yaml_term(ch.fit.sum_k, ch.fit.sum_k_sd, ch.fit.k, ch.unit.to_si, "+1/2");
+    axes << fmt::format("#   {}: noise_density {:.6e} ({}), random_walk {:.6e} ({})\n", ch.name, n.value,
+                        yaml_label("", n), k.value, yaml_label("", k));
+    Pick* p = ch.unit.quantity == "gyro" ? &gyro : ch.unit.quantity == "accel" ? &acc : nullptr;
+    if (!p) continue;
+    p->have = true;
+    if (n.value >= p->n.value) { p->n = n; p->n_from = ch.name; }
+    if (k.value >= p->k.value) { p->k = k; p->k_from = ch.name; }
   }
-  if (!have_g && !have_a)
+  if (!gyro.have && !acc.have)
     throw InputError(run.file, 0, "", "imu.yaml needs a gyro (_dps/_radps) or accelerometer (_g/_mg/_mps2) channel, or a unit given for the channel");
+  const auto value = [](const char* key, const YamlTerm& t, const std::string& from, bool have, const char* unit) {
+    if (!have) return fmt::format("{}: {:.6e}   # {}; no such channel\n", key, 0.0, unit);
+    return fmt::format("{}: {:.6e}   # {}; {}\n", key, t.value, unit, yaml_label(from, t));
+  };
   std::ostringstream y;
   y << "# Kalibr IMU noise model, written by memsnav allan from " << run.file << "\n"
-    << "# Allan " << allan::kind_name(run.kind) << ", N at tau = 1 s (-1/2 line), K at tau = 3 s (+1/2 line), "
-    << "largest axis per sensor; 0 = term not visible in the data.\n"
+    << "# Allan " << allan::kind_name(run.kind) << "; largest axis per sensor. Each value: the sum fit's coefficient"
+    << " (1 sigma when the correlated fit gave one) when the fit used the term, else the line reading (N: -1/2 line"
+    << " at tau = 1 s, K: +1/2 line at tau = 3 s), else 0 (not visible). FLAG: written but weakly supported.\n"
     << axes.str();
-  y << fmt::format("#Accelerometers\naccelerometer_noise_density: {:.6e}   # m/s^2/sqrt(Hz)\n", have_a ? an : 0.0);
-  y << fmt::format("accelerometer_random_walk: {:.6e}   # m/s^3/sqrt(Hz)\n", have_a ? ak : 0.0);
-  y << fmt::format("#Gyroscopes\ngyroscope_noise_density: {:.6e}   # rad/s/sqrt(Hz)\n", have_g ? gn : 0.0);
-  y << fmt::format("gyroscope_random_walk: {:.6e}   # rad/s^2/sqrt(Hz)\n", have_g ? gk : 0.0);
+  y << "#Accelerometers\n"
+    << value("accelerometer_noise_density", acc.n, acc.n_from, acc.have, "m/s^2/sqrt(Hz)")
+    << value("accelerometer_random_walk", acc.k, acc.k_from, acc.have, "m/s^3/sqrt(Hz)");
+  y << "#Gyroscopes\n"
+    << value("gyroscope_noise_density", gyro.n, gyro.n_from, gyro.have, "rad/s/sqrt(Hz)")
+    << value("gyroscope_random_walk", gyro.k, gyro.k_from, gyro.have, "rad/s^2/sqrt(Hz)");
   y << "rostopic: /imu0\n" << fmt::format("update_rate: {:.6g}   # Hz\n", run.rate_hz);
   write_file_atomic(out, y.str());
 }
