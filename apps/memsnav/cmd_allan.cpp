@@ -28,6 +28,7 @@ struct AllanArgs {
   std::string imu_yaml;
   std::optional<double> max_gap_s;
   bool keep_duplicate_times = false;
+  std::size_t skip_rows = 0;
   std::string time_col;
   std::string unit;
   std::size_t max_exact_m = 0;  // 0 = automatic (see allan::StreamOptions)
@@ -81,6 +82,7 @@ void run(const AllanArgs& a) {
   o.rate_hz = a.rate_hz;
   o.max_gap_s = a.max_gap_s;
   o.keep_duplicate_times = a.keep_duplicate_times;
+  o.skip_rows = a.skip_rows;
   o.integrated = a.integrated;
   o.time_column = a.time_col;
   o.unit = a.unit;
@@ -144,6 +146,7 @@ const memsnav::cli::Registrar reg{"allan", [](CLI::App& root) {
   cmd->add_option("--imu-yaml", args->imu_yaml, "write a Kalibr imu.yaml from the gyro/accelerometer channels");
   cmd->add_option("--max-gap-s", args->max_gap_s,
                   "time step (s) above which the record is split (default 3 x median dt; 100 x mean dt when timestamps come in bursts)");
+  cmd->add_option("--skip-rows", args->skip_rows, "lines to skip at the start of a table (a logger's truncated first line)");
   cmd->add_flag("--keep-duplicate-times", args->keep_duplicate_times,
                "accept a timestamp equal to the previous one (loggers whose clock is coarser than their rate)");
   cmd->add_option("--unit", args->unit, "channel unit when the name has no suffix: dps radps g mg mps2 counts V mV");

@@ -28,6 +28,7 @@ struct Opts {
   std::size_t segment = 0;
   double overlap = 0.5;
   bool keep_duplicate_times = false;
+  std::size_t skip_rows = 0;
   bool json = false, no_filter_correction = false;
 };
 
@@ -112,6 +113,7 @@ app::PsdRequest request(const Opts& o) {
   q.rate_hz = o.rate_hz;
   q.max_gap_s = o.max_gap_s;
   q.keep_duplicate_times = o.keep_duplicate_times;
+  q.skip_rows = o.skip_rows;
   q.profile = o.profile;
   q.filter_fc_hz = o.filter_fc_hz;
   q.filter_correction = !o.no_filter_correction;
@@ -230,6 +232,7 @@ const cli::Registrar reg{"psd", [](CLI::App& root) {
   cmd->add_option("--max-gap-s", o->max_gap_s,
                   "Time step (s) above which the record is split; the spectrum pools the pieces (default 3 x median "
                   "dt; 100 x mean dt when timestamps come in bursts)");
+  cmd->add_option("--skip-rows", o->skip_rows, "Lines to skip at the start of a table (a logger's truncated first line)");
   cmd->add_flag("--keep-duplicate-times", o->keep_duplicate_times,
                "Accept a timestamp equal to the previous one (loggers whose clock is coarser than their rate)");
   cmd->add_option("--segment", o->segment, "Welch segment length N, samples (default: largest power of 2 <= n/8, max 4096)");

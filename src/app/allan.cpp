@@ -176,6 +176,7 @@ io::SourceOptions source_options(const AllanRequest& q, const std::string& colum
     o.time_column = q.time_column;
   }
   o.column_units = column_units;
+  o.skip_rows = q.skip_rows;
   return o;
 }
 

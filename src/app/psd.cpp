@@ -40,6 +40,7 @@ PsdResult psd(const PsdRequest& q) {
   so.unit = q.unit;
   so.max_gap_s = q.max_gap_s;
   so.keep_duplicate_times = q.keep_duplicate_times;
+  so.skip_rows = q.skip_rows;
   std::optional<sensor::AdcConfig> adc;
   double fc = 0.0;
   if (!q.profile.empty()) {

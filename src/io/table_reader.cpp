@@ -63,6 +63,7 @@ TableReader::TableReader(const std::filesystem::path& path, TableOptions options
       pending_ = std::string(t);
       has_pending_ = true;
       pending_line_ = reader_.line_number();
+      first_data_line_ = pending_line_;
     }
     return;
   }
@@ -93,8 +94,13 @@ void TableReader::parse_row(std::string_view line, double* out) {
   const std::size_t n = columns_.size();
   const std::size_t line_no = has_pending_ ? pending_line_ : reader_.line_number();
   if (fields_.size() > n || (fields_.size() < n && !opt_.allow_short_rows)) {
-    throw InputError(reader_.name(), line_no, "",
-                     "expected " + std::to_string(n) + " fields, found " + std::to_string(fields_.size()));
+    std::string why = "expected " + std::to_string(n) + " fields, found " + std::to_string(fields_.size());
+    // Widths taken from a header-less first row that has fewer fields than the rest: a logger's first
+    // line cut short when it started writing mid-record.
+    if (!has_header_ && fields_.size() > n && first_data_line_ > 0 && line_no > first_data_line_)
+      why += " (the widths come from the first data row, line " + std::to_string(first_data_line_) + ", with " +
+             std::to_string(n) + ": a truncated first line? skip leading rows to read the rest)";
+    throw InputError(reader_.name(), line_no, "", why);
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (i >= fields_.size()) {

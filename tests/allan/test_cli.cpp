@@ -280,3 +280,32 @@ TEST(AllanCli, TauNotAMultipleOfTheIntervalSaysWhatWasUsed) {
   EXPECT_NE(err_text().find("0.0015"), std::string::npos) << err_text();
   fs::remove_all(d);
 }
+
+namespace {
+// A raw logger file whose first line was cut short (no header, 2 fields where the rest have 3), as
+// ../shared/data/rtk-imu-walk/imu_1730.csv: refused with the line named and the likely cause; read
+// with --skip-rows 1 by allan and psd alike.
+TEST(AllanCli, SkipRowsReadsALoggerFileWithATruncatedFirstLine) {
+  const fs::path d = tmpdir();
+  const fs::path csv = d / "raw.csv";
+  {
+    std::ofstream f(csv);
+    std::mt19937_64 eng(5);
+    std::normal_distribution<double> g(0.0, 1.0);
+    f << "0.31,0.02\n";  // the truncated first record
+    for (int i = 0; i < 5000; ++i) f << 0.01 * i << ',' << 0.1 * g(eng) << ',' << 0.2 * g(eng) << '\n';
+  }
+  const auto bad = run(csv.string() + " --channel c1 --unit dps --rate 100");
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(err_text().find(csv.string() + ":2: expected 2 fields, found 3"), std::string::npos) << err_text();
+  EXPECT_NE(err_text().find("truncated first line"), std::string::npos) << err_text();
+  const auto ok = run(csv.string() + " --skip-rows 1 --channel c1 --unit dps --rate 100 --json");
+  ASSERT_EQ(ok.rc, 0) << err_text();
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["n"].get<int>(), 5000);
+  const auto p = memsnav::test::run_memsnav("psd " + csv.string() + " --skip-rows 1 --channel c1 --unit dps --rate 100 --json",
+                                            memsnav::test::Streams::stdout_only);
+  ASSERT_EQ(p.rc, 0) << p.out;
+  EXPECT_NEAR(nlohmann::json::parse(p.out)["rate_hz"].get<double>(), 100.0, 1e-9);
+  fs::remove_all(d);
+}
+}  // namespace

@@ -29,6 +29,7 @@ struct AllanRequest {
   std::vector<double> taus_s;           ///< TauGrid::list: averaging times, s (> 0)
   std::optional<double> max_gap_s;      ///< s (> 0); a time step above this splits the record
   bool keep_duplicate_times = false;    ///< accept a time equal to the previous one (TimeAxisOptions::Duplicates::keep)
+  std::size_t skip_rows = 0;            ///< lines skipped at the very start of a table (a logger's truncated first line)
   double gap_factor = 3.0;              ///< regular clocks: a gap is dt > gap_factor * median dt (> 1)
   std::size_t max_exact_m = 0;          ///< 0 = automatic (see allan::StreamOptions)
   std::string unit;                     ///< unit when the name has no suffix: dps radps g mg mps2 counts V mV

@@ -26,6 +26,7 @@ struct PsdRequest {
   std::optional<double> rate_hz;             ///< Hz, > 0: overrides timestamps and '# rate_hz:' (no gap check)
   std::optional<double> max_gap_s;           ///< s, > 0: a time step above this splits the record
   bool keep_duplicate_times = false;         ///< accept a time equal to the previous one (TimeAxisOptions::Duplicates::keep)
+  std::size_t skip_rows = 0;                 ///< lines skipped at the very start of a table
   std::string profile;                       ///< sensor profile or test bed (name in profiles/ or path); "" = none
   std::optional<double> filter_fc_hz;        ///< Hz, > 0: RC corner to divide out (default: the test bed's)
   bool filter_correction = true;             ///< false: do not divide the filter response out

@@ -22,6 +22,7 @@ struct SeriesReadOptions {
   std::string time_column;         ///< empty = find_time_column's list
   std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
   bool keep_duplicate_times = false;  ///< TimeAxisOptions::Duplicates::keep (loggers with a coarse clock)
+  std::size_t skip_rows = 0;          ///< lines skipped at the very start of a table (SourceOptions::skip_rows)
   std::optional<double> max_gap_s; ///< fixed gap threshold, s (TimeAxisOptions::max_gap_ns); else the one clock rule
 };
 

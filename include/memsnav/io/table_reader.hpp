@@ -70,6 +70,7 @@ class TableReader {
   std::string pending_;  // first data line when there is no header
   bool has_pending_ = false;
   std::size_t pending_line_ = 0;
+  std::size_t first_data_line_ = 0;  // line of the first data row when there is no header (0 = header)
 };
 
 }  // namespace memsnav::io
