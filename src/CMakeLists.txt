@@ -18,9 +18,11 @@ target_link_libraries(memsnav_sim PUBLIC memsnav::core PRIVATE memsnav::warnings
 file(GLOB_RECURSE MEMSNAV_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
 add_library(memsnav::io ALIAS memsnav_io)
-# nlohmann/json appears in public io headers; YAML, fmt, xz and the number parser do not.
+# MATLAB v5 files (PyShoe .mat, src/io/formats/pyshoe_mat.cpp): Debian's libmatio-dev, through pkg-config.
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float Threads::Threads memsnav::warnings)
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO Threads::Threads memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.

@@ -13,7 +13,10 @@ PollStatus Source::poll(Frame& out, std::chrono::nanoseconds /*timeout*/) {
 
 SourceStats Source::stats() const {
   SourceStats s = stats_;
-  if (const TimeAxisCheck* t = time_axis()) s.time_gaps = t->gaps().size();
+  if (const TimeAxisCheck* t = time_axis()) {
+    s.time_gaps = t->gaps().size();
+    s.duplicate_times = t->duplicates();
+  }
   return s;
 }
 

@@ -65,7 +65,16 @@ std::int64_t TimeAxisCheck::push_value(double value, double ns_per_unit, std::si
     throw InputError(file_, line, field_,
                      std::string("time ") + b + " is out of range (more than 292 years from 0; wrong unit?)");
   }
-  const auto t = static_cast<std::int64_t>(std::llround(ns));
+  auto t = static_cast<std::int64_t>(std::llround(ns));
+  if (opt_.duplicates == TimeAxisOptions::Duplicates::nudge && n_ > 0 && t <= prev_ns_ && t >= prev_raw_ns_) {
+    // Equal to the previous raw time (or between it and the nudged one): nudged past the last time.
+    prev_raw_ns_ = t;
+    ++duplicates_;
+    t = prev_ns_ + std::max<std::int64_t>(opt_.nudge_ns, 1);
+    push(t, line);
+    return t;
+  }
+  prev_raw_ns_ = t;
   push(t, line);
   return t;
 }

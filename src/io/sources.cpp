@@ -11,7 +11,9 @@
 #include "memsnav/io/formats/csv.hpp"
 #include "memsnav/io/formats/imu_tk.hpp"
 #include "memsnav/io/formats/legacy.hpp"
+#include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/formats/sim.hpp"
+#include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/parse.hpp"
 
@@ -48,8 +50,8 @@ std::unique_ptr<Source> open_csv(const std::string& path, const SourceOptions& o
   return std::make_unique<CsvRecordingSource>(path, csv_options(o));
 }
 
-// The first non-comment line of a file is the MPU6050 header (bare-path auto-detection).
-bool looks_like_mpu6050(const std::string& path) {
+// The first non-comment line of a file split at ',' (bare-path auto-detection; empty when unreadable).
+std::vector<std::string> first_header(const std::string& path) {
   try {
     LineReader r(path);
     std::string_view line;
@@ -58,12 +60,27 @@ bool looks_like_mpu6050(const std::string& path) {
       if (t.empty() || t.front() == '#') continue;
       std::vector<std::string_view> f;
       split_fields(t, ',', f);
-      std::vector<std::string> cols(f.begin(), f.end());
-      return is_mpu6050_header(cols);
+      std::vector<std::string> cols;
+      for (const auto x : f) cols.emplace_back(trim(x));
+      return cols;
     }
   } catch (const InputError&) {
   }
-  return false;
+  return {};
+}
+
+bool has_mat_extension(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  return ext == ".mat" || ext == ".MAT";
+}
+
+// A bare file path: PyShoe .mat, x-io NGIMU or MPU6050 by content, else the csv reader.
+std::unique_ptr<Source> open_detected_file(const std::string& path, const SourceOptions& o) {
+  if (has_mat_extension(path) && looks_like_pyshoe_mat(path)) return std::make_unique<PyShoeMatSource>(path, o);
+  const auto cols = first_header(path);
+  if (is_mpu6050_header(cols)) return open_mpu6050(path, o);
+  if (is_xio_header(cols)) return open_xio(path, o);
+  return open_csv(path, o);
 }
 
 void check_file(const std::string& path, const std::string& what) {
@@ -88,6 +105,14 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
     if (!acc.empty()) check_file(acc.string(), "an imu_tk text file");
     if (!gyro.empty()) check_file(gyro.string(), "an imu_tk text file");
     return std::make_unique<ImuTkSource>(acc, gyro, o);
+  });
+  s.emplace("pyshoe", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    check_file(rest, "a PyShoe .mat file");
+    return std::make_unique<PyShoeMatSource>(rest, o);
+  });
+  s.emplace("xio", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    check_file(rest, "an x-io NGIMU CSV file");
+    return open_xio(rest, o);
   });
   s.emplace("sim", open_sim_source);
 }
@@ -151,8 +176,7 @@ std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions
     if (fs::is_directory(rest, ec)) return std::make_unique<LegacyFolderSource>(rest, options.adc_bits);
     if (!fs::exists(rest, ec))
       throw InputError(rest, 0, "", "no such file or folder (source specs: legacy:DIR, csv:FILE, or a path)");
-    if (looks_like_mpu6050(rest)) return open_mpu6050(rest, options);
-    return open_csv(rest, options);
+    return open_detected_file(rest, options);
   }
   return fn(rest, options);
 }

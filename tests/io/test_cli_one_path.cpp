@@ -144,12 +144,13 @@ TEST(OneReadingPath, DuplicateAndBackwardTimesGiveTheSameErrorInBoth) {
 }
 
 TEST(OneReadingPath, XioTimeColumnByNameAndDuplicateTimes) {
-  // The x-io NGIMU file repeats timestamps (line 4 equals line 3): refused by both commands with the
-  // one check's words, accepted by both with --keep-duplicate-times.
+  // The x-io NGIMU file read as a generic table (csv:; a bare path is the xio format, which nudges
+  // repeated times) repeats timestamps (line 4 equals line 3): refused by both commands with the one
+  // check's words, accepted by both with --keep-duplicate-times.
   const fs::path f = fs::path(MEMSNAV_SHARED_DATA_DIR) / "xio-ngimu-loop" / "short_walk.csv";
   ASSERT_TRUE(fs::exists(f)) << f;
   for (const std::string cmd : {"psd", "allan"}) {
-    const std::string args = cmd + " " + f.string() + " --time 'Time (s)' --channel 'Gyroscope Z (deg/s)' --json" +
+    const std::string args = cmd + " csv:" + f.string() + " --time 'Time (s)' --channel 'Gyroscope Z (deg/s)' --json" +
                              (cmd == "allan" ? " --quiet" : "");
     const auto r = run_memsnav(args);
     EXPECT_EQ(r.rc, 2) << cmd << ": " << r.out.substr(0, 2000);

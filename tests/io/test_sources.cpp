@@ -226,16 +226,17 @@ TEST(RealData, AllanReferenceOneNumberPerLine) {
 }
 
 TEST(RealData, XioDuplicatesRefusedByDefaultKeptOnRequest) {
-  const auto p = kShared / "xio-ngimu-loop" / "short_walk.csv";
+  // As a generic table (csv:); the bare path is the xio format (test_nav_formats.cpp).
+  const auto p = "csv:" + (kShared / "xio-ngimu-loop" / "short_walk.csv").string();
   const auto e = catch_input([&] {
-    auto s = io::open_source(p.string());
+    auto s = io::open_source(p);
     count_frames(*s);
   });
   EXPECT_EQ(e.field(), "Time (s)");
   EXPECT_NE(e.message().find("duplicate timestamp"), std::string::npos);
   io::SourceOptions o;
   o.time.duplicates = TimeAxisOptions::Duplicates::keep;
-  auto s = io::open_source(p.string(), o);
+  auto s = io::open_source(p, o);
   EXPECT_EQ(s->layout().channels.at(0).unit, Unit::dps);
   EXPECT_EQ(s->layout().channels.at(3).unit, Unit::g);
   EXPECT_EQ(count_frames(*s), 16539U);

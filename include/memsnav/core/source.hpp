@@ -27,6 +27,7 @@ struct SourceStats {
   std::uint64_t dropped_frames = 0;  ///< frames lost in those jumps (sum of jump sizes - 1)
   std::uint64_t timeouts = 0;        ///< poll() calls that returned timeout
   std::uint64_t time_gaps = 0;       ///< time steps recorded as gaps by the source's time-axis check
+  std::uint64_t duplicate_times = 0; ///< times equal to the previous one, kept or nudged (TimeAxisOptions)
 };
 
 /// Where the last delivered frame came from, for error messages about a frame (file:line).

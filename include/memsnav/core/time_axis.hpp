@@ -48,8 +48,15 @@ std::string time_column_names();
 /// Options of the time-axis check.
 struct TimeAxisOptions {
   /// What to do with a timestamp equal to the previous one. refuse: InputError "duplicated timestamp".
-  /// keep: accepted and counted (loggers whose clock is coarser than their rate).
-  enum class Duplicates { refuse, keep } duplicates = Duplicates::refuse;
+  /// keep: accepted as is and counted (loggers whose clock is coarser than their rate); the times
+  /// handed on then only never decrease. nudge: counted, and push_value() returns the previous time
+  /// + nudge_ns instead, so the times handed on strictly increase (a navigator integrates a
+  /// nudge_ns step for that sample and the rest of the interval on the next one; no sample is
+  /// dropped). A time below the previous raw time is still refused as going backwards.
+  enum class Duplicates { refuse, keep, nudge } duplicates = Duplicates::refuse;
+  /// Step given to a duplicated time under Duplicates::nudge, ns (> 0; 1 us: far below any IMU's
+  /// interval, so a nudged time never passes the next real one).
+  std::int64_t nudge_ns = 1000;
   /// The one clock rule (allan, psd, spec-check and every reader): the median and the mean of the
   /// first `probe` intervals are taken (the mean leaving out steps over 1000 x the median); the clock
   /// is bursty when median < mean / 2. A step longer than gap_factor x the reference interval is a
@@ -89,7 +96,8 @@ class TimeAxisCheck {
   TimeAxisCheck(std::string file, std::string field, TimeAxisOptions options = {});
 
   /// Convert a time value in column units (x ns_per_unit) to ns, refusing NaN/inf and values beyond
-  /// +-9.2e18 ns (about 292 years), then push it. Returns the time in ns.
+  /// +-9.2e18 ns (about 292 years), then push it. Returns the time in ns (under Duplicates::nudge a
+  /// duplicated time comes back nudged: the time to use).
   std::int64_t push_value(double value, double ns_per_unit, std::size_t line);
   /// Check and record one sample time, ns.
   void push(std::int64_t t_ns, std::size_t line) {
@@ -104,6 +112,7 @@ class TimeAxisCheck {
   }
 
   std::uint64_t count() const { return n_; }
+  /// Times equal to the previous one (kept or nudged).
   std::uint64_t duplicates() const { return duplicates_; }
   /// True once the gap threshold is fixed (after `probe` intervals, or at once with a nominal dt).
   bool settled() const { return settled_; }
@@ -136,6 +145,7 @@ class TimeAxisCheck {
   TimeAxisOptions opt_;
   std::uint64_t n_ = 0, duplicates_ = 0;
   std::int64_t first_ns_ = 0, prev_ns_ = 0;
+  std::int64_t prev_raw_ns_ = 0;  // last time before nudging (Duplicates::nudge)
   std::size_t prev_line_ = 0;
   bool settled_ = false, bursty_ = false;
   std::int64_t threshold_ns_ = 0, median_ns_ = 0;

@@ -5,8 +5,11 @@
 //   "legacy:DIR"         the report's folder (timing/accelx/accely/gyro.txt): formats/legacy.hpp
 //   "imu_tk:ACC[,GYRO]"  imu_tk's whitespace .mat text pair (t, x, y, z counts): formats/imu_tk.hpp
 //   "mpu6050:FILE"       the MPU6050 CSV of sunsided/sensor-fusion (sec, acc_*_g, gyro_*_dps, temp_C)
+//   "pyshoe:FILE.mat"    a PyShoe MATLAB v5 trial (imu, ts; libmatio), body FRD: formats/pyshoe_mat.hpp
+//   "xio:FILE"           the x-io NGIMU CSV ("Time (s),Gyroscope X (deg/s),..."), body FRD: formats/xio.hpp
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
-//   bare path            an existing folder -> legacy; a file -> csv (an MPU6050 header -> mpu6050)
+//   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
+//                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv
 //   "SCHEME:REST"        any scheme added with register_source_scheme()
 // The built-in schemes are registered by register_builtin_sources() (called by open_source and
 // source_schemes on first use), so library users and unit tests need no static registrars.
@@ -20,6 +23,7 @@
 
 #include "memsnav/core/source.hpp"
 #include "memsnav/core/time_axis.hpp"
+#include "memsnav/io/channel_map.hpp"
 
 namespace memsnav::io {
 
@@ -53,6 +57,10 @@ struct SourceOptions {
   std::optional<bool> header;
   /// Time-axis policy (duplicates, gap threshold) of every file source.
   TimeAxisOptions time;
+  /// Column/unit/axis mapping of a table (io/channel_map.hpp: parse_channel_map, channel_map_from_yaml).
+  /// Given: the csv source reads only the mapped columns, as channels OUT_UNIT with the signs applied,
+  /// and takes the time from the map's t entry (else as without a map). column_units is then ignored.
+  std::optional<ChannelMap> channel_map;
   /// Refuse a recording whose "# profile:" names no profile that resolve_profile_path() finds
   /// (InputError naming the file and the line).
   bool check_profile = true;
@@ -61,7 +69,7 @@ struct SourceOptions {
 /// Makes a source from the part of the spec after "scheme:".
 using SourceFactoryFn = std::function<std::unique_ptr<Source>(const std::string& rest, const SourceOptions&)>;
 
-/// Register the built-in schemes (csv, legacy, imu_tk, mpu6050, sim). Idempotent and thread-safe.
+/// Register the built-in schemes (csv, legacy, imu_tk, mpu6050, pyshoe, xio, sim, ...). Idempotent and thread-safe.
 void register_builtin_sources();
 
 /// Add (or replace) a scheme. Scheme names: [a-z0-9_-]+, at least 2 characters (so that "C:" style

@@ -146,6 +146,10 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
   for (std::size_t i = 0; i < cols.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (cols[j] == cols[i]) throw InputError(file, header_line, cols[i], "duplicate column");
+  if (o.channel_map) {
+    read_mapped_header(o, cols, header_line);
+    return;
+  }
   // Time column: a recording's is t_s; a table's any of kTimeColumns, the one asked for, or none.
   if (recording_) {
     t_col_ = find_time_column(cols, "t_s");
@@ -167,24 +171,7 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
   } else if (recording_) {
     // Refused after the channel names are checked (a misnamed time column is a channel without unit).
   } else {
-    double rate = 0.0;
-    if (o.table_rate_hz) {
-      rate = *o.table_rate_hz;
-      if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "sample rate must be > 0 Hz");
-      info_.time_source = "rate " + fmt_d(rate) + " Hz given";
-      if (info_.rate_hz <= 0) info_.rate_hz = rate;
-    } else if (info_.rate_hz > 0) {
-      rate = info_.rate_hz;
-      info_.time_source = "rate " + fmt_d(rate) + " Hz of the file's '# rate_hz:' line";
-    } else {
-      throw InputError(file, header_line, "t_s",
-                       "no t_s column (time in seconds) in the header and no sample rate (time columns: " +
-                           time_column_names() + "; or give the rate)");
-    }
-    dt_ns_ = 1e9 / rate;
-    TimeAxisOptions to = o.time;
-    if (to.nominal_dt_ns <= 0) to.nominal_dt_ns = static_cast<std::int64_t>(std::llround(dt_ns_));
-    time_ = TimeAxisCheck(file, "t_s", to);
+    time_from_rate(o, header_line);
   }
   for (const auto& [col, unit] : mapping)
     if (col != "*" && std::find(cols.begin(), cols.end(), col) == cols.end()) (void)table_.require_column(col);
@@ -214,6 +201,63 @@ void CsvRecordingSource::read_header(const SourceOptions& o) {
                      std::to_string(layout_.channels.size()) + " channels, at most " + std::to_string(kMaxChannels));
 }
 
+// Only the columns of SourceOptions::channel_map, as OUT_UNIT channels with their signs.
+void CsvRecordingSource::read_mapped_header(const SourceOptions& o, const std::vector<std::string>& cols,
+                                            std::size_t header_line) {
+  const std::string& file = table_.file();
+  const ResolvedChannelMap r = resolve_channel_map(*o.channel_map, cols, file, header_line);
+  if (r.time) {
+    t_col_ = TimeColumn{r.time->column, cols[r.time->column], unit_info(r.time->info.unit).si_factor * 1e9};
+  } else if (o.time_column == "none") {
+    t_col_.reset();
+  } else if (!o.time_column.empty()) {
+    t_col_ = find_time_column(cols, o.time_column);
+    if (!t_col_) (void)table_.require_column(o.time_column);
+  } else {
+    t_col_ = find_time_column(cols);
+  }
+  if (t_col_) {
+    time_ = TimeAxisCheck(file, t_col_->name, o.time);
+    info_.time_source = "column " + t_col_->name;
+  } else {
+    time_from_rate(o, header_line);
+  }
+  for (const auto& m : r.channels) {
+    if (t_col_ && m.column == t_col_->index)
+      throw InputError(file, header_line, m.info.name, "column '" + cols[m.column] + "' is the time column");
+    if (m.info.unit == Unit::counts && m.sign < 0)
+      throw InputError(file, header_line, m.info.name, "counts cannot be negated (their zero is not 0): map V or a physical unit");
+    layout_.channels.push_back(m.info);
+    ch_col_.push_back(m.column);
+    max_abs_.push_back(unit_info(m.info.unit).max_abs);
+    sign_.push_back(m.sign);
+  }
+  info_.extra.emplace_back("channel_map", o.channel_map->text());
+}
+
+// Times from a rate: SourceOptions::table_rate_hz, else the file's '# rate_hz:' line.
+void CsvRecordingSource::time_from_rate(const SourceOptions& o, std::size_t header_line) {
+  const std::string& file = table_.file();
+  double rate = 0.0;
+  if (o.table_rate_hz) {
+    rate = *o.table_rate_hz;
+    if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError(file, 0, "rate_hz", "sample rate must be > 0 Hz");
+    info_.time_source = "rate " + fmt_d(rate) + " Hz given";
+    if (info_.rate_hz <= 0) info_.rate_hz = rate;
+  } else if (info_.rate_hz > 0) {
+    rate = info_.rate_hz;
+    info_.time_source = "rate " + fmt_d(rate) + " Hz of the file's '# rate_hz:' line";
+  } else {
+    throw InputError(file, header_line, "t_s",
+                     "no t_s column (time in seconds) in the header and no sample rate (time columns: " +
+                         time_column_names() + "; or give the rate)");
+  }
+  dt_ns_ = 1e9 / rate;
+  TimeAxisOptions to = o.time;
+  if (to.nominal_dt_ns <= 0) to.nominal_dt_ns = static_cast<std::int64_t>(std::llround(dt_ns_));
+  time_ = TimeAxisCheck(file, "t_s", to);
+}
+
 bool CsvRecordingSource::next(Frame& out) {
   if (!table_.next(row_)) {
     time_.finish();
@@ -234,7 +278,7 @@ bool CsvRecordingSource::next(Frame& out) {
   out.saturated = 0;
   const long long max_count = bits_ ? (1LL << *bits_) - 1 : 0;
   for (std::size_t c = 0; c < ch_col_.size(); ++c) {
-    const double v = row_[ch_col_[c]];
+    const double v = sign_.empty() ? row_[ch_col_[c]] : sign_[c] * row_[ch_col_[c]];
     if (!(std::fabs(v) <= max_abs_[c])) not_physical(c, v);
     if (layout_.channels[c].unit == Unit::counts) {
       if (v != std::floor(v))

@@ -68,6 +68,8 @@ class CsvRecordingSource : public Source {
  private:
   void read_metadata(const SourceOptions& o);
   void read_header(const SourceOptions& o);
+  void read_mapped_header(const SourceOptions& o, const std::vector<std::string>& cols, std::size_t header_line);
+  void time_from_rate(const SourceOptions& o, std::size_t header_line);
   [[noreturn]] void not_physical(std::size_t c, double v) const;
   TableReader table_;
   Layout layout_;
@@ -79,6 +81,7 @@ class CsvRecordingSource : public Source {
   double dt_ns_ = 0.0;  // interval when times come from a rate
   std::vector<std::size_t> ch_col_;  // table column of each channel
   std::vector<double> max_abs_;      // unit_info(unit).max_abs of each channel
+  std::vector<double> sign_;         // per channel +-1 under a channel map (empty: none)
   std::vector<double> row_;
   TimeAxisCheck time_;
   std::size_t rows_ = 0;

@@ -1,0 +1,270 @@
+#include "memsnav/io/formats/pyshoe_mat.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+
+#include <matio.h>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/core/units.hpp"
+
+namespace memsnav::io {
+
+namespace {
+
+// matio reports problems through a log function (stderr by default); the reader raises InputError with
+// its own message instead, so the library's log is silenced once.
+void quiet_log(int /*level*/, char* /*message*/) {}
+void init_matio_log() {
+  static std::once_flag once;
+  std::call_once(once, [] { Mat_LogInitFunc("memsnav", quiet_log); });
+}
+
+struct MatFile {
+  mat_t* m = nullptr;
+  explicit MatFile(const std::string& path) {
+    init_matio_log();
+    m = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  }
+  ~MatFile() {
+    if (m) Mat_Close(m);
+  }
+  MatFile(const MatFile&) = delete;
+  MatFile& operator=(const MatFile&) = delete;
+};
+
+struct Var {
+  matvar_t* v = nullptr;
+  explicit Var(matvar_t* p) : v(p) {}
+  ~Var() {
+    if (v) Mat_VarFree(v);
+  }
+  Var(const Var&) = delete;
+  Var& operator=(const Var&) = delete;
+};
+
+std::vector<std::string> variable_names(const std::string& path) {
+  MatFile f(path);
+  std::vector<std::string> names;
+  if (!f.m) return names;
+  while (matvar_t* v = Mat_VarReadNextInfo(f.m)) {
+    if (v->name) names.emplace_back(v->name);
+    Mat_VarFree(v);
+  }
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s.empty() ? "none" : s;
+}
+
+// A real numeric matrix, column-major, as doubles; dims out. nullopt when the variable is absent.
+struct Matrix {
+  std::size_t rows = 0, cols = 0;
+  std::vector<double> data;  // column-major
+  double at(std::size_t r, std::size_t c) const { return data[c * rows + r]; }
+};
+
+std::optional<Matrix> read_matrix(mat_t* m, const std::string& file, const std::string& name,
+                                  const std::vector<std::string>& present) {
+  if (std::find(present.begin(), present.end(), name) == present.end()) return std::nullopt;
+  Var v(Mat_VarRead(m, name.c_str()));
+  if (!v.v || (v.v->data == nullptr && v.v->nbytes > 0))
+    throw InputError(file, 0, name, "variable cannot be read (a truncated or corrupt file?)");
+  if (v.v->rank != 2 || v.v->isComplex)
+    throw InputError(file, 0, name, "expected a real 2-D matrix, rank " + std::to_string(v.v->rank));
+  Matrix out;
+  out.rows = v.v->dims[0];
+  out.cols = v.v->dims[1];
+  const std::size_t n = out.rows * out.cols;
+  out.data.resize(n);
+  if (n > 0 && !v.v->data) throw InputError(file, 0, name, "variable has no data (a truncated file?)");
+  switch (v.v->class_type) {
+    case MAT_C_DOUBLE:
+      std::memcpy(out.data.data(), v.v->data, n * sizeof(double));
+      break;
+    case MAT_C_SINGLE: {
+      const auto* p = static_cast<const float*>(v.v->data);
+      for (std::size_t i = 0; i < n; ++i) out.data[i] = static_cast<double>(p[i]);
+      break;
+    }
+    default:
+      throw InputError(file, 0, name, "expected a double or single matrix (MATLAB class " +
+                                          std::to_string(static_cast<int>(v.v->class_type)) + ")");
+  }
+  return out;
+}
+
+std::string read_text(mat_t* m, const std::string& name, const std::vector<std::string>& present) {
+  if (std::find(present.begin(), present.end(), name) == present.end()) return {};
+  Var v(Mat_VarRead(m, name.c_str()));
+  if (!v.v || v.v->class_type != MAT_C_CHAR || !v.v->data) return {};
+  std::size_t n = 1;
+  for (int i = 0; i < v.v->rank; ++i) n *= v.v->dims[i];
+  std::string s;
+  if (v.v->data_size == 1) {
+    s.assign(static_cast<const char*>(v.v->data), n);
+  } else if (v.v->data_size == 2) {
+    const auto* p = static_cast<const std::uint16_t*>(v.v->data);
+    for (std::size_t i = 0; i < n; ++i) s += p[i] < 128 ? static_cast<char>(p[i]) : '?';
+  }
+  return s;
+}
+
+// A vector stored as 1 x N or N x 1.
+std::vector<double> as_vector(const Matrix& x, const std::string& file, const std::string& name) {
+  if (x.rows != 1 && x.cols != 1)
+    throw InputError(file, 0, name,
+                     "expected a vector, found " + std::to_string(x.rows) + " x " + std::to_string(x.cols));
+  return x.data;
+}
+
+void check_finite(const Matrix& x, const std::string& file, const std::string& name) {
+  for (std::size_t c = 0; c < x.cols; ++c)
+    for (std::size_t r = 0; r < x.rows; ++r)
+      if (!std::isfinite(x.at(r, c)))
+        throw InputError(file, 0, name,
+                         "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + " is not a finite number");
+}
+
+constexpr const char* kTrialErrorNames[] = {"shoe", "ared", "ared_dup", "mbgtd", "vicon"};
+
+}  // namespace
+
+std::string AxisTransform::text() const {
+  std::string s;
+  for (int i = 0; i < 3; ++i) {
+    if (i) s += ", ";
+    if (sign[static_cast<std::size_t>(i)] < 0) s += "-";
+    s += static_cast<char>('x' + axis[static_cast<std::size_t>(i)]);
+  }
+  return s;
+}
+
+std::optional<AxisTransform> frd_from_rest(const Eigen::Vector3d& f) {
+  const double g = units::kStandardGravity;
+  const double n = f.norm();
+  if (!(n >= 0.5 * g && n <= 1.5 * g)) return std::nullopt;
+  Eigen::Index k = 0;
+  f.cwiseAbs().maxCoeff(&k);
+  AxisTransform t;
+  // Cyclic permutations are rotations: the dominant axis becomes z.
+  if (k == 0) t.axis = {1, 2, 0};
+  if (k == 1) t.axis = {2, 0, 1};
+  if (f[k] > 0.0) t.sign = {1.0, -1.0, -1.0};  // axis points up: 180 deg about x
+  return t;
+}
+
+bool looks_like_pyshoe_mat(const std::filesystem::path& path) {
+  const auto names = variable_names(path.string());
+  const auto has = [&](const char* n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+  return has("imu") && has("ts");
+}
+
+PyShoeTrial read_pyshoe_mat(const std::filesystem::path& path, bool with_imu) {
+  PyShoeTrial t;
+  t.file = path.string();
+  const std::string& file = t.file;
+  MatFile f(file);
+  if (!f.m) throw InputError(file, 0, "", "not a MATLAB .mat file (libmatio cannot open it)");
+  const auto present = variable_names(file);
+  const auto need = [&](const std::string& name) {
+    auto m = read_matrix(f.m, file, name, present);
+    if (!m)
+      throw InputError(file, 0, name,
+                       "no variable '" + name + "' (variables: " + joined(present) + "; a truncated file?)");
+    return *m;
+  };
+  const Matrix ts = need("ts");
+  check_finite(ts, file, "ts");
+  t.ts_s = as_vector(ts, file, "ts");
+  const std::size_t n = t.ts_s.size();
+  if (n == 0) throw InputError(file, 0, "ts", "no samples");
+  if (with_imu) {
+    const Matrix imu = need("imu");
+    if (imu.cols != 6)
+      throw InputError(file, 0, "imu", "expected N x 6 (acc x y z, gyro x y z), found " + std::to_string(imu.rows) +
+                                           " x " + std::to_string(imu.cols));
+    if (imu.rows != n)
+      throw InputError(file, 0, "imu", std::to_string(imu.rows) + " rows but ts has " + std::to_string(n) + " samples");
+    check_finite(imu, file, "imu");
+    t.imu.resize(n);
+    for (std::size_t r = 0; r < n; ++r)
+      for (std::size_t c = 0; c < 6; ++c) t.imu[r][c] = imu.at(r, c);
+  }
+  if (auto gt = read_matrix(f.m, file, "gt", present)) {
+    if (gt->cols != 3 || gt->rows != n)
+      throw InputError(file, 0, "gt", "expected " + std::to_string(n) + " x 3, found " + std::to_string(gt->rows) +
+                                          " x " + std::to_string(gt->cols));
+    check_finite(*gt, file, "gt");
+    t.gt_m.resize(n);
+    for (std::size_t r = 0; r < n; ++r) t.gt_m[r] = Eigen::Vector3d(gt->at(r, 0), gt->at(r, 1), gt->at(r, 2));
+  }
+  if (auto e = read_matrix(f.m, file, "trial_error", present)) {
+    const auto v = as_vector(*e, file, "trial_error");
+    for (std::size_t i = 0; i < v.size() && i < std::size(kTrialErrorNames); ++i)
+      t.trial_error_m.emplace_back(kTrialErrorNames[i], v[i]);
+  }
+  t.best_detector = read_text(f.m, "best_detector", present);
+  if (auto b = read_matrix(f.m, file, "best_error", present); b && b->data.size() == 1) t.best_error_m = b->data[0];
+  return t;
+}
+
+PyShoeMatSource::PyShoeMatSource(const std::filesystem::path& path, const SourceOptions& options)
+    : trial_(read_pyshoe_mat(path, true)), time_(trial_.file, "ts", options.time) {
+  const std::string& file = trial_.file;
+  t_ns_.reserve(trial_.ts_s.size());
+  for (std::size_t i = 0; i < trial_.ts_s.size(); ++i) t_ns_.push_back(time_.push_value(trial_.ts_s[i], 1e9, i + 1));
+  time_.finish();
+  // Mean specific force over the first 0.5 s (at least one sample): the trial starts at rest.
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  std::size_t k = 0;
+  for (; k < t_ns_.size() && (k == 0 || t_ns_[k] - t_ns_[0] <= 500'000'000); ++k)
+    f += Eigen::Vector3d(trial_.imu[k][0], trial_.imu[k][1], trial_.imu[k][2]);
+  f /= static_cast<double>(k);
+  const auto frd = frd_from_rest(f);
+  if (!frd) {
+    char b[160];
+    std::snprintf(b, sizeof b, "the first 0.5 s average |f| = %.3g m/s^2, not about g: the trial does not start "
+                               "at rest, so the sensor's axis convention cannot be read", f.norm());
+    throw InputError(file, 0, "imu", b);
+  }
+  frd_ = *frd;
+  for (const char* n : {"acc_x_mps2", "acc_y_mps2", "acc_z_mps2"}) layout_.channels.push_back({n, Unit::mps2});
+  for (const char* n : {"gyro_x_radps", "gyro_y_radps", "gyro_z_radps"}) layout_.channels.push_back({n, Unit::radps});
+  info_.file = file;
+  info_.device = "replay:pyshoe:" + file;
+  info_.time_source = "variable ts";
+  if (t_ns_.size() > 1)
+    info_.rate_hz = 1e9 * static_cast<double>(t_ns_.size() - 1) / static_cast<double>(t_ns_.back() - t_ns_.front());
+  info_.extra.emplace_back("frame", "FRD = (" + frd_.text() + ") of the sensor");
+  for (const auto& [name, v] : trial_.trial_error_m) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    info_.extra.emplace_back("trial_error_" + name + "_m", b);
+  }
+}
+
+bool PyShoeMatSource::next(Frame& out) {
+  if (i_ >= t_ns_.size()) return false;
+  const auto& r = trial_.imu[i_];
+  const Eigen::Vector3d a = frd_.apply(Eigen::Vector3d(r[0], r[1], r[2]));
+  const Eigen::Vector3d w = frd_.apply(Eigen::Vector3d(r[3], r[4], r[5]));
+  out.t_ns = t_ns_[i_];
+  out.saturated = 0;
+  out.value.fill(0.0);
+  for (int k = 0; k < 3; ++k) {
+    out.value[static_cast<std::size_t>(k)] = a[k];
+    out.value[static_cast<std::size_t>(k + 3)] = w[k];
+  }
+  ++i_;
+  stamp(out);
+  return true;
+}
+
+}  // namespace memsnav::io
