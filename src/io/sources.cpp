@@ -12,6 +12,7 @@
 #include "memsnav/io/formats/imu_tk.hpp"
 #include "memsnav/io/formats/legacy.hpp"
 #include "memsnav/io/formats/pyshoe_mat.hpp"
+#include "memsnav/io/formats/rtk.hpp"
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/line_reader.hpp"
@@ -113,6 +114,10 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("xio", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     check_file(rest, "an x-io NGIMU CSV file");
     return open_xio(rest, o);
+  });
+  s.emplace("rtkimu", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    check_file(rest, "an rtk-imu-walk IMU log");
+    return open_rtkimu(rest, o);
   });
   s.emplace("sim", open_sim_source);
 }

@@ -7,6 +7,7 @@
 //   "mpu6050:FILE"       the MPU6050 CSV of sunsided/sensor-fusion (sec, acc_*_g, gyro_*_dps, temp_C)
 //   "pyshoe:FILE.mat"    a PyShoe MATLAB v5 trial (imu, ts; libmatio), body FRD: formats/pyshoe_mat.hpp
 //   "xio:FILE"           the x-io NGIMU CSV ("Time (s),Gyroscope X (deg/s),..."), body FRD: formats/xio.hpp
+//   "rtkimu:FILE"        rtk-imu-walk IMU logs (raw with its .tag -> GPS time, or _sf): formats/rtk.hpp
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
 //                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv

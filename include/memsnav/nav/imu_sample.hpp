@@ -92,8 +92,9 @@ ImuCalibration calibration_from(const legacy::Bias& b);
 legacy::Bias legacy_bias(const ImuCalibration& c);
 
 /// The conversion stage: Frame (with its Layout) -> ImuSample. Channels found by name: acc_{x,y,z}_UNIT,
-/// gyro_{x,y,z}_UNIT, temp_degC / temp_K; per axis counts are preferred, then V, mV, then physical
-/// units (g, mps2 / dps, radps).
+/// gyro_{x,y,z}_UNIT, temp_degC / temp_K, mag_{x,y,z}_UNIT (uT, gauss or T: ImuSample::m_b in tesla,
+/// body FRD like the other triads, set only when all three axes are present); per axis counts are
+/// preferred, then V, mV, then physical units (g, mps2 / dps, radps).
 class ImuConverter {
  public:
   /// `where` names the source in errors. Throws std::invalid_argument for an invalid front end.
@@ -108,6 +109,8 @@ class ImuConverter {
   const ImuCalibration& calibration() const { return cal_; }
   const FrontEnd& front_end() const { return fe_; }
   AxisMask present() const { return present_; }
+  /// True when the layout has a full magnetometer triad (mag_x/y/z in uT, gauss or T).
+  bool has_mag() const { return mag_[0] && mag_[1] && mag_[2]; }
   /// Axes whose channel is analog (counts, V or mV).
   AxisMask analog() const { return analog_; }
   /// Frame channel index of an axis (0 = acc x ... 5 = gyro z), or nullopt.
@@ -126,6 +129,8 @@ class ImuConverter {
   std::array<double, 6> counts_per_unit_{};  // analog axes
   std::optional<std::size_t> temp_;
   Unit temp_unit_ = Unit::degC;
+  std::array<std::optional<std::size_t>, 3> mag_{};
+  std::array<double, 3> mag_T_per_unit_{};
   AxisMask present_ = 0;
   AxisMask analog_ = 0;
   ImuCalibration cal_{};

@@ -103,6 +103,14 @@ ImuConverter::ImuConverter(const Layout& layout, const FrontEnd& fe, std::string
       temp_ = i;
       temp_unit_ = c.unit;
     }
+    // mag_x_<unit>: the first channel of each axis in a magnetic-field unit (uT, gauss, T).
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::string prefix = std::string("mag_") + static_cast<char>('x' + a) + "_";
+      if (!mag_[a] && c.name.rfind(prefix, 0) == 0 && ui.physical && ui.quantity == Quantity::magnetic_field) {
+        mag_[a] = i;
+        mag_T_per_unit_[a] = ui.si_factor;
+      }
+    }
   }
   for (std::size_t a = 0; a < 6; ++a) {
     if (!ch_[a]) continue;
@@ -161,6 +169,10 @@ void ImuConverter::convert(const Frame& f, ImuSample& s) const {
     const UnitInfo ui = unit_info(temp_unit_);
     s.temperature_K = ui.si_factor * f.value[*temp_] + ui.si_offset;
   }
+  s.m_b.reset();
+  if (has_mag())
+    s.m_b = Eigen::Vector3d(f.value[*mag_[0]] * mag_T_per_unit_[0], f.value[*mag_[1]] * mag_T_per_unit_[1],
+                            f.value[*mag_[2]] * mag_T_per_unit_[2]);
   s.dtheta_b.reset();
   s.dv_b.reset();
 }
