@@ -80,7 +80,7 @@ TEST(PyShoeMat, EveryTrialMatchesIndexAndRestsInFrd) {
     }
     EXPECT_EQ(n, std::stoul(row[col("n")])) << file;
     EXPECT_NEAR(static_cast<double>(t1 - t0) * 1e-9, std::stod(row[col("dur_s")]), 0.01) << file;
-    EXPECT_NEAR(src->info().rate_hz, 200.0, 1.0) << file;
+    EXPECT_NEAR(1e9 / static_cast<double>(src->time_axis()->median_dt_ns()), 200.0, 1.0) << file;
     EXPECT_LT(f0.z(), -0.85 * 9.80665) << file;
     EXPECT_LT(std::hypot(f0.x(), f0.y()), 0.5 * 9.80665) << file;
     EXPECT_NEAR(std::stod(info_extra(src->info(), "trial_error_shoe_m")), std::stod(row[col("trial_error_1_shoe")]),

@@ -240,8 +240,7 @@ PyShoeMatSource::PyShoeMatSource(const std::filesystem::path& path, const Source
   info_.file = file;
   info_.device = "replay:pyshoe:" + file;
   info_.time_source = "variable ts";
-  if (t_ns_.size() > 1)
-    info_.rate_hz = 1e9 * static_cast<double>(t_ns_.size() - 1) / static_cast<double>(t_ns_.back() - t_ns_.front());
+  // No nominal rate: the file has none (200 Hz per its publisher); consumers use the times.
   info_.extra.emplace_back("frame", "FRD = (" + frd_.text() + ") of the sensor");
   for (const auto& [name, v] : trial_.trial_error_m) {
     char b[40];
