@@ -12,6 +12,7 @@
 #include "memsnav/io/channel_map.hpp"
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/formats/xio.hpp"
+#include "memsnav/io/reference.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/imu_sample.hpp"
 
@@ -288,4 +289,97 @@ TEST(ChannelMap, UnknownColumnNamesTheOutputAndListsColumns) {
   EXPECT_NE(e.message().find("'ax'"), std::string::npos) << e.message();
   o.channel_map = io::parse_channel_map("acc_x=ax");  // no unit in the name or the map
   EXPECT_EQ(catch_input([&] { (void)io::open_source(p.string(), o); }).field(), "acc_x");
+}
+
+// --- hand-written MATLAB v5 files: wrong variables ---------------------------------------------------
+
+namespace {
+// A minimal uncompressed MATLAB v5 file of double matrices (column-major values), written byte by byte
+// from the format's documented layout so the malformed cases need no MATLAB.
+struct MatVar {
+  std::string name;
+  std::uint32_t rows, cols;
+  std::vector<double> data;  // column-major
+};
+void put32(std::string& s, std::uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+void pad8(std::string& s) {
+  while (s.size() % 8) s.push_back('\0');
+}
+std::filesystem::path write_mat(const std::string& name, const std::vector<MatVar>& vars) {
+  std::string s(116, ' ');
+  s.replace(0, 28, "MATLAB 5.0 MAT-file, memsnav");
+  s.append(8, '\0');
+  s.push_back('\x00');
+  s.push_back('\x01');  // version 0x0100
+  s += "IM";            // little-endian marker
+  for (const auto& v : vars) {
+    std::string body;
+    put32(body, 6);  // miUINT32 array flags
+    put32(body, 8);
+    put32(body, 6);  // mxDOUBLE_CLASS
+    put32(body, 0);
+    put32(body, 5);  // miINT32 dimensions
+    put32(body, 8);
+    put32(body, v.rows);
+    put32(body, v.cols);
+    put32(body, 1);  // miINT8 name
+    put32(body, static_cast<std::uint32_t>(v.name.size()));
+    body += v.name;
+    pad8(body);
+    put32(body, 9);  // miDOUBLE real part
+    put32(body, static_cast<std::uint32_t>(v.data.size() * 8));
+    body.append(reinterpret_cast<const char*>(v.data.data()), v.data.size() * 8);
+    pad8(body);
+    put32(s, 14);  // miMATRIX
+    put32(s, static_cast<std::uint32_t>(body.size()));
+    s += body;
+  }
+  return write_file("mat/" + name, s);
+}
+// n samples at 200 Hz, still, with specific force f (m/s^2, sensor axes) and 6 columns (or `cols`).
+std::vector<MatVar> still_trial(std::size_t n, const Eigen::Vector3d& f, std::uint32_t cols = 6) {
+  MatVar ts{"ts", 1, static_cast<std::uint32_t>(n), {}}, imu{"imu", static_cast<std::uint32_t>(n), cols, {}};
+  for (std::size_t i = 0; i < n; ++i) ts.data.push_back(0.005 * static_cast<double>(i + 1));
+  for (std::uint32_t c = 0; c < cols; ++c)
+    for (std::size_t i = 0; i < n; ++i) imu.data.push_back(c < 3 ? f[c] : 0.01 * c);
+  return {imu, ts};
+}
+}  // namespace
+
+TEST(PyShoeMat, HandWrittenFileReadsAndTurnsToFrd) {
+  const auto p = write_mat("up.mat", still_trial(300, {0.5, -0.2, 9.79}));  // z up
+  auto src = io::open_source(p.string());  // detected: .mat with imu and ts
+  Frame f;
+  ASSERT_TRUE(src->next(f));
+  EXPECT_DOUBLE_EQ(f.value[1], 0.2);
+  EXPECT_DOUBLE_EQ(f.value[2], -9.79);
+  EXPECT_DOUBLE_EQ(f.value[4], -0.04);  // gyro y negated too
+  EXPECT_EQ(f.t_ns, 5'000'000);
+}
+
+TEST(PyShoeMat, WrongVariablesNameTheVariable) {
+  const auto five = write_mat("five.mat", still_trial(50, {0, 0, -9.8}, 5));
+  EXPECT_EQ(catch_input([&] { io::PyShoeMatSource s(five); }).field(), "imu");
+  auto v = still_trial(50, {0, 0, -9.8});
+  v[1].data.pop_back();
+  v[1].cols = 49;  // ts shorter than imu
+  EXPECT_EQ(catch_input([&] { io::PyShoeMatSource s(write_mat("short.mat", v)); }).field(), "imu");
+  v = still_trial(50, {0, 0, -9.8});
+  v[0].data[7] = std::nan("");
+  const InputError nan = catch_input([&] { io::PyShoeMatSource s(write_mat("nan.mat", v)); });
+  EXPECT_EQ(nan.field(), "imu");
+  EXPECT_NE(nan.message().find("row 8"), std::string::npos) << nan.message();
+  v = still_trial(50, {0, 0, -9.8});
+  v[1].name = "time";  // no ts
+  const InputError nots = catch_input([&] { io::PyShoeMatSource s(write_mat("nots.mat", v)); });
+  EXPECT_EQ(nots.field(), "ts");
+  EXPECT_NE(nots.message().find("time"), std::string::npos) << nots.message();  // lists what is there
+  v = still_trial(50, {0, 0, -9.8});
+  v[1].data[10] = v[1].data[9];  // repeated time: the one time-axis check
+  EXPECT_EQ(catch_input([&] { io::PyShoeMatSource s(write_mat("dup.mat", v)); }).field(), "ts");
+  // Not still at the start: the axis convention cannot be read.
+  EXPECT_EQ(catch_input([&] { io::PyShoeMatSource s(write_mat("moving.mat", still_trial(50, {25, 0, 0}))); }).field(),
+            "imu");
+  // No gt: a reference track cannot be made.
+  EXPECT_EQ(catch_input([&] { io::reference_from_pyshoe(five); }).field(), "gt");
 }

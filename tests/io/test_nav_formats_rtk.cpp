@@ -238,3 +238,33 @@ TEST(TimeAxisNudge, DuplicatesNudgedAndCountedBackwardsRefused) {
   EXPECT_EQ(t.duplicates(), 2U);
   EXPECT_THROW(t.push_value(0.0015, 1e9, 6), InputError);
 }
+
+TEST(RtkImuWalk, MalformedRawLinesNameLineAndField) {
+  const std::string ok1 = "-0.017,-0.007,1.011,0.038,-0.160,0.160,3326345\n";
+  const std::string ok2 = "-0.017,-0.007,1.012,0.114,-0.122,0.153,3326351\n";
+  const auto bad = write_file("rtk/bad.csv", "0.160,3326339\n" + ok1 + "-0.017,x,1.012,0.114,-0.122,0.153,3326357\n" + ok2);
+  auto s = io::open_source("rtkimu:" + bad.string());
+  Frame f;
+  ASSERT_TRUE(s->next(f));
+  const auto e = catch_input([&] { s->next(f); });
+  EXPECT_EQ(e.line(), 3U);
+  EXPECT_FALSE(e.field().empty());
+  // A short line that is not the cut last line is an error, not dropped.
+  const auto mid = write_file("rtk/mid.csv", ok1 + "-0.017,-0.007\n" + ok2 + ok2);
+  auto m = io::open_source("rtkimu:" + mid.string());
+  EXPECT_THROW(
+      {
+        while (m->next(f)) {
+        }
+      },
+      InputError);
+  // A cut last line is dropped: two complete rows delivered.
+  const auto cut = write_file("rtk/cut.csv", ok1 + ok2 + "0.012,-0.042,1.009,");
+  auto c = io::open_source("rtkimu:" + cut.string());
+  std::size_t n = 0;
+  while (c->next(f)) ++n;
+  EXPECT_EQ(n, 2U);
+  // Neither 7 nor 11 columns.
+  const auto wide = write_file("rtk/wide.csv", "1,2,3\n1,2,3\n");
+  EXPECT_THROW((void)io::open_source("rtkimu:" + wide.string()), InputError);
+}

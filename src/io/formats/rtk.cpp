@@ -51,12 +51,14 @@ LogScan scan_log(const std::filesystem::path& p) {
     return std::string_view(s.text).substr(b, e - b);
   };
   const std::size_t n_lines = s.ends.size() + (s.ends.empty() || s.ends.back() < s.text.size() ? 1 : 0);
-  if (n_lines >= 2) {
-    s.fields = count_fields(line_text(1));
-    s.skip_first = count_fields(line_text(0)) < s.fields;
-  } else if (n_lines == 1) {
-    s.fields = count_fields(line_text(0));
-  }
+  // Fields of a complete line: the most common count among the first lines (one cut line cannot decide).
+  std::vector<std::size_t> counts;
+  for (std::size_t k = 0; k < std::min<std::size_t>(n_lines, 9); ++k) counts.push_back(count_fields(line_text(k)));
+  std::size_t best = 0;
+  for (const std::size_t c : counts)
+    if (std::count(counts.begin(), counts.end(), c) > std::count(counts.begin(), counts.end(), best)) best = c;
+  s.fields = best;
+  s.skip_first = n_lines >= 2 && counts[0] < s.fields;
   if (!s.ends.empty() && s.ends.back() < s.text.size() && n_lines >= 2 && count_fields(line_text(n_lines - 1)) < s.fields)
     s.cut_last_line = n_lines;
   return s;
