@@ -54,9 +54,6 @@ struct TimeAxisOptions {
   /// nudge_ns step for that sample and the rest of the interval on the next one; no sample is
   /// dropped). A time below the previous raw time is still refused as going backwards.
   enum class Duplicates { refuse, keep, nudge } duplicates = Duplicates::refuse;
-  /// Step given to a duplicated time under Duplicates::nudge, ns (> 0; 1 us: far below any IMU's
-  /// interval, so a nudged time never passes the next real one).
-  std::int64_t nudge_ns = 1000;
   /// The one clock rule (allan, psd, spec-check and every reader): the median and the mean of the
   /// first `probe` intervals are taken (the mean leaving out steps over 1000 x the median); the clock
   /// is bursty when median < mean / 2. A step longer than gap_factor x the reference interval is a
@@ -74,6 +71,9 @@ struct TimeAxisOptions {
   /// Bursty clocks (median interval < half the mean, e.g. buffered reads): steps shorter than
   /// bursty_gap_factor x the mean are delivery jitter, not gaps.
   double bursty_gap_factor = 100.0;
+  /// Step given to a duplicated time under Duplicates::nudge, ns (> 0; 1 us: far below any IMU's
+  /// interval, so a nudged time never passes the next real one).
+  std::int64_t nudge_ns = 1000;
 };
 
 /// A time step recorded as a gap (not an error: the caller's policy splits, pools or refuses).
