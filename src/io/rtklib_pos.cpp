@@ -186,6 +186,11 @@ std::vector<RtkFix> position_fixes(const RtkPosFile& pos, const PositionFixOptio
                                     std::sqrt(s * s * sn * sn + c * c * se * se), e.sd_neu_m[2]);
     f.fix.lever_arm_b = o.lever_arm_b;
     if (e.v_neu_mps) f.v_n_mps = R_n_ned * Eigen::Vector3d((*e.v_neu_mps)[0], (*e.v_neu_mps)[1], -(*e.v_neu_mps)[2]);
+    if (e.sd_v_neu_mps) {
+      const double vn = (*e.sd_v_neu_mps)[0], ve = (*e.sd_v_neu_mps)[1];
+      f.sd_v_n_mps = Eigen::Vector3d(std::sqrt(c * c * vn * vn + s * s * ve * ve),
+                                     std::sqrt(s * s * vn * vn + c * c * ve * ve), (*e.sd_v_neu_mps)[2]);
+    }
     out.push_back(f);
   }
   if (origin_out && frame)

@@ -130,6 +130,9 @@ TEST(RtklibPos, ReadsEveryEpochWithQualityAndVelocity) {
   EXPECT_NEAR(fx[0].fix.p_nb_n.norm(), 0.0, 1e-9);
   EXPECT_NEAR(origin[0], pos.epochs[0].lat_deg, 1e-12);
   EXPECT_NEAR(fx[0].fix.sigma_m.x(), pos.epochs[0].sd_neu_m.x(), 1e-12);
+  ASSERT_TRUE(fx[0].sd_v_n_mps && fx[0].v_n_mps);
+  EXPECT_NEAR(fx[0].sd_v_n_mps->z(), (*pos.epochs[0].sd_v_neu_mps)[2], 1e-12);
+  EXPECT_NEAR(fx[0].v_n_mps->z(), -(*pos.epochs[0].v_neu_mps)[2], 1e-12);  // down = -up
   // A backyard walk: every fix within 100 m of the first.
   for (const auto& f : fx) EXPECT_LT(f.fix.p_nb_n.norm(), 100.0);
   EXPECT_EQ(io::position_fixes(pos).size(), epochs);  // fix and float

@@ -67,6 +67,9 @@ struct RtkFix {
   nav::PositionFix fix;  ///< t_ns GPST as above; p_nb_n in m; sigma_m = (sdn, sde, sdu) turned like p
   int q = 0;
   std::optional<Eigen::Vector3d> v_n_mps;  ///< velocity in the same frame (down = -vu), m/s
+  /// 1-sigma per axis of v_n_mps (sdvn, sdve, sdvu turned like sigma_m), m/s; with v_n_mps they fill
+  /// PositionFix's velocity fields where a navigator takes them.
+  std::optional<Eigen::Vector3d> sd_v_n_mps;
 };
 
 /// Fixes of the epochs with Q <= max_q. origin_out (optional) receives the origin used (lat deg, lon deg,
