@@ -23,6 +23,7 @@ struct Args {
   std::size_t runs = 100;
   std::uint64_t seed = 1;
   std::string method;
+  bool still_events = false;
   std::string profile = "testbed-2007";
   std::string initial_profile = "testbed-2007-initial";
   bool json = false;
@@ -44,6 +45,7 @@ void run(const Args& a) {
   q.runs = a.runs;
   q.seed = a.seed;
   q.method = a.method;
+  q.still_events = a.still_events;
   q.profile = a.profile;
   q.initial_profile = a.initial_profile;
   q.errors = a.errors;
@@ -93,6 +95,9 @@ const memsnav::cli::Registrar reg{"experiment", [](CLI::App& root) {
                 "Processing: legacy (default; threshold as the report ran each test), legacy-threshold,\n"
                 "legacy-nothreshold, whole-bias, recal-50, or any navigator (modern = planar); all: " + names +
                     " (see docs/experiments.md)");
+  c->add_flag("--still-events", a->still_events,
+              "Navigator methods: signal the simulated stops as still events (an operator's button) instead of\n"
+              "leaving them to the navigator's own detection");
   c->add_option("--profile", a->profile, "Test-bed profile of the final configuration (default testbed-2007)");
   c->add_option("--initial-profile", a->initial_profile,
                 "Test-bed profile of the initial test without the 1 Hz capacitors (default testbed-2007-initial)");

@@ -25,7 +25,13 @@ experiment::Options options_of(const ExperimentRequest& q) {
     opt.method = ex::parse_method(q.method);
     if (!opt.method)
       throw RequestError("method", "unknown method '" + q.method + "' (methods: " + joined(ex::method_names()) + ")");
+    // The filters and step-and-heading are shown beside the report's legacy method on the same
+    // simulated recordings (the planar strapdown keeps its own output, compared separately).
+    if (opt.method->variant == ex::Variant::navigator && opt.method->navigator != "legacy" &&
+        opt.method->navigator != "planar")
+      opt.beside = ex::method(ex::Variant::legacy);
   }
+  opt.still_events = q.still_events;
   if (q.errors == "report") opt.switches = sim::ErrorSwitches::report_2007();
   else if (q.errors == "all") opt.switches = sim::ErrorSwitches::all_on();
   else if (q.errors == "none") opt.switches = sim::ErrorSwitches::none();

@@ -21,6 +21,7 @@ struct ExperimentRequest {
   std::size_t runs = 100;                           ///< simulated units per case, >= 1
   std::uint64_t seed = 1;                           ///< run r uses derive_seed(seed, r)
   std::string method;                               ///< experiment::method_names(); empty = each experiment's default
+  bool still_events = false;                        ///< navigator methods: stops signalled as still events
   std::string profile = "testbed-2007";             ///< test bed of the final configuration
   std::string initial_profile = "testbed-2007-initial";  ///< test bed of the initial test (stationary)
   std::string errors = "report";                    ///< simulator error set: report, all, none

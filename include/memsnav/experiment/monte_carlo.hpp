@@ -145,6 +145,13 @@ struct Options {
   sim::ErrorParams params{};
   std::size_t trace_runs = 5;          ///< runs whose time series are kept (figures)
   bool envelopes = true;               ///< keep per-step errors of every run for the envelopes
+  /// Navigator methods: signal the trajectory's still periods as still_start/still_end events (an
+  /// operator's button at each stop) instead of leaving the stops to the navigator's own detection.
+  bool still_events = false;
+  /// A second method processed on the same simulated recordings (stationary, rotary, planar-2d): its
+  /// cases are added as "<case> [<name>]" and its 95 % figures as "<name>_..." summary keys beside the
+  /// main method's (which then gain their 95 % keys too). nullopt: the main method only.
+  std::optional<Method> beside;
   /// Progress (done, total) for stderr; may be empty.
   std::function<void(std::size_t, std::size_t)> progress;
 };

@@ -2,6 +2,7 @@
 
 #include "memsnav/core/units.hpp"
 #include "memsnav/nav/legacy_navigator.hpp"
+#include "memsnav/nav/planar_ekf.hpp"
 #include "memsnav/nav/planar_navigator.hpp"
 
 namespace memsnav::nav {
@@ -14,6 +15,8 @@ const std::vector<NavigatorInfo>& navigators() {
                  "body axes, displacement turned by the integrated heading; bit-identical to memsnav process"},
       {"planar", "planar strapdown: trapezoidal heading, acceleration rotated into n every sample, trapezoidal "
                  "velocity and position; velocity held at zero in still periods"},
+      {"planar-ekf", "planar error-state Kalman filter (position, velocity, heading, 2 accelerometer biases, gyro "
+                     "bias) with zero-velocity and zero-angular-rate updates and bias re-estimation at every stop"},
   };
   return v;
 }
@@ -33,6 +36,7 @@ std::string navigator_list() {
 std::unique_ptr<Navigator> make_navigator(std::string_view name, const NavConfig& config) {
   if (name == "legacy") return std::make_unique<LegacyNavigator>(config);
   if (name == "planar") return std::make_unique<PlanarNavigator>(config);
+  if (name == "planar-ekf") return std::make_unique<PlanarEkfNavigator>(config);
   return nullptr;
 }
 

@@ -10,6 +10,7 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/theory/error_growth.hpp"
 
 namespace memsnav::experiment {
 namespace {
@@ -24,8 +25,9 @@ double mean_counts(const std::vector<double>& v, std::size_t b, std::size_t e) {
 // the calibration `bias`. block_bias (recal-50): the pipeline's bias is fixed, so a block's different
 // bias is applied by shifting that block's counts.
 Track run_navigator(const Recording& rec, const std::string& name, const legacy::Params& p, const legacy::Bias& bias,
-                    std::size_t d0, const std::vector<legacy::Bias>* block_bias, std::size_t block) {
-  nav::NavConfig cfg;
+                    std::size_t d0, const std::vector<legacy::Bias>* block_bias, std::size_t block,
+                    const NavigatorAids& aids = {}) {
+  nav::NavConfig cfg = aids.config ? *aids.config : nav::NavConfig{};
   cfg.front_end = nav::front_end(p);
   cfg.threshold_mps2 = p.threshold_mps2;
   const std::unique_ptr<nav::Navigator> navigator = nav::make_navigator(name, cfg);
@@ -48,7 +50,14 @@ Track run_navigator(const Recording& rec, const std::string& name, const legacy:
   const double vpc = p.volts_per_count();
   Frame f;
   nav::ImuSample s;
+  const bool events = aids.still_events && rec.still.size() == rec.size();
+  bool still = false;
   for (std::size_t i = 0; i < n; ++i) {
+    if (events && (rec.still[d0 + i] != 0) != still) {
+      still = !still;
+      if (still) navigator->still_start(rec.t_ns[d0 + i]);
+      else navigator->still_end(rec.t_ns[d0 + i]);
+    }
     double ax = rec.acc_x_counts[d0 + i], ay = rec.acc_y_counts[d0 + i], g = rec.gyro_counts[d0 + i];
     if (block_bias) {
       const legacy::Bias& bb = (*block_bias)[i / block];
@@ -77,8 +86,54 @@ Track run_legacy(const Recording& rec, const legacy::Params& p, const legacy::Bi
 
 }  // namespace
 
+nav::NavConfig twin_nav_config(const sensor::TestBedConfig& tb, const sim::ErrorSwitches& sw,
+                               const sim::ErrorParams& par) {
+  nav::NavConfig c;
+  c.front_end = nav::front_end(tb);
+  const double dt = tb.sample_interval_s;
+  c.rate_hz = 1.0 / dt;
+  const ModelNoise mn = model_noise(tb, sw, par);
+  // AR(1) components: a short correlation is white of density^2 = sigma^2 dt (1 + rho) / (1 - rho) (the
+  // velocity random walk it produces); a long one (Gauss-Markov bias) a bias random walk 2 sigma^2 / tau.
+  const auto densities = [dt](const std::vector<theory::NoiseComponent>& cs, double& white2, double& walk2) {
+    white2 = walk2 = 0.0;
+    for (const auto& k : cs) {
+      if (k.rho < 0.9) {
+        white2 += k.sigma_si * k.sigma_si * dt * (1.0 + k.rho) / (1.0 - k.rho);
+      } else {
+        const double tau = -dt / std::log(k.rho);
+        walk2 += 2.0 * k.sigma_si * k.sigma_si / tau;
+      }
+    }
+  };
+  double aw = 0.0, ar = 0.0, gw = 0.0, gr = 0.0;
+  densities(mn.accel_all, aw, ar);
+  densities(mn.gyro_all, gw, gr);
+  const double acc_sens = tb.accelerometer.sensitivity_V_per_si.nominal();
+  const double gyr_sens = tb.gyroscope.sensitivity_V_per_si.nominal();
+  if (sw.random_walk) {
+    ar += std::pow(par.accel_random_walk_V_per_sqrt_s / acc_sens, 2);
+    gr += std::pow(par.gyro_random_walk_V_per_sqrt_s / gyr_sens, 2);
+  }
+  // One ADC count: the floor of any noise figure the filter can trust (quantisation is not always
+  // dithered, and then its error is a slowly varying offset rather than white).
+  const double acc_lsb = tb.adc.volts_per_count() / acc_sens, gyr_lsb = tb.adc.volts_per_count() / gyr_sens;
+  c.noise.accelerometer_noise_density = std::sqrt(std::max(aw, acc_lsb * acc_lsb / 12.0 * dt));
+  c.noise.gyroscope_noise_density = std::sqrt(std::max(gw, gyr_lsb * gyr_lsb / 12.0 * dt));
+  c.noise.accelerometer_random_walk = std::sqrt(std::max(ar, 1e-12));
+  c.noise.gyroscope_random_walk = std::sqrt(std::max(gr, 1e-16));
+  c.aiding.zupt_sigma_mps = 0.002;
+  c.aiding.zaru_sigma_radps = gyr_lsb;
+  c.detector.kind = "shoe";
+  c.detector.window = 3;
+  c.detector.sigma_a_mps2 = acc_lsb;
+  c.detector.sigma_w_radps = gyr_lsb;
+  c.detector.threshold = 2.0;
+  return c;
+}
+
 Track process(const Recording& rec, const Method& method, const legacy::Params& params_in, std::size_t M,
-              double threshold_mps2) {
+              double threshold_mps2, const NavigatorAids& aids) {
   if (M == 0) throw std::invalid_argument("process: calibration points must be > 0");
   if (rec.acc_x_counts.size() != rec.size() || rec.acc_y_counts.size() != rec.size() ||
       rec.gyro_counts.size() != rec.size())
@@ -123,7 +178,7 @@ Track process(const Recording& rec, const Method& method, const legacy::Params& 
     }
     case Variant::navigator:
       p.threshold_mps2 = 0.0;
-      return run_navigator(rec, method.navigator, p, bias, d0, nullptr, 0);
+      return run_navigator(rec, method.navigator, p, bias, d0, nullptr, 0, aids);
   }
   throw std::invalid_argument("process: unknown method");
 }

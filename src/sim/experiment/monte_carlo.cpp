@@ -220,6 +220,7 @@ Sim simulate(const sensor::TestBedConfig& tb, const std::shared_ptr<const Trajec
   out.rec.acc_x_counts.resize(got);
   out.rec.acc_y_counts.resize(got);
   out.rec.gyro_counts.resize(got);
+  out.rec.still.resize(got);
   out.tx.resize(got);
   out.ty.resize(got);
   out.th_deg.resize(got);
@@ -229,6 +230,7 @@ Sim simulate(const sensor::TestBedConfig& tb, const std::shared_ptr<const Trajec
     out.rec.acc_x_counts[i] = fr[i].value[0];
     out.rec.acc_y_counts[i] = fr[i].value[1];
     out.rec.gyro_counts[i] = fr[i].value[2];
+    out.rec.still[i] = truth[i].still ? 1 : 0;
     out.tx[i] = truth[i].p_nb_n.x();
     out.ty[i] = truth[i].p_nb_n.y();
     out.th_deg[i] = units::rad_to_deg(truth[i].heading_rad);
@@ -399,6 +401,22 @@ void progress(const Options& opt, std::size_t done, std::size_t total) {
   if (opt.progress) opt.progress(done, total);
 }
 
+// Navigator methods get the twin's configuration (nav_config) and, when asked, the still events.
+NavigatorAids aids_of(const Options& opt, const nav::NavConfig& nc) { return NavigatorAids{&nc, opt.still_events}; }
+
+// The beside method's case for main case `main`: same name with the method in brackets.
+CaseAcc beside_case(const Options& opt, const CaseAcc& main) {
+  CaseAcc b;
+  b.c = main.c;
+  b.c.name += " [" + opt.beside->name + "]";
+  b.c.method = opt.beside->name;
+  b.c.metrics.clear();
+  b.dt = main.dt;
+  b.tb = main.tb;
+  b.want_theory = false;
+  return b;
+}
+
 // Frames a trajectory must cover: generous for timing gaps.
 double duration_for(std::size_t frames, const sensor::TestBedConfig& tb) {
   const double worst = std::isfinite(tb.sample_interval_max_s) ? tb.sample_interval_max_s : 2 * tb.sample_interval_s;
@@ -482,6 +500,10 @@ Result stationary(const Options& opt) {
   std::size_t kept0 = 0, kept1 = 0;
   const legacy::Params pf = legacy::params_from_testbed(opt.testbed);
   const legacy::Params pi = legacy::params_from_testbed(opt.testbed_initial);
+  const nav::NavConfig nf = twin_nav_config(opt.testbed, opt.switches, opt.params);
+  const nav::NavConfig ni = twin_nav_config(opt.testbed_initial, opt.switches, opt.params);
+  std::vector<CaseAcc> bes;
+  if (opt.beside) bes.push_back(beside_case(opt, accs[0]));
   for (std::size_t r = 0; r < opt.runs; ++r) {
     const std::uint64_t seed = sim::derive_seed(opt.seed, r);
     const Sim sf = simulate(opt.testbed, traj, opt, opt.switches, seed, frames);
@@ -489,12 +511,18 @@ Result stationary(const Options& opt) {
     for (std::size_t i = 0; i < defs.size(); ++i) {
       const Sim& s = defs[i].tb == &opt.testbed ? sf : si;
       const legacy::Params& p = defs[i].tb == &opt.testbed ? pf : pi;
-      const Track tr = process(s.rec, m, p, M, case_threshold(m, defs[i].threshold));
-      const Final f = final_of(s, tr, 2 * M);
-      accs[i].add("x_final_m", "X final", "m", f.ex);
-      accs[i].add("y_final_m", "Y final", "m", f.ey);
-      accs[i].add("heading_final_deg", "Gyro final", "deg", f.eh);
-      accs[i].add("radial_m", "|P| final", "m", std::hypot(f.ex, f.ey));
+      const NavigatorAids aids = aids_of(opt, defs[i].tb == &opt.testbed ? nf : ni);
+      const auto add = [&](CaseAcc& ca, const Method& mm) {
+        const Track tr = process(s.rec, mm, p, M, case_threshold(mm, defs[i].threshold), aids);
+        const Final f = final_of(s, tr, 2 * M);
+        ca.add("x_final_m", "X final", "m", f.ex);
+        ca.add("y_final_m", "Y final", "m", f.ey);
+        ca.add("heading_final_deg", "Gyro final", "deg", f.eh);
+        ca.add("radial_m", "|P| final", "m", std::hypot(f.ex, f.ey));
+        return tr;
+      };
+      const Track tr = add(accs[i], m);
+      if (i == 0 && opt.beside) add(bes[0], *opt.beside);
       record_steps(accs[i], s, tr, 2 * M, opt.envelopes);
       if (i == 0) keep_trace(res, opt, r, defs[i].name, s, tr, 2 * M, kept0);
       if (i == 1) keep_trace(res, opt, r, defs[i].name, s, tr, 2 * M, kept1);
@@ -518,6 +546,19 @@ Result stationary(const Options& opt) {
       {"initial_mean_abs_y_m", S(2, "y_final_m")},
       {"initial_mean_abs_heading_deg", S(2, "heading_final_deg")},
   };
+  if (opt.beside) {
+    finish_cases(res, bes, opt);
+    const std::string b = opt.beside->name + "_";
+    for (std::size_t c : {std::size_t{0}, std::size_t{3}}) {
+      const std::string pre = c == 0 ? "" : b;
+      res.summary.push_back({pre + "p95_radial_m", stat_of(res, c, "radial_m", &Stat::p95_abs)});
+      res.summary.push_back({pre + "p95_abs_heading_deg", stat_of(res, c, "heading_final_deg", &Stat::p95_abs)});
+      if (c == 3) {
+        res.summary.push_back({b + "mean_abs_x_m", S(3, "x_final_m")});
+        res.summary.push_back({b + "mean_abs_y_m", S(3, "y_final_m")});
+      }
+    }
+  }
   add_theory_rows(res, opt.testbed, opt, P, opt.testbed.name);
   add_theory_rows(res, opt.testbed_initial, opt, P, opt.testbed_initial.name);
   return res;
@@ -544,16 +585,24 @@ Result rotary(const Options& opt) {
   accs[0].dt = opt.testbed.sample_interval_s;
   accs[0].tb = &opt.testbed;
   const legacy::Params p = legacy::params_from_testbed(opt.testbed);
+  const nav::NavConfig nc = twin_nav_config(opt.testbed, opt.switches, opt.params);
+  std::vector<CaseAcc> bes;
+  if (opt.beside) bes.push_back(beside_case(opt, accs[0]));
   std::size_t kept = 0;
   for (std::size_t r = 0; r < opt.runs; ++r) {
     const Sim s = simulate(opt.testbed, traj[r % 2], opt, opt.switches, sim::derive_seed(opt.seed, r), frames);
-    const Track tr = process(s.rec, m, p, M, case_threshold(m, true));
-    const Final f = final_of(s, tr, 2 * M);
     const double expected = r % 2 == 0 ? -90.0 : 90.0;
-    accs[0].add("expected_deg", "Expected", "deg", expected);
-    accs[0].add("final_deg", "Actual final", "deg", f.h);
-    accs[0].add("error_deg", "Error", "deg", f.h - expected);
-    accs[0].add("pct_error", "Error", "%", 100.0 * std::abs(f.h - expected) / 90.0);
+    const auto add = [&](CaseAcc& ca, const Method& mm) {
+      const Track t = process(s.rec, mm, p, M, case_threshold(mm, true), aids_of(opt, nc));
+      const Final f = final_of(s, t, 2 * M);
+      ca.add("expected_deg", "Expected", "deg", expected);
+      ca.add("final_deg", "Actual final", "deg", f.h);
+      ca.add("error_deg", "Error", "deg", f.h - expected);
+      ca.add("pct_error", "Error", "%", 100.0 * std::abs(f.h - expected) / 90.0);
+      return t;
+    };
+    const Track tr = add(accs[0], m);
+    if (opt.beside) add(bes[0], *opt.beside);
     record_steps(accs[0], s, tr, 2 * M, opt.envelopes);
     keep_trace(res, opt, r, accs[0].c.name, s, tr, 2 * M, kept);
     progress(opt, r + 1, opt.runs);
@@ -581,6 +630,14 @@ Result rotary(const Options& opt) {
       {"p95_pct_error", stat_of(res, 0, "pct_error", &Stat::p95_abs)},
       {"std_error_deg", stat_of(res, 0, "error_deg", &Stat::std)},
   };
+  if (opt.beside) {
+    finish_cases(res, bes, opt);
+    const std::string b = opt.beside->name + "_";
+    res.summary.push_back({"p95_abs_error_deg", stat_of(res, 0, "error_deg", &Stat::p95_abs)});
+    res.summary.push_back({b + "p95_abs_error_deg", stat_of(res, 1, "error_deg", &Stat::p95_abs)});
+    res.summary.push_back({b + "mean_abs_error_deg", stat_of(res, 1, "error_deg", &Stat::mean_abs)});
+    res.summary.push_back({b + "max_pct_error", stat_of(res, 1, "pct_error", &Stat::max_abs)});
+  }
   const auto& g = opt.testbed.gyroscope.sensitivity_V_per_si;
   if (g.has_min() && g.has_max() && g.nominal() != 0.0)
     res.theory.push_back({"scale-factor spread x 90 deg", "(max - min) / 6 / typ * 90",
@@ -601,6 +658,7 @@ Result track_1d(const Options& opt) {
   const std::vector<Def> defs{{"+X", sim::CartAxis::plus_x, 0, 1.0}, {"-X", sim::CartAxis::minus_x, 0, -1.0},
                               {"+Y", sim::CartAxis::plus_y, 1, 1.0}, {"-Y", sim::CartAxis::minus_y, 1, -1.0}};
   const legacy::Params p = legacy::params_from_testbed(opt.testbed);
+  const nav::NavConfig nc = twin_nav_config(opt.testbed, opt.switches, opt.params);
   std::vector<CaseAcc> accs(defs.size());
   for (std::size_t i = 0; i < defs.size(); ++i) {
     std::size_t kept = 0;
@@ -618,7 +676,7 @@ Result track_1d(const Options& opt) {
     const std::shared_ptr<const Trajectory> traj = sim::make_cart(cp);
     for (std::size_t r = 0; r < opt.runs; ++r) {
       const Sim s = simulate(opt.testbed, traj, opt, opt.switches, sim::derive_seed(opt.seed, r + 1000003 * i), frames);
-      const Track tr = process(s.rec, m, p, M, case_threshold(m, true));
+      const Track tr = process(s.rec, m, p, M, case_threshold(m, true), aids_of(opt, nc));
       const Final f = final_of(s, tr, 2 * M);
       const double along_est = defs[i].along == 0 ? f.x : f.y, along_true = defs[i].along == 0 ? f.dx : f.dy;
       const double cross_est = defs[i].along == 0 ? f.y : f.x;
@@ -676,22 +734,30 @@ Result planar_2d(const Options& opt) {
     defs.push_back({"square", 230, sim::make_square(sq)});
   }
   std::vector<CaseAcc> accs(defs.size());
+  const nav::NavConfig nc = twin_nav_config(opt.testbed, opt.switches, opt.params);
+  std::vector<CaseAcc> bes;
   for (std::size_t i = 0; i < defs.size(); ++i) {
     accs[i].c = Case{defs[i].name, m.name, opt.testbed.name, "Table 8", {}};
     accs[i].dt = opt.testbed.sample_interval_s;
     accs[i].tb = &opt.testbed;
     accs[i].want_theory = false;
+    if (opt.beside && i == 1) bes.push_back(beside_case(opt, accs[i]));
     std::size_t kept = 0;
     for (std::size_t r = 0; r < opt.runs; ++r) {
       const Sim s = simulate(opt.testbed, defs[i].traj, opt, opt.switches,
                              sim::derive_seed(opt.seed, r + 1000003 * i), 2 * M + defs[i].points);
-      const Track tr = process(s.rec, m, p, M, case_threshold(m, true));
-      const Final f = final_of(s, tr, 2 * M);
-      accs[i].add("expected_x_m", "Expected X", "m", f.dx);
-      accs[i].add("actual_x_m", "Actual X", "m", f.x);
-      accs[i].add("expected_y_m", "Expected Y", "m", f.dy);
-      accs[i].add("actual_y_m", "Actual Y", "m", f.y);
-      accs[i].add("final_error_m", "|error|", "m", std::hypot(f.ex, f.ey));
+      const auto add = [&](CaseAcc& ca, const Method& mm) {
+        const Track t = process(s.rec, mm, p, M, case_threshold(mm, true), aids_of(opt, nc));
+        const Final f = final_of(s, t, 2 * M);
+        ca.add("expected_x_m", "Expected X", "m", f.dx);
+        ca.add("actual_x_m", "Actual X", "m", f.x);
+        ca.add("expected_y_m", "Expected Y", "m", f.dy);
+        ca.add("actual_y_m", "Actual Y", "m", f.y);
+        ca.add("final_error_m", "|error|", "m", std::hypot(f.ex, f.ey));
+        return t;
+      };
+      const Track tr = add(accs[i], m);
+      if (opt.beside && i == 1) add(bes[0], *opt.beside);
       record_steps(accs[i], s, tr, 2 * M, opt.envelopes);
       keep_trace(res, opt, r, defs[i].name, s, tr, 2 * M, kept);
       progress(opt, i * opt.runs + r + 1, defs.size() * opt.runs);
@@ -705,6 +771,12 @@ Result planar_2d(const Options& opt) {
       {"p95_final_error_m", stat_of(res, 1, "final_error_m", &Stat::p95_abs)},
       {"simultaneous_mean_final_error_m", stat_of(res, 0, "final_error_m", &Stat::mean)},
   };
+  if (opt.beside) {
+    finish_cases(res, bes, opt);
+    const std::string b = opt.beside->name + "_";
+    res.summary.push_back({b + "mean_final_error_m", stat_of(res, 2, "final_error_m", &Stat::mean)});
+    res.summary.push_back({b + "p95_final_error_m", stat_of(res, 2, "final_error_m", &Stat::p95_abs)});
+  }
   return res;
 }
 
@@ -732,6 +804,7 @@ Result bias_analysis(const Options& opt) {
   sim::ErrorSwitches ideal = opt.switches;
   ideal.timing_jitter = false;
   ideal.timing_gaps = false;
+  const nav::NavConfig nc = twin_nav_config(opt.testbed, opt.switches, opt.params);
   std::vector<double> bias_diff_mV, block_dev_mV, gyro_bias_diff_mV;
   std::size_t kept = 0;
   const double vpc = p.volts_per_count();
@@ -741,7 +814,7 @@ Result bias_analysis(const Options& opt) {
     const Sim si = simulate(opt.testbed, traj, opt, ideal, seed, frames);
     for (std::size_t i = 0; i < defs.size(); ++i) {
       const Sim& use = defs[i].ideal_timing ? si : s;
-      const Track tr = process(use.rec, defs[i].m, p, M, 0.0);
+      const Track tr = process(use.rec, defs[i].m, p, M, 0.0, aids_of(opt, nc));
       const Final f = final_of(use, tr, 2 * M);
       accs[i].add("x_final_m", "X final", "m", f.ex);
       accs[i].add("y_final_m", "Y final", "m", f.ey);
