@@ -102,15 +102,21 @@ bool symmetric_positive_definite(const ErrorCov& P);
 
 namespace memsnav::nav {
 
-/// The planar ESKF behind the Navigator seam. Input: each axis is despiked by the median of three
-/// consecutive samples (one sample of delay: state() is that of the previous sample). Stillness: between still_start and still_end, after
+/// The planar ESKF behind the Navigator seam. Input: each axis is despiked (a sample that stands out of
+/// the median of itself and its two neighbours by more than twice the detector's noise sigma is
+/// replaced by that median; one sample of delay: state() is that of the previous sample). Stillness: between still_start and still_end, after
 /// recalibrate() until the detector sees motion, or when the zero-velocity detector (NavConfig::detector
-/// on the planar axes) says still AND the filter's own speed is below max(speed_gate_mps, 3 sigma):
-/// the detector alone cannot tell a stop from cruising at constant velocity (the report's 5.2.6
-/// problem), the velocity estimate can. Caller-signalled periods end at still_end only.
+/// on the planar axes) says still AND the window mean of |f - b_a|^2 is below threshold * sigma_a^2
+/// (a level unit at rest feels no horizontal force; the 2-axis statistic cannot see a constant one)
+/// AND the filter's own speed is below max(kSpeedGate_mps, 3 sigma): the accelerometers alone cannot
+/// tell a stop from cruising at constant velocity (the report's 5.2.6 problem), the velocity estimate
+/// can. Once the caller has sent a still_start it owns the stillness: periods end at still_end only
+/// and the detector no longer starts any.
 class PlanarEkfNavigator final : public Navigator {
  public:
-  explicit PlanarEkfNavigator(const NavConfig& config);
+  /// sigma: initial uncertainties at reset() (defaults: the calibration in force removed the biases
+  /// to within a few mg and 0.3 deg/s).
+  explicit PlanarEkfNavigator(const NavConfig& config, const planar::InitialSigma& sigma = {});
   std::string_view name() const override { return "planar-ekf"; }
   AxisMask required_axes() const override { return kPlanarAxes; }
   void reset(const NavInit& init) override;
@@ -137,9 +143,12 @@ class PlanarEkfNavigator final : public Navigator {
   void process(const ImuSample& s);
 
   NavConfig cfg_;
+  planar::InitialSigma sigma0_;
   planar::State x_;
   std::optional<ZeroVelocityDetector> det_;
   std::deque<ImuSample> raw_;  // the last samples, for the median-of-three despiking
+  std::deque<double> f_win_;   // |f - b_a|^2 over the detector window, (m/s^2)^2
+  bool caller_signals_ = false;  // a still_start was received: the caller owns the stillness
   std::optional<std::int64_t> pending_start_ns_, pending_end_ns_;
   bool still_ = false;
   bool signalled_ = false;   // inside a caller-signalled period (ends at still_end only)

@@ -149,14 +149,19 @@ bool symmetric_positive_definite(const ErrorCov& P) {
 
 namespace memsnav::nav {
 
-PlanarEkfNavigator::PlanarEkfNavigator(const NavConfig& config) : cfg_(config) { reset(NavInit{}); }
+PlanarEkfNavigator::PlanarEkfNavigator(const NavConfig& config, const planar::InitialSigma& sigma)
+    : cfg_(config), sigma0_(sigma) {
+  reset(NavInit{});
+}
 
 void PlanarEkfNavigator::reset(const NavInit& init) {
-  x_ = planar::initial_state(init, planar::InitialSigma{});
+  x_ = planar::initial_state(init, sigma0_);
   det_.reset();
   still_ = signalled_ = button_ = false;
   samples_ = updates_ = still_periods_ = 0;
   raw_.clear();
+  f_win_.clear();
+  caller_signals_ = false;
   pending_start_ns_.reset();
   pending_end_ns_.reset();
   f_prev_.setZero();
@@ -172,6 +177,7 @@ void PlanarEkfNavigator::begin_still(bool signalled) {
 void PlanarEkfNavigator::end_still() { still_ = signalled_ = button_ = false; }
 
 void PlanarEkfNavigator::still_start(std::int64_t t_ns) {
+  caller_signals_ = true;
   pending_start_ns_ = t_ns;
   pending_end_ns_.reset();
 }
@@ -209,12 +215,19 @@ void PlanarEkfNavigator::push(const ImuSample& s) {
     return;
   }
   if (raw_.size() < 3) return;
-  // Despiking: the median of three consecutive samples per axis, for the middle one (one sample of
-  // delay). Behind the report's 1 Hz capacitors at 6 Hz a real signal cannot jump for one sample and
-  // come back, a spike (report Figure 41, up to 0.4 m/s^2) does; a monotone signal passes unchanged.
+  // Despiking, for the middle of three consecutive samples (one sample of delay): replaced by the
+  // median of the three when it stands out of it by more than twice the detector's noise sigma.
+  // Behind the report's 1 Hz capacitors at 6 Hz a real signal cannot jump for one sample and come
+  // back, a spike (report Figure 41, 0.15-0.4 m/s^2) does; a smooth peak stands out by far less.
   ImuSample m = raw_[1];
-  for (int a = 0; a < 2; ++a) m.f_ib_b[a] = median3(raw_[0].f_ib_b[a], raw_[1].f_ib_b[a], raw_[2].f_ib_b[a]);
-  m.w_ib_b.z() = median3(raw_[0].w_ib_b.z(), raw_[1].w_ib_b.z(), raw_[2].w_ib_b.z());
+  const auto despike = [](double a, double b, double c, double limit) {
+    const double md = median3(a, b, c);
+    return std::abs(b - md) > limit ? md : b;
+  };
+  const double sa = cfg_.detector.sigma_a_mps2 > 0.0 ? cfg_.detector.sigma_a_mps2 : (det_ ? det_->sigma_a_mps2() : 0.0);
+  const double sw = cfg_.detector.sigma_w_radps > 0.0 ? cfg_.detector.sigma_w_radps : (det_ ? det_->sigma_w_radps() : 0.0);
+  for (int a = 0; a < 2; ++a) m.f_ib_b[a] = despike(raw_[0].f_ib_b[a], raw_[1].f_ib_b[a], raw_[2].f_ib_b[a], 2.0 * sa);
+  m.w_ib_b.z() = despike(raw_[0].w_ib_b.z(), raw_[1].w_ib_b.z(), raw_[2].w_ib_b.z(), 2.0 * sw);
   raw_.pop_front();
   process(m);
 }
@@ -223,8 +236,7 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
   // Caller events take effect at the first processed sample at or after their time.
   if (pending_start_ns_ && s.t_ns >= *pending_start_ns_) {
     pending_start_ns_.reset();
-    begin_still(true);
-    x_.v_nb_n.setZero();  // as the planar navigator: the velocity is known to be zero from here
+    begin_still(true);  // the zero-velocity updates take the velocity to zero (and correct the rest)
   }
   if (pending_end_ns_ && s.t_ns >= *pending_end_ns_) {
     pending_end_ns_.reset();
@@ -243,10 +255,19 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
     c.f_ib_b.head<2>() -= x_.b_a;
     c.w_ib_b.z() -= x_.b_g;
     const ZvDecision d = det_->push(c);
+    // A level unit at rest senses no horizontal specific force once the biases are removed; the
+    // detector's 2-axis statistic (variance about the window mean) cannot see a constant force.
+    f_win_.push_back(c.f_ib_b.head<2>().squaredNorm());
+    if (f_win_.size() > det_->window()) f_win_.pop_front();
+    double f2 = 0.0;
+    for (double v : f_win_) f2 += v;
+    f2 /= static_cast<double>(f_win_.size());
+    const double sa = det_->sigma_a_mps2();
+    const bool quiet = d.valid && d.still && f2 < d.threshold * sa * sa;
     const double speed = x_.v_nb_n.norm();
     const double speed_sigma = std::sqrt(x_.P(planar::kVel, planar::kVel) + x_.P(planar::kVel + 1, planar::kVel + 1));
-    const bool detected = d.valid && d.still && speed < std::max(kSpeedGate_mps, 3.0 * speed_sigma);
-    if (still_ && !signalled_ && (button_ ? (d.valid && !d.still) : !detected)) end_still();
+    const bool detected = !caller_signals_ && quiet && speed < std::max(kSpeedGate_mps, 3.0 * speed_sigma);
+    if (still_ && !signalled_ && (button_ ? (d.valid && !quiet) : !detected)) end_still();
     if (!still_ && detected) begin_still(false);
     planar::propagate(x_, 0.5 * (f_prev_ + f), still_ ? 0.0 : 0.5 * (w_prev_ + w), dt, cfg_.noise, still_);
     if (still_) still_updates(s);

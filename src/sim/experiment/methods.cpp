@@ -115,15 +115,18 @@ nav::NavConfig twin_nav_config(const sensor::TestBedConfig& tb, const sim::Error
     ar += std::pow(par.accel_random_walk_V_per_sqrt_s / acc_sens, 2);
     gr += std::pow(par.gyro_random_walk_V_per_sqrt_s / gyr_sens, 2);
   }
-  // One ADC count: the floor of any noise figure the filter can trust (quantisation is not always
-  // dithered, and then its error is a slowly varying offset rather than white).
+  // With quantisation, one ADC count (as a uniform error) is the floor of the white figures: below
+  // it quantisation is not dithered and its error is a slowly varying offset rather than white.
   const double acc_lsb = tb.adc.volts_per_count() / acc_sens, gyr_lsb = tb.adc.volts_per_count() / gyr_sens;
-  c.noise.accelerometer_noise_density = std::sqrt(std::max(aw, acc_lsb * acc_lsb / 12.0 * dt));
-  c.noise.gyroscope_noise_density = std::sqrt(std::max(gw, gyr_lsb * gyr_lsb / 12.0 * dt));
+  const double q = sw.adc_quantisation ? dt / 12.0 : 0.0;
+  c.noise.accelerometer_noise_density = std::sqrt(std::max({aw, acc_lsb * acc_lsb * q, 1e-16}));
+  c.noise.gyroscope_noise_density = std::sqrt(std::max({gw, gyr_lsb * gyr_lsb * q, 1e-16}));
   c.noise.accelerometer_random_walk = std::sqrt(std::max(ar, 1e-12));
   c.noise.gyroscope_random_walk = std::sqrt(std::max(gr, 1e-16));
+  // A stop is exact on the bench; 2 mm/s covers cart vibration and the RC filter's settling. The
+  // gyro reading at rest is its bias plus the white figure above (per sample).
   c.aiding.zupt_sigma_mps = 0.002;
-  c.aiding.zaru_sigma_radps = gyr_lsb;
+  c.aiding.zaru_sigma_radps = c.noise.gyroscope_noise_density / std::sqrt(dt);
   c.detector.kind = "shoe";
   c.detector.window = 3;
   c.detector.sigma_a_mps2 = acc_lsb;
