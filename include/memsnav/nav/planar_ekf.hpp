@@ -106,8 +106,9 @@ namespace memsnav::nav {
 /// the median of itself and its two neighbours by more than twice the detector's noise sigma is
 /// replaced by that median; one sample of delay: state() is that of the previous sample). Stillness: between still_start and still_end, after
 /// recalibrate() until the detector sees motion, or when the zero-velocity detector (NavConfig::detector
-/// on the planar axes) says still AND the window mean of |f - b_a|^2 is below threshold * sigma_a^2
-/// (a level unit at rest feels no horizontal force; the 2-axis statistic cannot see a constant one)
+/// on the planar axes) says still AND the window mean of |f - b_a|^2 is below threshold * sigma_a^2 +
+/// 9 tr(P_ba) (a level unit at rest feels no horizontal force beyond what its bias estimate may still
+/// be wrong by; the 2-axis statistic cannot see a constant force)
 /// AND the filter's own speed is below max(kSpeedGate_mps, 3 sigma): the accelerometers alone cannot
 /// tell a stop from cruising at constant velocity (the report's 5.2.6 problem), the velocity estimate
 /// can. Once the caller has sent a still_start it owns the stillness: periods end at still_end only

@@ -262,8 +262,13 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
     double f2 = 0.0;
     for (double v : f_win_) f2 += v;
     f2 /= static_cast<double>(f_win_.size());
+    // The margin allows for what the bias estimate's own uncertainty (3 sigma) may still hide.
     const double sa = det_->sigma_a_mps2();
-    const bool quiet = d.valid && d.still && f2 < d.threshold * sa * sa;
+    const double pba = x_.P(planar::kAccBias, planar::kAccBias) + x_.P(planar::kAccBias + 1, planar::kAccBias + 1);
+    // Hysteresis: a stop is entered below four times the margin (a bias that wandered during the move
+    // must not keep the unit from ever being called still again) and left above it (motion onset).
+    const double margin = d.threshold * sa * sa + 9.0 * pba;
+    const bool quiet = d.valid && d.still && f2 < (still_ ? margin : 4.0 * margin);
     const double speed = x_.v_nb_n.norm();
     const double speed_sigma = std::sqrt(x_.P(planar::kVel, planar::kVel) + x_.P(planar::kVel + 1, planar::kVel + 1));
     const bool detected = !caller_signals_ && quiet && speed < std::max(kSpeedGate_mps, 3.0 * speed_sigma);
