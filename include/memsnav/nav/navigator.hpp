@@ -59,6 +59,10 @@ struct DetectorConfig {
   double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
   double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
+  double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
+  double adaptive_horizon_s = 2.0;  ///< adaptive: span of the running min/max of log10 T, s
+  double threshold_floor = 0.0;     ///< adaptive: lowest threshold (T units); 0 = documented default
+  double threshold_ceiling = 0.0;   ///< adaptive: highest threshold (T units); 0 = documented default
 };
 
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
