@@ -29,6 +29,10 @@ struct NavState {
   std::optional<Eigen::MatrixXd> P;                   ///< error covariance (filters), layout of the navigator
   bool still = false;                                 ///< inside a still period
   std::size_t samples = 0;                            ///< samples pushed since reset
+  /// Zero-velocity detector output for the last sample (nav/zero_velocity.hpp), dimensionless, in
+  /// navigators that run a detector: the statistic T and the threshold it was compared with.
+  std::optional<double> zv_statistic;
+  std::optional<double> zv_threshold;
 };
 
 /// Initial state and the calibration in force at reset.

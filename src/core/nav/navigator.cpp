@@ -1,6 +1,7 @@
 #include "memsnav/nav/navigator.hpp"
 
 #include "memsnav/core/units.hpp"
+#include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/legacy_navigator.hpp"
 #include "memsnav/nav/planar_navigator.hpp"
 
@@ -14,6 +15,10 @@ const std::vector<NavigatorInfo>& navigators() {
                  "body axes, displacement turned by the integrated heading; bit-identical to memsnav process"},
       {"planar", "planar strapdown: trapezoidal heading, acceleration rotated into n every sample, trapezoidal "
                  "velocity and position; velocity held at zero in still periods"},
+      {"ins", "free 3-D strapdown INS (quaternion, coning/sculling, still-window alignment) with the 15-state "
+              "error-state Kalman filter; no zero-velocity updates; position fixes when given"},
+      {"zupt-ins", "foot-mounted 3-D INS: 15-state error-state Kalman filter with the zero-velocity detector "
+                   "(adaptive by default) and zero-velocity / zero-angular-rate updates at every still sample"},
   };
   return v;
 }
@@ -33,6 +38,8 @@ std::string navigator_list() {
 std::unique_ptr<Navigator> make_navigator(std::string_view name, const NavConfig& config) {
   if (name == "legacy") return std::make_unique<LegacyNavigator>(config);
   if (name == "planar") return std::make_unique<PlanarNavigator>(config);
+  if (name == "ins") return std::make_unique<InsNavigator>(config, InsNavigator::Mode::free);
+  if (name == "zupt-ins") return std::make_unique<InsNavigator>(config, InsNavigator::Mode::zupt);
   return nullptr;
 }
 

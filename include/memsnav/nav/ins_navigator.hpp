@@ -1,0 +1,73 @@
+#pragma once
+// The 3-D navigators on the 15-state ESKF (nav/eskf.hpp):
+//   "ins"      free strapdown INS with its covariance; no zero-velocity updates (still periods signalled
+//              by the caller through still_start/still_end are used); position fixes through fix().
+//   "zupt-ins" the same filter with the zero-velocity detector (nav/zero_velocity.hpp) and a ZUPT+ZARU
+//              update at every sample detected still: the foot-mounted configuration.
+// Both start with the still-window alignment (NavConfig::align_s, nav/strapdown.hpp): roll and pitch
+// from gravity, gyro bias from the mean rate, heading from a magnetometer when the samples carry one
+// (then n is magnetic north-east-down), else NavInit::psi_nb (0: n x = initial forward). Until the window
+// is complete the state is the initial one and still is true.
+#include <cstdint>
+#include <optional>
+
+#include "memsnav/nav/eskf.hpp"
+#include "memsnav/nav/navigator.hpp"
+#include "memsnav/nav/strapdown.hpp"
+#include "memsnav/nav/zero_velocity.hpp"
+
+namespace memsnav::nav {
+
+inline constexpr AxisMask kImuAxes = kAccX | kAccY | kAccZ | kGyroX | kGyroY | kGyroZ;
+
+class InsNavigator final : public Navigator {
+ public:
+  enum class Mode { free, zupt };
+  /// Throws std::invalid_argument for a detector configuration the detector rejects (zupt mode).
+  InsNavigator(const NavConfig& config, Mode mode);
+
+  std::string_view name() const override { return mode_ == Mode::zupt ? "zupt-ins" : "ins"; }
+  AxisMask required_axes() const override { return kImuAxes; }
+  void reset(const NavInit& init) override;
+  void push(const ImuSample& s) override;
+  NavState state() const override;
+  void still_start(std::int64_t t_ns) override;
+  void still_end(std::int64_t t_ns) override;
+  /// Opens the bias covariance to its initial sigmas at the next still period, so the biases are
+  /// re-estimated there from scratch; returns true.
+  bool recalibrate() override;
+  /// Position fix through aiding::position_fix_update (lever arm, chi-square gate of AidingConfig).
+  bool fix(const PositionFix& f) override;
+
+  /// The filter state (nominal + 15x15 covariance).
+  const ins::InsState& ins_state() const { return eskf_.state(); }
+  /// The detector's output for the last sample (valid = false during alignment and in "ins" mode
+  /// before the detector has a full window).
+  const ZvDecision& detection() const { return det_; }
+  bool aligned() const { return aligned_; }
+  const ins::Alignment& alignment() const { return align_result_; }
+  /// Zero-velocity updates applied since reset.
+  std::size_t zupt_count() const { return zupts_; }
+
+ private:
+  void finish_alignment(const ImuSample& s);
+  void still_update(const ImuSample& s);
+
+  NavConfig cfg_;
+  Mode mode_;
+  NavInit init_;
+  ins::InitialSigmas sigmas_;
+  ins::Eskf eskf_;
+  ins::Aligner aligner_;
+  ins::Alignment align_result_;
+  std::optional<ZeroVelocityDetector> detector_;
+  ZvDecision det_;
+  bool aligned_ = false;
+  bool external_still_ = false;
+  bool recalibrate_pending_ = false;
+  bool still_ = true;
+  std::int64_t t_ns_ = 0;
+  std::size_t samples_ = 0, zupts_ = 0;
+};
+
+}  // namespace memsnav::nav

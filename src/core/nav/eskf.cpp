@@ -1,0 +1,112 @@
+#include "memsnav/nav/eskf.hpp"
+
+#include <cmath>
+
+namespace memsnav::nav::ins {
+
+ErrorCov initial_covariance(const InitialSigmas& s) {
+  ErrorVector d;
+  const auto sq = [](double v) { return v * v; };
+  d << Eigen::Vector3d::Constant(sq(s.position_m)), Eigen::Vector3d::Constant(sq(s.velocity_mps)),
+      Eigen::Vector3d(sq(s.tilt_rad), sq(s.tilt_rad), sq(s.yaw_rad)), Eigen::Vector3d::Constant(sq(s.acc_bias_mps2)),
+      Eigen::Vector3d::Constant(sq(s.gyro_bias_radps));
+  return d.asDiagonal();
+}
+
+ErrorCov transition_matrix(const Eigen::Matrix3d& R_nb, const Eigen::Vector3d& f_n, double dt) {
+  ErrorCov phi = ErrorCov::Identity();
+  phi.block<3, 3>(kPos, kVel) = Eigen::Matrix3d::Identity() * dt;
+  phi.block<3, 3>(kVel, kAtt) = -skew(f_n) * dt;
+  phi.block<3, 3>(kVel, kAccBias) = -R_nb * dt;
+  phi.block<3, 3>(kAtt, kGyroBias) = -R_nb * dt;
+  return phi;
+}
+
+ErrorCov process_noise(const ImuNoise& n, double dt) {
+  const auto sq = [](double v) { return v * v; };
+  ErrorVector d;
+  d << Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(sq(n.accelerometer_noise_density) * dt),
+      Eigen::Vector3d::Constant(sq(n.gyroscope_noise_density) * dt),
+      Eigen::Vector3d::Constant(sq(n.accelerometer_random_walk) * dt),
+      Eigen::Vector3d::Constant(sq(n.gyroscope_random_walk) * dt);
+  return d.asDiagonal();
+}
+
+void propagate_covariance(ErrorCov& P, const Eigen::Matrix3d& R_nb, const Eigen::Vector3d& f_n, double dt,
+                          const ImuNoise& n) {
+  // Phi = I + G. Rows: P <- P + G P, in ascending block order so that each row block reads rows that
+  // are not yet updated (G's non-zero blocks lie strictly above the diagonal).
+  const Eigen::Matrix3d A = -skew(f_n) * dt;
+  const Eigen::Matrix3d B = -R_nb * dt;
+  P.middleRows<3>(kPos) += dt * P.middleRows<3>(kVel);
+  P.middleRows<3>(kVel) += A * P.middleRows<3>(kAtt) + B * P.middleRows<3>(kAccBias);
+  P.middleRows<3>(kAtt) += B * P.middleRows<3>(kGyroBias);
+  // Columns: P <- P + P G', same argument.
+  P.middleCols<3>(kPos) += dt * P.middleCols<3>(kVel);
+  P.middleCols<3>(kVel) += P.middleCols<3>(kAtt) * A.transpose() + P.middleCols<3>(kAccBias) * B.transpose();
+  P.middleCols<3>(kAtt) += P.middleCols<3>(kGyroBias) * B.transpose();
+  const auto sq = [](double v) { return v * v; };
+  const double qv = sq(n.accelerometer_noise_density) * dt, qa = sq(n.gyroscope_noise_density) * dt;
+  const double qba = sq(n.accelerometer_random_walk) * dt, qbg = sq(n.gyroscope_random_walk) * dt;
+  for (int i = 0; i < 3; ++i) {
+    P(kVel + i, kVel + i) += qv;
+    P(kAtt + i, kAtt + i) += qa;
+    P(kAccBias + i, kAccBias + i) += qba;
+    P(kGyroBias + i, kGyroBias + i) += qbg;
+  }
+  // Symmetrise: rounding in the two half-products differs by an ulp.
+  P = 0.5 * (P + P.transpose()).eval();
+}
+
+Update zupt_update(const InsState& x, double sigma_mps) {
+  Update u;
+  u.m = 3;
+  u.name = "zupt";
+  u.r.head<3>() = -x.v_nb_n;
+  u.H.block<3, 3>(0, kVel).setIdentity();
+  u.R.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * (sigma_mps * sigma_mps);
+  return u;
+}
+
+Update zaru_update(const InsState& x, const Eigen::Vector3d& w_meas_b, double sigma_radps) {
+  Update u;
+  u.m = 3;
+  u.name = "zaru";
+  u.r.head<3>() = w_meas_b - x.b_g;
+  u.H.block<3, 3>(0, kGyroBias).setIdentity();
+  u.R.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * (sigma_radps * sigma_radps);
+  return u;
+}
+
+Update zupt_zaru_update(const InsState& x, const Eigen::Vector3d& w_meas_b, double sigma_mps, double sigma_radps) {
+  Update u;
+  u.m = 6;
+  u.name = "zupt+zaru";
+  u.r.head<3>() = -x.v_nb_n;
+  u.r.segment<3>(3) = w_meas_b - x.b_g;
+  u.H.block<3, 3>(0, kVel).setIdentity();
+  u.H.block<3, 3>(3, kGyroBias).setIdentity();
+  u.R.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * (sigma_mps * sigma_mps);
+  u.R.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() * (sigma_radps * sigma_radps);
+  return u;
+}
+
+void Eskf::initialize(const InsState& x) {
+  x_ = x;
+  inc_.reset();
+}
+
+bool Eskf::propagate(const ImuSample& s) {
+  const auto inc = inc_.push(s, x_.b_a, x_.b_g);
+  if (!inc) {
+    x_.t_ns = s.t_ns;
+    return false;
+  }
+  const Eigen::Matrix3d R_nb = x_.q_nb.toRotationMatrix();
+  const Eigen::Vector3d f_n = strapdown_step(x_, *inc, g_);
+  propagate_covariance(x_.P, R_nb, f_n, inc->dt, noise_);
+  x_.t_ns = s.t_ns;
+  return true;
+}
+
+}  // namespace memsnav::nav::ins

@@ -1,0 +1,111 @@
+#include "memsnav/nav/ins_navigator.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace memsnav::nav {
+
+InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
+    : cfg_(config), mode_(mode), eskf_(config.noise, config.gravity_mps2), aligner_(config.align_s) {
+  // Reject a bad detector configuration now rather than after the alignment window (both modes run
+  // the detector: "ins" only reports it).
+  ZeroVelocityDetector(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, cfg_.rate_hz > 0.0 ? cfg_.rate_hz : 100.0,
+                         kImuAxes);
+  reset(NavInit{});
+}
+
+void InsNavigator::reset(const NavInit& init) {
+  init_ = init;
+  aligner_ = ins::Aligner(cfg_.align_s);
+  align_result_ = ins::Alignment{};
+  detector_.reset();
+  det_ = ZvDecision{};
+  aligned_ = external_still_ = recalibrate_pending_ = false;
+  still_ = true;
+  t_ns_ = init.t_ns;
+  samples_ = zupts_ = 0;
+  ins::InsState x;
+  x.t_ns = init.t_ns;
+  x.p_nb_n = init.p_nb_n;
+  x.v_nb_n = init.v_nb_n;
+  x.q_nb = ins::quaternion_from_euler(0.0, 0.0, init.psi_nb);
+  x.P = ins::initial_covariance(sigmas_);
+  eskf_.initialize(x);
+}
+
+void InsNavigator::finish_alignment(const ImuSample& s) {
+  align_result_ = aligner_.result(init_.psi_nb);
+  ins::InsState x = eskf_.state();
+  x.q_nb = align_result_.q_nb;
+  x.b_g = align_result_.gyro_bias_b;
+  x.b_a.setZero();
+  x.v_nb_n = init_.v_nb_n;
+  x.P = ins::initial_covariance(sigmas_);
+  eskf_.initialize(x);
+  eskf_.propagate(s);  // opens the first interval
+  const double rate = cfg_.rate_hz > 0.0 ? cfg_.rate_hz : align_result_.rate_hz;
+  detector_.emplace(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, rate, kImuAxes);
+  aligned_ = true;
+}
+
+void InsNavigator::still_update(const ImuSample& s) {
+  auto& x = eskf_.state();
+  if (recalibrate_pending_) {
+    const ins::ErrorCov p0 = ins::initial_covariance(sigmas_);
+    x.P.middleRows<6>(ins::kAccBias).setZero();
+    x.P.middleCols<6>(ins::kAccBias).setZero();
+    x.P.block<6, 6>(ins::kAccBias, ins::kAccBias) = p0.block<6, 6>(ins::kAccBias, ins::kAccBias);
+    recalibrate_pending_ = false;
+  }
+  eskf_.update(ins::zupt_zaru_update(x, s.w_ib_b, cfg_.aiding.zupt_sigma_mps, cfg_.aiding.zaru_sigma_radps));
+  ++zupts_;
+}
+
+void InsNavigator::push(const ImuSample& s) {
+  if (samples_ > 0 && s.t_ns <= t_ns_)
+    throw std::invalid_argument(std::string(name()) + " navigator: time does not increase (" +
+                                std::to_string(s.t_ns) + " ns after " + std::to_string(t_ns_) + " ns)");
+  t_ns_ = s.t_ns;
+  ++samples_;
+  if (!aligned_) {
+    eskf_.state().t_ns = s.t_ns;
+    if (aligner_.push(s) && aligner_.samples() >= 2) finish_alignment(s);
+    still_ = true;
+    return;
+  }
+  eskf_.propagate(s);
+  det_ = detector_->push(s);
+  const bool detected = mode_ == Mode::zupt && det_.still;
+  still_ = detected || external_still_;
+  if (still_) still_update(s);
+}
+
+NavState InsNavigator::state() const {
+  const auto& x = eskf_.state();
+  NavState st;
+  st.t_ns = t_ns_;
+  st.p_nb_n = x.p_nb_n;
+  st.v_nb_n = x.v_nb_n;
+  st.q_nb = x.q_nb;
+  st.psi_nb = ins::yaw_of(x.q_nb);
+  st.P = Eigen::MatrixXd(x.P);
+  st.still = still_;
+  st.samples = samples_;
+  if (det_.valid) {
+    st.zv_statistic = det_.statistic;
+    st.zv_threshold = det_.threshold;
+  }
+  return st;
+}
+
+void InsNavigator::still_start(std::int64_t /*t_ns*/) { external_still_ = true; }
+void InsNavigator::still_end(std::int64_t /*t_ns*/) { external_still_ = false; }
+
+bool InsNavigator::recalibrate() {
+  recalibrate_pending_ = true;
+  return true;
+}
+
+bool InsNavigator::fix(const PositionFix& /*f*/) { return false; }
+
+}  // namespace memsnav::nav
