@@ -364,3 +364,71 @@ TEST(ExperimentCli, PlotsWritePng) {
     EXPECT_GT(fs::file_size(p), 5000U) << p;
   }
 }
+
+// ---------------------------------------------------------------------------------------------------
+// The planar error-state filter on the digital twin, beside the report's legacy method (issue 9).
+
+namespace {
+
+double summary_of(const ex::Result& r, const std::string& key) {
+  for (const auto& [k, v] : r.summary)
+    if (k == key) return v;
+  ADD_FAILURE() << r.experiment << ": no summary key " << key;
+  return std::nan("");
+}
+
+ex::Options ekf_options(std::size_t runs, std::uint64_t seed) {
+  auto o = base_options(runs, seed);
+  o.method = ex::parse_method("planar-ekf");
+  o.beside = ex::method(ex::Variant::legacy);
+  return o;
+}
+
+}  // namespace
+
+TEST(PlanarEkfExperiment, BesideLegacyUsesTheSameRecordings) {
+  const auto o = ekf_options(4, 21);
+  const auto r = ex::run_experiment("stationary", o);
+  const auto l = ex::run_experiment("stationary", base_options(4, 21));
+  ASSERT_EQ(r.cases.size(), l.cases.size() + 1);
+  EXPECT_EQ(r.cases.back().name, l.cases.front().name + " [legacy]");
+  EXPECT_DOUBLE_EQ(summary_of(r, "legacy_mean_abs_x_m"), summary_of(l, "mean_abs_x_m"));
+  EXPECT_EQ(r.method, "planar-ekf");
+  // Without beside the result has exactly the legacy method's keys (its JSON stays as it was).
+  for (const auto& [k, v] : l.summary) EXPECT_EQ(k.find("legacy_"), std::string::npos) << k;
+}
+
+// The report's Tables 5 and 8 redone with the filter: over 60 seeded units, the stationary 41 s
+// (250-point) drift is below 1 cm and the 0.91 m square with 3 s stops at the corners (found by the
+// filter itself, no still events) ends within 10 cm of the start in 95 % of runs; legacy is metres off.
+TEST(PlanarEkfExperimentLong, StationaryAndSquareNinetyFifthPercentiles) {
+  const auto o = ekf_options(60, 1);
+  const auto st = ex::run_experiment("stationary", o);
+  EXPECT_LT(summary_of(st, "p95_radial_m"), 0.01);
+  EXPECT_GT(summary_of(st, "legacy_p95_radial_m"), 0.5);
+  const auto sq = ex::run_experiment("planar-2d", o);
+  EXPECT_LT(summary_of(sq, "p95_final_error_m"), 0.10);
+  EXPECT_GT(summary_of(sq, "legacy_p95_final_error_m"), 1.0);
+}
+
+// +-90 deg on the stage: the filter's heading is the gyro's integral between the stops, so the
+// 45 s turn keeps the gyro's bias wander and scale-factor spread (docs/nav_planar.md); it must still
+// beat the legacy method's 95th percentile on the same recordings.
+TEST(PlanarEkfExperimentLong, RotaryBeatsLegacy) {
+  const auto r = ex::run_experiment("rotary", ekf_options(60, 1));
+  EXPECT_LT(summary_of(r, "p95_abs_error_deg"), summary_of(r, "legacy_p95_abs_error_deg"));
+}
+
+TEST(PlanarEkfExperimentCli, PrintsBesideLegacy) {
+  int st = 0;
+  const std::string txt = run_cli("experiment planar-2d --runs 3 --seed 5 --method planar-ekf", &st);
+  ASSERT_EQ(st, 0) << txt;
+  EXPECT_NE(txt.find("square [legacy]"), std::string::npos) << txt;
+  const auto j = nlohmann::json::parse(run_cli("experiment planar-2d --runs 3 --seed 5 --method planar-ekf --json"));
+  EXPECT_TRUE(j["summary"]["legacy_p95_final_error_m"].is_number());
+  EXPECT_EQ(j["summary"]["method"], "planar-ekf");
+  const auto e = nlohmann::json::parse(
+      run_cli("experiment planar-2d --runs 3 --seed 5 --method planar-ekf --still-events --json", &st));
+  EXPECT_EQ(st, 0);
+  EXPECT_TRUE(e["summary"]["p95_final_error_m"].is_number());
+}

@@ -36,6 +36,9 @@ nav::NavConfig twin_nav_config(const sensor::TestBedConfig& tb, const sim::Error
 struct NavigatorAids {
   const nav::NavConfig* config = nullptr;
   bool still_events = false;
+  /// still_start is sent once the unit has been at rest this long (an operator presses the button
+  /// after stopping; it also lets the 1 Hz output filters settle), s. still_end comes with the motion.
+  double still_latency_s = 0.5;
 };
 
 /// Estimated track at every data sample (index 0 = first data sample, position 0), n frame.

@@ -138,6 +138,9 @@ class Navigator {
   /// An external position fix at f.t_ns (no later than the last sample pushed). Returns false when the
   /// navigator does not use fixes.
   virtual bool fix(const PositionFix& /*f*/) { return false; }
+  /// Steps counted since reset (step-and-heading navigators); nullopt for navigators that do not
+  /// detect steps (so that `navigate --json` can print "steps" for every method).
+  virtual std::optional<std::size_t> steps() const { return std::nullopt; }
 };
 
 /// A navigator by name; nullptr when the name is unknown (see navigator_names()).

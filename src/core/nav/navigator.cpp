@@ -3,6 +3,7 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/legacy_navigator.hpp"
+#include "memsnav/nav/pdr.hpp"
 #include "memsnav/nav/planar_ekf.hpp"
 #include "memsnav/nav/planar_navigator.hpp"
 
@@ -18,6 +19,8 @@ const std::vector<NavigatorInfo>& navigators() {
                  "velocity and position; velocity held at zero in still periods"},
       {"planar-ekf", "planar error-state Kalman filter (position, velocity, heading, 2 accelerometer biases, gyro "
                      "bias) with zero-velocity and zero-angular-rate updates and bias re-estimation at every stop"},
+      {"pdr", "step-and-heading: steps from the accelerometer, Weinberg step length (k calibrable), heading from "
+              "the yaw rate about gravity with the gyro bias re-estimated at every stop; planar or 3-D body-worn unit"},
       {"ins", "free 3-D strapdown INS (quaternion, coning/sculling, still-window alignment) with the 15-state "
               "error-state Kalman filter; no zero-velocity updates; position fixes when given"},
       {"zupt-ins", "foot-mounted 3-D INS: 15-state error-state Kalman filter with the zero-velocity detector "
@@ -42,6 +45,7 @@ std::unique_ptr<Navigator> make_navigator(std::string_view name, const NavConfig
   if (name == "legacy") return std::make_unique<LegacyNavigator>(config);
   if (name == "planar") return std::make_unique<PlanarNavigator>(config);
   if (name == "planar-ekf") return std::make_unique<PlanarEkfNavigator>(config);
+  if (name == "pdr") return std::make_unique<PdrNavigator>(config);
   if (name == "ins") return std::make_unique<InsNavigator>(config, InsNavigator::Mode::free);
   if (name == "zupt-ins") return std::make_unique<InsNavigator>(config, InsNavigator::Mode::zupt);
   return nullptr;

@@ -51,12 +51,20 @@ Track run_navigator(const Recording& rec, const std::string& name, const legacy:
   Frame f;
   nav::ImuSample s;
   const bool events = aids.still_events && rec.still.size() == rec.size();
-  bool still = false;
+  const auto latency_ns = static_cast<std::int64_t>(std::llround(aids.still_latency_s * 1e9));
+  bool signalled = false;
+  std::int64_t rest_since = rec.t_ns[d0];
   for (std::size_t i = 0; i < n; ++i) {
-    if (events && (rec.still[d0 + i] != 0) != still) {
-      still = !still;
-      if (still) navigator->still_start(rec.t_ns[d0 + i]);
-      else navigator->still_end(rec.t_ns[d0 + i]);
+    if (events) {
+      const bool at_rest = rec.still[d0 + i] != 0;
+      if (!at_rest || i == 0 || rec.still[d0 + i - 1] == 0) rest_since = rec.t_ns[d0 + i];
+      if (!at_rest && signalled) {
+        signalled = false;
+        navigator->still_end(rec.t_ns[d0 + i]);
+      } else if (at_rest && !signalled && rec.t_ns[d0 + i] - rest_since >= latency_ns) {
+        signalled = true;
+        navigator->still_start(rec.t_ns[d0 + i]);
+      }
     }
     double ax = rec.acc_x_counts[d0 + i], ay = rec.acc_y_counts[d0 + i], g = rec.gyro_counts[d0 + i];
     if (block_bias) {
