@@ -111,7 +111,8 @@ namespace memsnav::nav {
 /// be wrong by; the 2-axis statistic cannot see a constant force)
 /// AND the filter's own speed is below max(kSpeedGate_mps, 3 sigma): the accelerometers alone cannot
 /// tell a stop from cruising at constant velocity (the report's 5.2.6 problem), the velocity estimate
-/// can. Once the caller has sent a still_start it owns the stillness: periods end at still_end only
+/// can. A detected stop also ends when its zero-velocity innovation fails the kZuptGate test. Once the
+/// caller has sent a still_start it owns the stillness: periods end at still_end only
 /// and the detector no longer starts any.
 class PlanarEkfNavigator final : public Navigator {
  public:
@@ -136,6 +137,9 @@ class PlanarEkfNavigator final : public Navigator {
   std::size_t still_periods() const { return still_periods_; }
   /// Speed below which a detector "still" is believed, m/s.
   static constexpr double kSpeedGate_mps = 0.05;
+  /// NIS above which a detected stop's zero-velocity update is refused and the stop ends (chi-square,
+  /// 2 degrees of freedom, 99.9 %); NavConfig::aiding.gate_chi2 overrides it when > 0.
+  static constexpr double kZuptGate = 13.8;
 
  private:
   void begin_still(bool signalled);

@@ -194,7 +194,17 @@ bool PlanarEkfNavigator::recalibrate() {
 }
 
 void PlanarEkfNavigator::still_updates(const ImuSample& s) {
-  planar::apply_update(x_, planar::zupt(x_, cfg_.aiding.zupt_sigma_mps));
+  const planar::Update z = planar::zupt(x_, cfg_.aiding.zupt_sigma_mps);
+  // A detected stop whose zero-velocity innovation is implausible is motion the detector missed (a slow
+  // start: the bias estimate would otherwise absorb the acceleration): the stop ends, no update.
+  if (!signalled_ && !button_) {
+    const double gate = cfg_.aiding.gate_chi2 > 0.0 ? cfg_.aiding.gate_chi2 : kZuptGate;
+    if (planar::nis(x_, z) > gate) {
+      end_still();
+      return;
+    }
+  }
+  planar::apply_update(x_, z);
   planar::apply_update(x_, planar::zaru(x_, s.w_ib_b.z(), cfg_.aiding.zaru_sigma_radps));
   updates_ += 2;
 }

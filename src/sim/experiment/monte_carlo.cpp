@@ -736,6 +736,7 @@ Result planar_2d(const Options& opt) {
   std::vector<CaseAcc> accs(defs.size());
   const nav::NavConfig nc = twin_nav_config(opt.testbed, opt.switches, opt.params);
   std::vector<CaseAcc> bes;
+  std::vector<double> reach, reach_beside;
   for (std::size_t i = 0; i < defs.size(); ++i) {
     accs[i].c = Case{defs[i].name, m.name, opt.testbed.name, "Table 8", {}};
     accs[i].dt = opt.testbed.sample_interval_s;
@@ -749,6 +750,11 @@ Result planar_2d(const Options& opt) {
       const auto add = [&](CaseAcc& ca, const Method& mm) {
         const Track t = process(s.rec, mm, p, M, case_threshold(mm, true), aids_of(opt, nc));
         const Final f = final_of(s, t, 2 * M);
+        if (opt.beside && i == 1) {  // how far the estimate went: a track that never left the start is no answer
+          double far = 0.0;
+          for (std::size_t k = 0; k < t.x_m.size(); ++k) far = std::max(far, std::hypot(t.x_m[k], t.y_m[k]));
+          (&ca == &accs[i] ? reach : reach_beside).push_back(far);
+        }
         ca.add("expected_x_m", "Expected X", "m", f.dx);
         ca.add("actual_x_m", "Actual X", "m", f.x);
         ca.add("expected_y_m", "Expected Y", "m", f.dy);
@@ -776,6 +782,9 @@ Result planar_2d(const Options& opt) {
     const std::string b = opt.beside->name + "_";
     res.summary.push_back({b + "mean_final_error_m", stat_of(res, 2, "final_error_m", &Stat::mean)});
     res.summary.push_back({b + "p95_final_error_m", stat_of(res, 2, "final_error_m", &Stat::p95_abs)});
+    // The square's far corner is 1.29 m from the start: the mean farthest point of each estimate.
+    res.summary.push_back({"mean_reach_m", compute_stat(reach).mean});
+    res.summary.push_back({b + "mean_reach_m", compute_stat(reach_beside).mean});
   }
   return res;
 }
