@@ -158,7 +158,8 @@ class PlanarEkfNavigator final : public Navigator {
   bool still_ = false;
   bool signalled_ = false;   // inside a caller-signalled period (ends at still_end only)
   bool button_ = false;      // recalibrate(): still until the detector sees motion
-  std::size_t samples_ = 0;
+  std::size_t samples_ = 0;  // processed (one behind pushed_ once the despiking window is full)
+  std::size_t pushed_ = 0;
   std::size_t updates_ = 0;
   std::size_t still_periods_ = 0;
   Eigen::Vector2d f_prev_ = Eigen::Vector2d::Zero();

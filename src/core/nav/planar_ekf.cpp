@@ -158,7 +158,7 @@ void PlanarEkfNavigator::reset(const NavInit& init) {
   x_ = planar::initial_state(init, sigma0_);
   det_.reset();
   still_ = signalled_ = button_ = false;
-  samples_ = updates_ = still_periods_ = 0;
+  samples_ = pushed_ = updates_ = still_periods_ = 0;
   raw_.clear();
   f_win_.clear();
   caller_signals_ = false;
@@ -220,6 +220,7 @@ void PlanarEkfNavigator::push(const ImuSample& s) {
     throw std::invalid_argument("planar-ekf navigator: time does not increase (" + std::to_string(s.t_ns) +
                                 " ns after " + std::to_string(raw_.back().t_ns) + " ns)");
   raw_.push_back(s);
+  ++pushed_;
   if (raw_.size() == 1) {
     process(s);
     return;
@@ -301,7 +302,7 @@ NavState PlanarEkfNavigator::state() const {
   st.psi_nb = x_.psi_nb;
   st.P = Eigen::MatrixXd(x_.P);
   st.still = still_;
-  st.samples = samples_;
+  st.samples = pushed_;
   return st;
 }
 
