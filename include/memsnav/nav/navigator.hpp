@@ -29,6 +29,10 @@ struct NavState {
   std::optional<Eigen::MatrixXd> P;                   ///< error covariance (filters), layout of the navigator
   bool still = false;                                 ///< inside a still period
   std::size_t samples = 0;                            ///< samples pushed since reset
+  /// Zero-velocity detector output for the last sample (nav/zero_velocity.hpp), dimensionless, in
+  /// navigators that run a detector: the statistic T and the threshold it was compared with.
+  std::optional<double> zv_statistic;
+  std::optional<double> zv_threshold;
 };
 
 /// Initial state and the calibration in force at reset.
@@ -59,6 +63,10 @@ struct DetectorConfig {
   double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
   double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
+  double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
+  double adaptive_horizon_s = 2.0;  ///< adaptive: span of the running min/max of log10 T, s
+  double threshold_floor = 0.0;     ///< adaptive: lowest threshold (T units); 0 = documented default
+  double threshold_ceiling = 0.0;   ///< adaptive: highest threshold (T units); 0 = documented default
 };
 
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
@@ -130,6 +138,9 @@ class Navigator {
   /// An external position fix at f.t_ns (no later than the last sample pushed). Returns false when the
   /// navigator does not use fixes.
   virtual bool fix(const PositionFix& /*f*/) { return false; }
+  /// Steps counted since reset (step-and-heading navigators); nullopt for navigators that do not
+  /// detect steps (so that `navigate --json` can print "steps" for every method).
+  virtual std::optional<std::size_t> steps() const { return std::nullopt; }
 };
 
 /// A navigator by name; nullptr when the name is unknown (see navigator_names()).
