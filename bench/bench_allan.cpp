@@ -1,6 +1,7 @@
 // Allan deviation speed: the streaming estimator (octave taus) and the all-tau FFT path against the
 // textbook baseline measured in the same run (one full pass over the phase per tau, as allantools
-// does). Counters: stream_s / fast_s, textbook_s and speedup = textbook_s / ours.
+// does). Counters: stream_s / fast_s, textbook_s and ratio_vs_textbook = textbook_s / ours (wall time:
+// the streaming estimator uses both cores); the label names the CPU and the allan kernels' clone.
 // Run: build/release/bin/memsnav_bench --benchmark_filter=Allan
 #include <benchmark/benchmark.h>
 
@@ -61,10 +62,6 @@ double stream_octave(const std::vector<double>& y, unsigned threads, std::size_t
   return acc;
 }
 
-// allantools' oadev, octave taus, 1e7 samples, on this machine as quoted in issue 4 (not re-measured
-// here: allantools is not installed); printed next to the same-run ratio for reference.
-constexpr double kAllantoolsOctave1e7_s = 1.4;
-
 void BM_AllanOctave(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const auto& y = rate_data(n);
@@ -87,11 +84,11 @@ void BM_AllanOctave(benchmark::State& state) {
   state.counters["stream_s"] = ts / it;
   state.counters["stream_1thread_s"] = t1 / it;
   state.counters["textbook_s"] = tt / it;
-  state.counters["speedup"] = tt / ts;
-  state.counters["speedup_1thread"] = tt / t1;
+  state.counters["ratio_vs_textbook"] = tt / ts;
+  state.counters["ratio_vs_textbook_1thread"] = tt / t1;
   state.counters["state_MB"] = static_cast<double>(bytes) / 1e6;
   state.counters["samples"] = static_cast<double>(n);
-  if (n == 10000000) state.counters["vs_allantools_1.4s"] = kAllantoolsOctave1e7_s / (ts / it);
+  state.SetLabel(memsnav::bench::machine_label_allan());
 }
 BENCHMARK(BM_AllanOctave)->Arg(1000000)->Arg(10000000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 
@@ -119,7 +116,8 @@ void BM_AllanAllTaus(benchmark::State& state) {
   const double it = static_cast<double>(state.iterations());
   state.counters["fast_s"] = tf / it;
   state.counters["textbook_s"] = tt / it;
-  state.counters["speedup"] = tt / tf;
+  state.counters["ratio_vs_textbook"] = tt / tf;
+  state.SetLabel(memsnav::bench::machine_label_allan());
 }
 BENCHMARK(BM_AllanAllTaus)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -1,6 +1,8 @@
 // Text reading speed. (1) TableReader (fast_float over 1 MiB blocks; xz decompressed on a thread of its
 // own) against the old-style reader measured in the same run (std::getline + std::strtod per field; for
-// xz: decompression in the reading thread, then the same), as MB of text per second and per core.
+// xz: decompression in the reading thread, then the same), as MB of text per second and per core, and
+// ratio_vs_getline_strtod = baseline wall time / ours. The labels name the CPU and the code path
+// (bench/baselines.hpp).
 // (2) The whole `memsnav allan FILE --rate 100` process on a 1e7-line one-column file against numpy's
 // read of the same file plus the textbook one-pass-per-tau OADEV at octave taus (issue 8).
 // Run: cmake --build build/release --target memsnav_cli memsnav_bench
@@ -189,26 +191,11 @@ void BM_ReadText(benchmark::State& state) {
   state.counters["MB_per_s_per_core"] = in.text_mb * it / cpu;
   state.counters["MB_per_s_batch"] = in.text_mb * it / wall_batch;
   state.counters["baseline_MB_per_s"] = in.text_mb * it / base;
-  state.counters["speedup"] = base / wall;
+  state.counters["ratio_vs_getline_strtod"] = base / wall;
   static const char* kNames[] = {"plain 1 column", "plain 7-column CSV", "xz 1 column"};
-  state.SetLabel(kNames[state.range(0)]);
+  state.SetLabel(std::string(kNames[state.range(0)]) + "; " + memsnav::bench::machine_label());
 }
 BENCHMARK(BM_ReadText)->DenseRange(0, 2)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
-
-// The clone GCC's target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default") picks in the allan kernels.
-std::string simd_path() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v4")) return "x86-64-v4 (AVX-512)";
-  if (__builtin_cpu_supports("x86-64-v3")) return "x86-64-v3 (AVX2)";
-  return "default (SSE2)";
-}
 
 struct ChildRun {
   double wall_s;
@@ -340,7 +327,7 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   // numpy read + numpy one-pass-per-tau OADEV (an all-numpy workflow).
   state.counters["ratio_vs_numpy_read_cpp_oadev"] = (np_read + textbook) / best_wall;
   state.counters["ratio_vs_numpy_read_numpy_oadev"] = (np_read + np_oadev) / best_wall;
-  state.SetLabel(cpu_model() + "; allan kernels: " + simd_path() + "; baseline read: numpy." +
+  state.SetLabel(memsnav::bench::machine_label_allan() + "; baseline read: numpy." +
                  (np_fromfile <= np_loadtxt ? "fromfile" : "loadtxt"));
 }
 BENCHMARK(BM_AllanWholeCommand)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
