@@ -1,7 +1,7 @@
 // Text reading speed. (1) TableReader (fast_float over 1 MiB blocks; xz decompressed on a thread of its
 // own) against the old-style reader measured in the same run (std::getline + std::strtod per field; for
 // xz: decompression in the reading thread, then the same), as MB of text per second and per core, and
-// ratio_vs_getline_strtod = baseline wall time / ours. The labels name the CPU and the code path
+// ratio_vs_getline_strtod = baseline wall time / ours (and _cpu: process CPU seconds). The labels name the CPU and the code path
 // (bench/baselines.hpp).
 // (2) The whole `memsnav allan FILE --rate 100` process on a 1e7-line one-column file against numpy's
 // read of the same file plus the textbook one-pass-per-tau OADEV at octave taus (issue 8).
@@ -169,7 +169,7 @@ double read_baseline(const fs::path& p) {
 
 void BM_ReadText(benchmark::State& state) {
   const Input& in = input(static_cast<int>(state.range(0)));
-  double wall = 0, cpu = 0, wall_batch = 0, base = 0;
+  double wall = 0, cpu = 0, wall_batch = 0, base = 0, base_cpu = 0;
   for (auto _ : state) {
     auto t0 = Clock::now();
     double c0 = cpu_seconds();
@@ -180,7 +180,9 @@ void BM_ReadText(benchmark::State& state) {
     benchmark::DoNotOptimize(read_batches(in.path));
     wall_batch += seconds_since(t0);
     t0 = Clock::now();
+    c0 = cpu_seconds();
     benchmark::DoNotOptimize(read_baseline(in.path));
+    base_cpu += cpu_seconds() - c0;
     base += seconds_since(t0);
     wall += w;
     state.SetIterationTime(w);
@@ -192,6 +194,10 @@ void BM_ReadText(benchmark::State& state) {
   state.counters["MB_per_s_batch"] = in.text_mb * it / wall_batch;
   state.counters["baseline_MB_per_s"] = in.text_mb * it / base;
   state.counters["ratio_vs_getline_strtod"] = base / wall;
+  // CPU seconds of the process (all threads): not counting time spent waiting for a core, so it holds
+  // on a loaded machine; it leaves out the gain of overlapping xz decoding with parsing, which only the
+  // wall-time ratio shows.
+  state.counters["ratio_vs_getline_strtod_cpu"] = base_cpu / cpu;
   static const char* kNames[] = {"plain 1 column", "plain 7-column CSV", "xz 1 column"};
   state.SetLabel(std::string(kNames[state.range(0)]) + "; " + memsnav::bench::machine_label());
 }
