@@ -72,6 +72,15 @@ struct AidingConfig {
   double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
 };
 
+/// Handling of clipped samples (nav/saturation.hpp): what a clipped reading may hide, and for how long
+/// after a shock no still decision is taken.
+struct SaturationConfig {
+  double acc_excess_sigma_mps2 = 30.0;    ///< 1-sigma of the unseen part of a clipped acc axis, m/s^2 (~3 g)
+  double gyro_excess_sigma_radps = 5.0;   ///< same for a clipped gyro axis, rad/s (~290 deg/s)
+  double hold_off_s = 0.05;               ///< no ZUPT/ZARU within this time after a clipped sample, s
+  double max_clipped_fraction = 0.5;      ///< a record with more clipped samples than this is bad input
+};
+
 /// Step-and-heading (--method pdr).
 struct PdrConfig {
   double weinberg_k = 0.48;      ///< step length = k * (a_max - a_min)^(1/4), m / (m/s^2)^(1/4)
@@ -91,6 +100,7 @@ struct NavConfig {
   DetectorConfig detector;
   AidingConfig aiding;
   PdrConfig pdr;
+  SaturationConfig saturation;
 };
 
 /// An external position fix (GNSS, a surveyed landmark): position in n with its 1-sigma per axis.

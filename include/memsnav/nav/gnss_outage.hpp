@@ -1,0 +1,90 @@
+#pragma once
+// Simulated GNSS outages and the errors that matter for them. The publisher of rtk-imu-walk
+// (rtklibexplorer GNSS_IMU, walk_config.py) uses GNSS for the first 25 s, then removes it for 15 s,
+// restores it for 30 s (twice the outage), removes it again ..., and stops outages 45 s before the last
+// fix; the coasting solution at the end of each outage is compared with the RTK track. Times are
+// seconds on the clock of the trajectory and the fixes (t_ns * 1e-9). Pure functions.
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "memsnav/nav/navigator.hpp"
+
+namespace memsnav::nav::gnss {
+
+/// Outages of outage_s, the first starting first_outage_s after origin_s, separated by between_s of
+/// GNSS; none after last_s (an outage running past last_s is cut there). All in s.
+struct OutageSchedule {
+  double origin_s = 0.0;         ///< schedule origin (e.g. the first fix), s
+  double first_outage_s = 25.0;  ///< GNSS in use from origin_s for this long, s
+  double outage_s = 15.0;        ///< length of each outage, s (0 = no outages)
+  double between_s = 30.0;       ///< GNSS in use between outages, s
+  double last_s = std::numeric_limits<double>::infinity();  ///< no outage after this time, s
+};
+/// The publisher's schedule for a record whose fixes span [first_fix_s, last_fix_s]: outages of
+/// outage_s from first_fix_s + 25 s, 2 * outage_s apart, none in the last 45 s.
+OutageSchedule publisher_schedule(double first_fix_s, double last_fix_s, double outage_s = 15.0);
+/// Throws std::invalid_argument for negative or non-finite lengths, or between_s <= 0 with outage_s > 0.
+void validate(const OutageSchedule& s);
+
+/// True when a fix at t_s (s) is used (outside every outage). Outages are half-open [start, end).
+bool fix_in_use(const OutageSchedule& s, double t_s);
+
+struct Outage {
+  double start_s = 0.0;  ///< s
+  double end_s = 0.0;    ///< s
+};
+/// The outages that start before until_s (s), in order (the last one cut at last_s).
+std::vector<Outage> outages(const OutageSchedule& s, double until_s);
+
+/// The fixes a navigator receives under the schedule (those with fix_in_use at f.t_ns).
+std::vector<PositionFix> fixes_in_use(const OutageSchedule& s, std::span<const PositionFix> fixes);
+
+/// Horizontal error at the end of one outage: the trajectory (linearly interpolated) against the
+/// reference fix nearest to end_s (within max_ref_gap_s).
+struct OutageError {
+  Outage outage;
+  double t_ref_s = 0.0;            ///< time of the reference fix used, s
+  double horizontal_error_m = 0.0; ///< |p_traj - p_ref| over x and y, m
+  double ref_sigma_h_m = 0.0;      ///< the reference fix's horizontal 1-sigma, sqrt(sx^2 + sy^2), m
+  double duration_s = 0.0;         ///< outage length actually flown, s
+};
+struct OutageReport {
+  std::vector<OutageError> outages;  ///< those with a trajectory and a reference at their end
+  double mean_m = 0.0;               ///< mean horizontal error, m (0 when none)
+  double max_m = 0.0;                ///< m
+  double rms_m = 0.0;                ///< m
+};
+/// t_ns (strictly increasing) and p_nb_n (m) of the same length: the navigated trajectory in the frame
+/// of the reference fixes (reference: p_nb_n of each fix, e.g. RTK-fixed epochs, sorted by time).
+/// Outages whose end lies outside the trajectory, or with no reference within max_ref_gap_s of the end,
+/// are left out. Throws std::invalid_argument when the lengths differ or times do not increase.
+OutageReport outage_end_errors(const OutageSchedule& s, std::span<const std::int64_t> t_ns,
+                               std::span<const Eigen::Vector3d> p_nb_n, std::span<const PositionFix> reference,
+                               double max_ref_gap_s = 0.2);
+
+/// The track against the fixes it was fused with: per fix, the horizontal error of the interpolated
+/// trajectory normalised by the fix's horizontal sigma, and the fractions within 1, 2 and 3 sigma
+/// (docs/nav_aiding.md gives the fractions a consistent 2-D Gaussian error reaches).
+struct TrackVsFixes {
+  std::size_t fixes = 0;              ///< fixes inside the trajectory's time span
+  double rms_horizontal_m = 0.0;      ///< m
+  double max_horizontal_m = 0.0;      ///< m
+  double median_sigma_h_m = 0.0;      ///< median fix horizontal 1-sigma, m
+  double within_1sigma = 0.0;         ///< fraction of fixes with error <= 1 * sigma_h
+  double within_2sigma = 0.0;
+  double within_3sigma = 0.0;
+};
+TrackVsFixes track_vs_fixes(std::span<const std::int64_t> t_ns, std::span<const Eigen::Vector3d> p_nb_n,
+                            std::span<const PositionFix> fixes);
+
+/// Trajectory position at t_ns by linear interpolation (m); nullopt outside [t_ns.front(), t_ns.back()].
+std::optional<Eigen::Vector3d> interpolate(std::span<const std::int64_t> t_ns,
+                                           std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns);
+
+}  // namespace memsnav::nav::gnss
