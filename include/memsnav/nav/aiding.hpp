@@ -92,11 +92,12 @@ MagReference capture_mag_reference(const Eigen::Quaterniond& q_nb, const Eigen::
 /// Dip (rad, positive below the horizon) of m_b resolved with q_nb (needs roll and pitch only).
 double mag_dip(const Eigen::Quaterniond& q_nb, const Eigen::Vector3d& m_b);
 
-/// Magnetometer heading: the field is levelled with the estimated roll and pitch, its horizontal
-/// azimuth in the heading frame a_h = atan2(m_h.y, m_h.x) gives psi_mag = azimuth_n - a_h;
-/// z = psi_mag, h = heading_of(q_nb), H = heading_jacobian (attitude columns), R = mag_sigma_rad^2;
-/// the residual is wrapped into (-pi, pi]. Gated out: bad_input, geometry (horizontal field below 5 %
-/// of the norm, or pitch near +-90 deg), field_norm, field_dip, chi2.
+/// Magnetometer heading: the field resolved in n with the estimated attitude, m_n = R_nb m_b, should
+/// have the reference azimuth; r = wrap(azimuth_n - atan2(m_n.y, m_n.x)) (rad; equal to psi_mag -
+/// psi_est with psi_mag from the tilt-compensated field), H_att = -g [m_n x] with
+/// g = [-m_n.y, m_n.x, 0] / (m_n.x^2 + m_n.y^2) (z column 1; x/y columns couple tilt errors through the
+/// vertical field), R = mag_sigma_rad^2. Gated out: bad_input, field_norm, field_dip, geometry
+/// (horizontal field below 5 % of the norm), chi2.
 std::optional<ins::Update> magnetometer_heading_update(const ins::InsState& x, const Eigen::Vector3d& m_b,
                                                        const MagReference& ref, const AidingConfig& cfg,
                                                        Verdict* verdict = nullptr);

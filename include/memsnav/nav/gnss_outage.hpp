@@ -45,14 +45,15 @@ std::vector<Outage> outages(const OutageSchedule& s, double until_s);
 /// The fixes a navigator receives under the schedule (those with fix_in_use at f.t_ns).
 std::vector<PositionFix> fixes_in_use(const OutageSchedule& s, std::span<const PositionFix> fixes);
 
-/// Horizontal error at the end of one outage: the trajectory (linearly interpolated) against the
-/// reference fix nearest to end_s (within max_ref_gap_s).
+/// Horizontal error at the end of one outage: the last trajectory sample before the end (before any
+/// fix can have corrected it) against the reference track linearly interpolated to that sample's time
+/// between the two bracketing reference fixes (each within max_ref_gap_s of it).
 struct OutageError {
   Outage outage;
-  double t_ref_s = 0.0;            ///< time of the reference fix used, s
+  double t_eval_s = 0.0;           ///< time of the trajectory sample evaluated, s
   double horizontal_error_m = 0.0; ///< |p_traj - p_ref| over x and y, m
-  double ref_sigma_h_m = 0.0;      ///< the reference fix's horizontal 1-sigma, sqrt(sx^2 + sy^2), m
-  double duration_s = 0.0;         ///< outage length actually flown, s
+  double ref_sigma_h_m = 0.0;      ///< larger horizontal 1-sigma sqrt(sx^2 + sy^2) of the two fixes, m
+  double duration_s = 0.0;         ///< outage length, s
 };
 struct OutageReport {
   std::vector<OutageError> outages;  ///< those with a trajectory and a reference at their end
@@ -62,11 +63,17 @@ struct OutageReport {
 };
 /// t_ns (strictly increasing) and p_nb_n (m) of the same length: the navigated trajectory in the frame
 /// of the reference fixes (reference: p_nb_n of each fix, e.g. RTK-fixed epochs, sorted by time).
-/// Outages whose end lies outside the trajectory, or with no reference within max_ref_gap_s of the end,
-/// are left out. Throws std::invalid_argument when the lengths differ or times do not increase.
+/// Outages whose end lies outside the trajectory, or without reference fixes within max_ref_gap_s on
+/// both sides of the evaluated time, are left out. Throws std::invalid_argument when the lengths differ
+/// or times do not increase.
 OutageReport outage_end_errors(const OutageSchedule& s, std::span<const std::int64_t> t_ns,
                                std::span<const Eigen::Vector3d> p_nb_n, std::span<const PositionFix> reference,
-                               double max_ref_gap_s = 0.2);
+                               double max_ref_gap_s = 0.3);
+
+/// The reference track at at_ns: linear interpolation between the bracketing fixes (sorted by time),
+/// each within max_gap_s of at_ns; nullopt otherwise. sigma_h_m: the larger horizontal sigma of the two.
+std::optional<Eigen::Vector3d> reference_at(std::span<const PositionFix> reference, std::int64_t at_ns,
+                                            double max_gap_s, double* sigma_h_m = nullptr);
 
 /// The track against the fixes it was fused with: per fix, the horizontal error of the interpolated
 /// trajectory normalised by the fix's horizontal sigma, and the fractions within 1, 2 and 3 sigma

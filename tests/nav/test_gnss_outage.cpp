@@ -1,0 +1,149 @@
+// GNSS outage schedule (the rtk-imu-walk publisher's: 25 s of GNSS, then 15 s out / 30 s in, none in
+// the last 45 s) and the outage-end and track-vs-fix metrics on synthetic tracks with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "memsnav/nav/gnss_outage.hpp"
+
+using namespace memsnav::nav;
+
+namespace {
+
+std::int64_t ns(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e9)); }
+
+// A walk on a circle of radius 5 m at 1 m/s, sampled at 100 Hz, and fixes at 4 Hz of sigma 1 cm.
+struct Walk {
+  std::vector<std::int64_t> t_ns;
+  std::vector<Eigen::Vector3d> p;
+  std::vector<PositionFix> fixes;
+};
+Eigen::Vector3d circle(double t) { return {5.0 * std::cos(t / 5.0), 5.0 * std::sin(t / 5.0), 0.0}; }
+Walk walk(double t0, double duration) {
+  Walk w;
+  for (int i = 0; i <= static_cast<int>(duration * 100.0); ++i) {
+    const double t = t0 + i * 0.01;
+    w.t_ns.push_back(ns(t));
+    w.p.push_back(circle(t - t0));
+  }
+  for (int i = 0; i <= static_cast<int>(duration * 4.0); ++i) {
+    PositionFix f;
+    f.t_ns = ns(t0 + i * 0.25);
+    f.p_nb_n = circle(i * 0.25);
+    f.sigma_m = Eigen::Vector3d::Constant(0.01);
+    w.fixes.push_back(f);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST(GnssOutage, PublisherScheduleOnTheWalkLength) {
+  const double t0 = 1000.0;
+  const gnss::OutageSchedule s = gnss::publisher_schedule(t0, t0 + 134.0);
+  EXPECT_TRUE(gnss::fix_in_use(s, t0));
+  EXPECT_TRUE(gnss::fix_in_use(s, t0 + 24.99));
+  EXPECT_FALSE(gnss::fix_in_use(s, t0 + 25.0));
+  EXPECT_FALSE(gnss::fix_in_use(s, t0 + 39.99));
+  EXPECT_TRUE(gnss::fix_in_use(s, t0 + 40.0));
+  EXPECT_TRUE(gnss::fix_in_use(s, t0 + 69.99));
+  EXPECT_FALSE(gnss::fix_in_use(s, t0 + 70.0));
+  EXPECT_FALSE(gnss::fix_in_use(s, t0 + 84.9));
+  EXPECT_TRUE(gnss::fix_in_use(s, t0 + 85.0));
+  EXPECT_TRUE(gnss::fix_in_use(s, t0 + 115.0));  // would be the third outage, but it is in the last 45 s
+  const auto o = gnss::outages(s, t0 + 134.0);
+  ASSERT_EQ(o.size(), 2U);
+  EXPECT_DOUBLE_EQ(o[0].start_s, t0 + 25.0);
+  EXPECT_DOUBLE_EQ(o[0].end_s, t0 + 40.0);
+  EXPECT_DOUBLE_EQ(o[1].start_s, t0 + 70.0);
+  EXPECT_DOUBLE_EQ(o[1].end_s, t0 + 85.0);
+}
+
+TEST(GnssOutage, LastOutageIsCutAtLastAndNoOutagesWhenLengthIsZero) {
+  gnss::OutageSchedule s;
+  s.first_outage_s = 10.0;
+  s.outage_s = 15.0;
+  s.between_s = 5.0;
+  s.last_s = 50.0;
+  const auto o = gnss::outages(s, 1000.0);
+  ASSERT_EQ(o.size(), 2U);  // [10, 25), [30, 45); the next would start at 50
+  EXPECT_DOUBLE_EQ(o[1].end_s, 45.0);
+  s.last_s = 40.0;
+  const auto cut = gnss::outages(s, 1000.0);
+  ASSERT_EQ(cut.size(), 2U);
+  EXPECT_DOUBLE_EQ(cut[1].end_s, 40.0);
+  s.outage_s = 0.0;
+  EXPECT_TRUE(gnss::outages(s, 1000.0).empty());
+  EXPECT_TRUE(gnss::fix_in_use(s, 12.0));
+  s.outage_s = -1.0;
+  EXPECT_THROW(gnss::validate(s), std::invalid_argument);
+  s.outage_s = 5.0;
+  s.between_s = 0.0;
+  EXPECT_THROW(gnss::validate(s), std::invalid_argument);
+}
+
+TEST(GnssOutage, FixesInUseDropTheOutages) {
+  const Walk w = walk(0.0, 134.0);
+  const gnss::OutageSchedule s = gnss::publisher_schedule(0.0, 134.0);
+  const auto used = gnss::fixes_in_use(s, w.fixes);
+  EXPECT_EQ(w.fixes.size() - used.size(), 2U * 15U * 4U);  // 4 Hz, two 15-s outages
+  for (const auto& f : used) EXPECT_TRUE(gnss::fix_in_use(s, static_cast<double>(f.t_ns) * 1e-9));
+}
+
+TEST(GnssOutage, ErrorAtTheEndOfEachOutage) {
+  Walk w = walk(500.0, 134.0);
+  const gnss::OutageSchedule s = gnss::publisher_schedule(500.0, 634.0);
+  // The "navigated" track drifts away at 0.1 m/s east during the first outage and at 0.2 m/s north
+  // during the second; fixes pull it back in between.
+  for (std::size_t i = 0; i < w.t_ns.size(); ++i) {
+    const double t = static_cast<double>(w.t_ns[i]) * 1e-9 - 500.0;
+    if (t >= 25.0 && t < 40.0) w.p[i].y() += 0.1 * (t - 25.0);
+    if (t >= 70.0 && t < 85.0) w.p[i].x() += 0.2 * (t - 70.0);
+    w.p[i].z() += 3.0;  // vertical error does not count
+  }
+  // Evaluated at the last sample before the end (t = end - 0.01 s): drift 1.499 m and 2.998 m.
+  const auto rep = gnss::outage_end_errors(s, w.t_ns, w.p, w.fixes, 0.3);
+  ASSERT_EQ(rep.outages.size(), 2U);
+  EXPECT_NEAR(rep.outages[0].t_eval_s, 539.99, 1e-6);
+  EXPECT_NEAR(rep.outages[0].horizontal_error_m, 1.499, 2e-3);  // reference interpolated on a circle
+  EXPECT_NEAR(rep.outages[1].horizontal_error_m, 2.998, 2e-3);
+  EXPECT_NEAR(rep.outages[0].ref_sigma_h_m, std::sqrt(2.0) * 0.01, 1e-12);
+  EXPECT_DOUBLE_EQ(rep.outages[0].duration_s, 15.0);
+  EXPECT_NEAR(rep.max_m, 2.998, 2e-3);
+  EXPECT_NEAR(rep.mean_m, (1.499 + 2.998) / 2.0, 2e-3);
+  EXPECT_NEAR(rep.rms_m, std::sqrt((1.499 * 1.499 + 2.998 * 2.998) / 2.0), 2e-3);
+  // Reference fixes only every 2 s: none within 0.3 s on both sides of the evaluated time.
+  std::vector<PositionFix> sparse;
+  for (std::size_t i = 0; i < w.fixes.size(); i += 8) sparse.push_back(w.fixes[i]);
+  EXPECT_TRUE(gnss::outage_end_errors(s, w.t_ns, w.p, sparse, 0.3).outages.empty());
+  EXPECT_EQ(gnss::outage_end_errors(s, w.t_ns, w.p, sparse, 2.0).outages.size(), 2U);
+}
+
+TEST(GnssOutage, TrackVsFixesCountsSigmas) {
+  Walk w = walk(0.0, 60.0);
+  auto exact = gnss::track_vs_fixes(w.t_ns, w.p, w.fixes);
+  EXPECT_EQ(exact.fixes, w.fixes.size());
+  EXPECT_LT(exact.rms_horizontal_m, 1e-9);
+  EXPECT_DOUBLE_EQ(exact.within_1sigma, 1.0);
+  EXPECT_NEAR(exact.median_sigma_h_m, std::sqrt(2.0) * 0.01, 1e-12);
+  // Offset by 1.5 sigma_h: outside 1 sigma, inside 2.
+  for (auto& p : w.p) p.x() += 1.5 * std::sqrt(2.0) * 0.01;
+  const auto off = gnss::track_vs_fixes(w.t_ns, w.p, w.fixes);
+  EXPECT_DOUBLE_EQ(off.within_1sigma, 0.0);
+  EXPECT_DOUBLE_EQ(off.within_2sigma, 1.0);
+  EXPECT_NEAR(off.rms_horizontal_m, 1.5 * std::sqrt(2.0) * 0.01, 1e-9);
+}
+
+TEST(GnssOutage, InterpolateAndBadTracks) {
+  const std::vector<std::int64_t> t{0, 10, 20};
+  const std::vector<Eigen::Vector3d> p{{0, 0, 0}, {1, 2, 3}, {3, 2, 1}};
+  EXPECT_TRUE(gnss::interpolate(t, p, 15)->isApprox(Eigen::Vector3d(2, 2, 2)));
+  EXPECT_TRUE(gnss::interpolate(t, p, 10)->isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_FALSE(gnss::interpolate(t, p, 21));
+  EXPECT_FALSE(gnss::interpolate(t, p, -1));
+  const std::vector<std::int64_t> back{0, 10, 10};
+  EXPECT_THROW(gnss::track_vs_fixes(back, p, {}), std::invalid_argument);
+  const std::vector<Eigen::Vector3d> short_p{{0, 0, 0}};
+  EXPECT_THROW(gnss::track_vs_fixes(t, short_p, {}), std::invalid_argument);
+}
