@@ -9,9 +9,9 @@
 
 #include "memsnav/nav/aiding.hpp"
 #include "memsnav/nav/ins.hpp"
+#include "memsnav/nav/strapdown.hpp"
 
 using namespace memsnav::nav;
-using aiding::heading_of;
 using aiding::wrap_angle;
 
 namespace {
@@ -76,9 +76,9 @@ AidingConfig open_gate() { return AidingConfig{}; }
 
 }  // namespace
 
-TEST(AidingHeading, HeadingOfAndWrap) {
-  EXPECT_NEAR(heading_of(ypr(0.7, 0.2, -0.3)), 0.7, 1e-12);
-  EXPECT_NEAR(heading_of(ypr(-2.9, -0.4, 0.5)), -2.9, 1e-12);
+TEST(AidingHeading, YawAndWrap) {
+  EXPECT_NEAR(ins::yaw_of(ypr(0.7, 0.2, -0.3)), 0.7, 1e-12);
+  EXPECT_NEAR(ins::yaw_of(ypr(-2.9, -0.4, 0.5)), -2.9, 1e-12);
   EXPECT_NEAR(wrap_angle(3.0 * kPi / 2.0), -kPi / 2.0, 1e-12);
   EXPECT_NEAR(wrap_angle(-kPi), kPi, 1e-12);
   EXPECT_NEAR(wrap_angle(0.25), 0.25, 1e-15);
@@ -186,7 +186,7 @@ TEST(AidingUpdate, MagnetometerHeadingReducesHeadingError) {
   // Roll and pitch known from gravity to 0.01 rad, heading to 0.3 rad: the tilt columns of H (tan(dip)
   // each at 66 deg dip) then take little of the innovation.
   x.P.block<3, 3>(ins::kAtt, ins::kAtt) = Eigen::Vector3d(1e-4, 1e-4, 0.09).asDiagonal();
-  const double before = std::abs(wrap_angle(heading_of(x.q_nb) - heading_of(q_true)));
+  const double before = std::abs(wrap_angle(ins::yaw_of(x.q_nb) - ins::yaw_of(q_true)));
   AidingConfig cfg;
   cfg.mag_sigma_rad = 0.01;
   aiding::Verdict v;
@@ -197,7 +197,7 @@ TEST(AidingUpdate, MagnetometerHeadingReducesHeadingError) {
   EXPECT_NEAR(u->r(0), -0.15, 1e-9);
   EXPECT_NEAR(u->H(0, ins::kAtt + 2), 1.0, 1e-12);
   ins::apply_update(x, *u);
-  const double after = std::abs(wrap_angle(heading_of(x.q_nb) - heading_of(q_true)));
+  const double after = std::abs(wrap_angle(ins::yaw_of(x.q_nb) - ins::yaw_of(q_true)));
   EXPECT_LT(after, 0.05 * before);
 }
 
@@ -210,7 +210,7 @@ TEST(AidingUpdate, HeadingHoldPullsDriftBackAndIsWrapped) {
   ASSERT_TRUE(u);
   EXPECT_NEAR(u->r(0), -0.02, 1e-12);
   ins::apply_update(x, *u);
-  EXPECT_LT(std::abs(wrap_angle(heading_of(x.q_nb) - held)), 0.02 * 0.01);
+  EXPECT_LT(std::abs(wrap_angle(ins::yaw_of(x.q_nb) - held)), 0.02 * 0.01);
 }
 
 TEST(AidingGate, DisturbedFieldIsRejectedByNormAndByDip) {

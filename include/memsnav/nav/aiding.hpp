@@ -40,10 +40,7 @@ struct Verdict {
   double dip_error_rad = 0.0;///< magnetometer: measured dip - reference dip, rad
 };
 
-/// Heading (yaw) of q_nb, rad, clockwise positive seen from above, in (-pi, pi]: the ZYX Euler yaw
-/// atan2(R_nb(1,0), R_nb(0,0)) of docs/conventions.md.
-double heading_of(const Eigen::Quaterniond& q_nb);
-/// Jacobian of heading_of with respect to the attitude error dtheta (rad/rad, 1x3):
+/// Jacobian of the heading ins::yaw_of(q_nb) (nav/strapdown.hpp; atan2(R_nb(1,0), R_nb(0,0))) with respect to the attitude error dtheta (rad/rad, 1x3):
 /// [-R00 R20 / d, -R10 R20 / d, 1] with d = R00^2 + R10^2 (singular at +-90 deg pitch, d -> 0).
 Eigen::RowVector3d heading_jacobian(const Eigen::Quaterniond& q_nb);
 /// a - b wrapped into (-pi, pi], rad.

@@ -4,6 +4,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "memsnav/nav/strapdown.hpp"
+
 namespace memsnav::nav::aiding {
 
 namespace {
@@ -26,7 +28,7 @@ std::optional<ins::Update> gate(const ins::InsState& x, ins::Update u, const Aid
   return u;
 }
 
-// Heading measurement rows: residual z - heading_of(q), wrapped, Jacobian on the attitude columns.
+// Heading measurement rows: residual z - ins::yaw_of(q), wrapped, Jacobian on the attitude columns.
 std::optional<ins::Update> heading_update(const ins::InsState& x, double z_rad, double sigma_rad,
                                           std::string_view name, const AidingConfig& cfg, Verdict* verdict) {
   const Eigen::Matrix3d R = x.q_nb.toRotationMatrix();
@@ -34,7 +36,7 @@ std::optional<ins::Update> heading_update(const ins::InsState& x, double z_rad, 
   ins::Update u;
   u.m = 1;
   u.name = name;
-  u.r(0) = wrap_angle(z_rad - heading_of(x.q_nb));
+  u.r(0) = wrap_angle(z_rad - ins::yaw_of(x.q_nb));
   u.H.block<1, 3>(0, ins::kAtt) = heading_jacobian(x.q_nb);
   u.R(0, 0) = sigma_rad * sigma_rad;
   return gate(x, u, cfg, verdict);
@@ -58,11 +60,6 @@ double wrap_angle(double a_minus_b_rad) {
   double a = std::remainder(a_minus_b_rad, 2.0 * std::numbers::pi);  // [-pi, pi]
   if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
   return a;
-}
-
-double heading_of(const Eigen::Quaterniond& q_nb) {
-  const Eigen::Matrix3d R = q_nb.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
 }
 
 Eigen::RowVector3d heading_jacobian(const Eigen::Quaterniond& q_nb) {
