@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "memsnav/nav/gnss_outage.hpp"
 
 using namespace memsnav::nav;
@@ -146,4 +148,75 @@ TEST(GnssOutage, InterpolateAndBadTracks) {
   EXPECT_THROW(gnss::track_vs_fixes(back, p, {}), std::invalid_argument);
   const std::vector<Eigen::Vector3d> short_p{{0, 0, 0}};
   EXPECT_THROW(gnss::track_vs_fixes(t, short_p, {}), std::invalid_argument);
+}
+
+TEST(GnssFrameAligner, HeadingOfTheNavigationFrameFromTheFirstMetresOfWalking) {
+  // The fixes are in NED; the navigator's n has x along the unit's initial forward, 2 rad clockwise from
+  // north, and starts at its own origin 0.05 m from the first fix (lever arm).
+  const double psi0 = 2.0;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(psi0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d t0(0.05, 0.0, 0.0);
+  const auto ref_at = [](double t) -> Eigen::Vector3d {
+    if (t < 10.0) return Eigen::Vector3d(0.002 * std::sin(t), 0.0, 0.0);  // standing, GNSS jitter
+    const double s = 1.2 * (t - 10.0);                                  // then a curved walk
+    return {5.0 * std::sin(s / 5.0), 5.0 * (1.0 - std::cos(s / 5.0)), 0.0};
+  };
+  gnss::FrameAligner al;
+  // A navigator that takes each forwarded fix as its position and dead-reckons perfectly in between.
+  Eigen::Vector3d nav_at_last = Eigen::Vector3d::Zero(), ref_at_last = ref_at(0.0);
+  std::size_t forwarded = 0, withheld = 0;
+  double aligned_at = 0.0;
+  for (int k = 0; k <= 4 * 30; ++k) {
+    const double t = 0.25 * k;
+    PositionFix f;
+    f.t_ns = ns(t);
+    f.p_nb_n = ref_at(t) + t0;
+    f.sigma_m = {0.01, 0.02, 0.03};
+    const Eigen::Vector3d p_nav = nav_at_last + R.transpose() * (ref_at(t) - ref_at_last);
+    const auto out = al.push(f, p_nav);
+    if (!out) {
+      ++withheld;
+      continue;
+    }
+    ++forwarded;
+    nav_at_last = out->p_nb_n;
+    ref_at_last = ref_at(t);
+    if (al.aligned() && aligned_at == 0.0) aligned_at = t;
+    // Before alignment a fix turned by the wrong heading moves the navigator by at most ~2 x the radius.
+    EXPECT_LT((out->p_nb_n - p_nav).head<2>().norm(), al.aligned() ? 0.01 : 0.6) << t;
+    if (al.aligned()) {
+      EXPECT_DOUBLE_EQ(out->sigma_m.x(), 0.02);
+    }
+  }
+  ASSERT_TRUE(al.aligned());
+  EXPECT_NEAR(al.heading_rad(), psi0, 1e-3);
+  EXPECT_GT(withheld, 5U);            // coasting over the baseline while the heading is unknown
+  EXPECT_LT(aligned_at, 10.0 + 5.0);  // 4 m of walking at 1.2 m/s
+  EXPECT_GT(forwarded, 40U + 60U);
+  const Eigen::Vector3d p_nav = nav_at_last + R.transpose() * (ref_at(30.0) - ref_at_last);
+  EXPECT_LT((al.to_reference(p_nav) - (ref_at(30.0) + t0)).norm(), 0.01);
+}
+
+TEST(GnssOutage, ReanchoredOutageErrorsForATrackThatTakesNoFixes) {
+  // Straight walk at 1 m/s, 30 deg from north; the dead-reckoning track is in its own frame (turned by
+  // 0.7 rad, offset) and 5 % long: the error after 15 s of coasting is 5 % of 15 m.
+  const Walk w0 = walk(0.0, 134.0);
+  const Eigen::Vector3d dir(std::cos(0.5236), std::sin(0.5236), 0.0);
+  std::vector<PositionFix> ref;
+  for (const auto& f : w0.fixes) {
+    PositionFix g = f;
+    g.p_nb_n = dir * (static_cast<double>(f.t_ns) * 1e-9);
+    ref.push_back(g);
+  }
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> p;
+  for (auto t : w0.t_ns) p.push_back(1.05 * (R * dir * (static_cast<double>(t) * 1e-9)) + Eigen::Vector3d(3, -4, 1));
+  const gnss::OutageSchedule s = gnss::publisher_schedule(0.0, 134.0);
+  const auto rep = gnss::reanchored_outage_errors(s, w0.t_ns, p, ref, 3.0);
+  ASSERT_EQ(rep.outages.size(), 2U);
+  EXPECT_NEAR(rep.outages[0].horizontal_error_m, 0.05 * 14.99, 1e-6);
+  EXPECT_NEAR(rep.outages[1].horizontal_error_m, 0.05 * 14.99, 1e-6);
+  // Standing still before the outage: no course, left out.
+  std::vector<Eigen::Vector3d> still(p.size(), Eigen::Vector3d::Zero());
+  EXPECT_TRUE(gnss::reanchored_outage_errors(s, w0.t_ns, still, ref, 3.0).outages.empty());
 }

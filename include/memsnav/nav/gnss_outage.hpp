@@ -94,4 +94,51 @@ TrackVsFixes track_vs_fixes(std::span<const std::int64_t> t_ns, std::span<const 
 std::optional<Eigen::Vector3d> interpolate(std::span<const std::int64_t> t_ns,
                                            std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns);
 
+/// Ties the navigation frame n (origin at the start, x initial forward: docs/conventions.md) to the
+/// frame of the fixes (local NED of the GNSS) without a magnetometer, causally:
+///  1. while the fixes stay within still_radius_m of the first one (the walk has not started), they are
+///     forwarded translated only (a rotation of a point near the origin moves it by less than the radius);
+///  2. once they leave it, fixes are withheld and the navigator coasts; when the fixes have moved
+///     baseline_m from the last forwarded one, the heading of n in the fix frame is the angle between the
+///     fixes' displacement and the navigator's displacement over the same interval;
+///  3. from then on every fix is forwarded turned into n (p_n = R' (p_ref - t)).
+/// to_reference() maps navigated positions back for evaluation against the fixes.
+struct FrameAlignConfig {
+  double still_radius_m = 0.3;  ///< m
+  double baseline_m = 4.0;      ///< m
+};
+class FrameAligner {
+ public:
+  explicit FrameAligner(const FrameAlignConfig& cfg = {}) : cfg_(cfg) {}
+  /// f_ref: a fix in the fix frame (m); p_nav_n: the navigator's position at f_ref.t_ns (m, n). Returns
+  /// the fix to give the navigator, in n, or nullopt while the heading is being determined.
+  /// Horizontal sigmas are turned conservatively (both become max(sx, sy)).
+  std::optional<PositionFix> push(const PositionFix& f_ref, const Eigen::Vector3d& p_nav_n);
+  bool aligned() const { return aligned_; }
+  /// Heading of n's x axis in the fix frame, rad, clockwise (0 until aligned).
+  double heading_rad() const { return psi_; }
+  /// p_ref = R_z(heading) p_n + t, m (identity rotation before alignment).
+  Eigen::Vector3d to_reference(const Eigen::Vector3d& p_n) const;
+  Eigen::Vector3d to_nav(const Eigen::Vector3d& p_ref) const;
+
+ private:
+  FrameAlignConfig cfg_;
+  bool started_ = false, left_ = false, aligned_ = false;
+  double psi_ = 0.0;
+  Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d first_ref_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d anchor_ref_ = Eigen::Vector3d::Zero(), anchor_nav_ = Eigen::Vector3d::Zero();
+};
+
+/// For dead-reckoning tracks that take no fixes (step-and-heading): each outage is flown from the
+/// reference's position at its start, the track turned so that its course over the heading_window_s
+/// before the start matches the reference's course over the same window (both from displacements,
+/// data before the outage only); the error is the horizontal distance at the end, evaluated as in
+/// outage_end_errors. An outage whose window displacement is below 0.5 m on either track is left out
+/// (no course).
+OutageReport reanchored_outage_errors(const OutageSchedule& s, std::span<const std::int64_t> t_ns,
+                                      std::span<const Eigen::Vector3d> p_n, std::span<const PositionFix> reference,
+                                      double heading_window_s = 3.0, double max_ref_gap_s = 0.3);
+
 }  // namespace memsnav::nav::gnss

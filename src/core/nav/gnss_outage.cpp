@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
+
+#include <Eigen/Geometry>
 
 namespace memsnav::nav::gnss {
 
@@ -19,6 +22,20 @@ void check_track(std::span<const std::int64_t> t_ns, std::span<const Eigen::Vect
 }
 
 double sigma_h(const PositionFix& f) { return std::hypot(f.sigma_m.x(), f.sigma_m.y()); }
+
+void summarise(OutageReport& rep) {
+  double sum = 0.0, sum2 = 0.0;
+  for (const auto& e : rep.outages) {
+    sum += e.horizontal_error_m;
+    sum2 += e.horizontal_error_m * e.horizontal_error_m;
+    rep.max_m = std::max(rep.max_m, e.horizontal_error_m);
+  }
+  if (!rep.outages.empty()) {
+    const auto n = static_cast<double>(rep.outages.size());
+    rep.mean_m = sum / n;
+    rep.rms_m = std::sqrt(sum2 / n);
+  }
+}
 
 }  // namespace
 
@@ -124,17 +141,7 @@ OutageReport outage_end_errors(const OutageSchedule& s, std::span<const std::int
     e.duration_s = o.end_s - o.start_s;
     rep.outages.push_back(e);
   }
-  double sum = 0.0, sum2 = 0.0;
-  for (const auto& e : rep.outages) {
-    sum += e.horizontal_error_m;
-    sum2 += e.horizontal_error_m * e.horizontal_error_m;
-    rep.max_m = std::max(rep.max_m, e.horizontal_error_m);
-  }
-  if (!rep.outages.empty()) {
-    const auto n = static_cast<double>(rep.outages.size());
-    rep.mean_m = sum / n;
-    rep.rms_m = std::sqrt(sum2 / n);
-  }
+  summarise(rep);
   return rep;
 }
 
@@ -167,6 +174,78 @@ TrackVsFixes track_vs_fixes(std::span<const std::int64_t> t_ns, std::span<const 
   out.within_2sigma = static_cast<double>(in2) / n;
   out.within_3sigma = static_cast<double>(in3) / n;
   return out;
+}
+
+Eigen::Vector3d FrameAligner::to_reference(const Eigen::Vector3d& p_n) const { return R_ * p_n + t_; }
+Eigen::Vector3d FrameAligner::to_nav(const Eigen::Vector3d& p_ref) const { return R_.transpose() * (p_ref - t_); }
+
+std::optional<PositionFix> FrameAligner::push(const PositionFix& f_ref, const Eigen::Vector3d& p_nav_n) {
+  if (!started_) {
+    started_ = true;
+    first_ref_ = f_ref.p_nb_n;
+    t_ = f_ref.p_nb_n - p_nav_n;  // the navigator starts where the first fix is
+  }
+  if (!aligned_) {
+    if (!left_ && (f_ref.p_nb_n - first_ref_).head<2>().norm() < cfg_.still_radius_m) {
+      anchor_ref_ = f_ref.p_nb_n;
+      anchor_nav_ = to_nav(f_ref.p_nb_n);  // where this fix puts the navigator
+      PositionFix f = f_ref;
+      f.p_nb_n = anchor_nav_;
+      return f;
+    }
+    left_ = true;
+    const Eigen::Vector2d d_ref = (f_ref.p_nb_n - anchor_ref_).head<2>();
+    const Eigen::Vector2d d_nav = (p_nav_n - anchor_nav_).head<2>();
+    if (d_ref.norm() < cfg_.baseline_m || d_nav.norm() < 1e-3) return std::nullopt;
+    psi_ = std::atan2(d_ref.y(), d_ref.x()) - std::atan2(d_nav.y(), d_nav.x());
+    psi_ = std::remainder(psi_, 2.0 * std::numbers::pi);
+    R_ = Eigen::AngleAxisd(psi_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    t_ = anchor_ref_ - R_ * anchor_nav_;
+    aligned_ = true;
+  }
+  PositionFix f = f_ref;
+  f.p_nb_n = to_nav(f_ref.p_nb_n);
+  const double sh = std::max(f_ref.sigma_m.x(), f_ref.sigma_m.y());
+  f.sigma_m = Eigen::Vector3d(sh, sh, f_ref.sigma_m.z());
+  return f;
+}
+
+OutageReport reanchored_outage_errors(const OutageSchedule& s, std::span<const std::int64_t> t_ns,
+                                      std::span<const Eigen::Vector3d> p_n, std::span<const PositionFix> reference,
+                                      double heading_window_s, double max_ref_gap_s) {
+  check_track(t_ns, p_n);
+  OutageReport rep;
+  if (t_ns.empty() || reference.empty()) return rep;
+  const auto at = [](double t_s) { return static_cast<std::int64_t>(std::llround(t_s * kNsPerS)); };
+  for (const Outage& o : outages(s, to_s(t_ns.back()))) {
+    const auto it = std::lower_bound(t_ns.begin(), t_ns.end(), at(o.end_s));
+    if (it == t_ns.begin() || it == t_ns.end()) continue;
+    const std::int64_t t_end = *(it - 1);
+    const std::int64_t t_start = at(o.start_s);
+    const std::int64_t t_w = at(o.start_s - heading_window_s);
+    const auto a0 = interpolate(t_ns, p_n, t_w);
+    const auto a1 = interpolate(t_ns, p_n, t_start);
+    const auto r0 = reference_at(reference, t_w, max_ref_gap_s);
+    double sh = 0.0;
+    const auto r1 = reference_at(reference, t_start, max_ref_gap_s);
+    const auto r_end = reference_at(reference, t_end, max_ref_gap_s, &sh);
+    if (!a0 || !a1 || !r0 || !r1 || !r_end || t_end < t_start) continue;
+    const Eigen::Vector2d d_trk = (*a1 - *a0).head<2>();
+    const Eigen::Vector2d d_ref = (*r1 - *r0).head<2>();
+    if (d_trk.norm() < 0.5 || d_ref.norm() < 0.5) continue;
+    const double dpsi = std::atan2(d_ref.y(), d_ref.x()) - std::atan2(d_trk.y(), d_trk.x());
+    const Eigen::Rotation2Dd rot(dpsi);
+    const Eigen::Vector2d p_end = r1->head<2>() + rot * (p_n[static_cast<std::size_t>(it - t_ns.begin()) - 1] - *a1).head<2>();
+    OutageError e;
+    e.outage = o;
+    e.t_eval_s = to_s(t_end);
+    e.horizontal_error_m = (p_end - r_end->head<2>()).norm();
+    e.ref_sigma_h_m = sh;
+    e.duration_s = o.end_s - o.start_s;
+    rep.outages.push_back(e);
+  }
+  summarise(rep);
+  return rep;
 }
 
 }  // namespace memsnav::nav::gnss
