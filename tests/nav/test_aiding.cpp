@@ -7,6 +7,8 @@
 #include <numbers>
 #include <random>
 
+#include <Eigen/Cholesky>
+
 #include "memsnav/nav/aiding.hpp"
 #include "memsnav/nav/ins.hpp"
 #include "memsnav/nav/strapdown.hpp"
@@ -297,4 +299,15 @@ TEST(AidingGate, PassesGateForUpdatesBuiltElsewhere) {
   EXPECT_EQ(v.gate, aiding::Gate::chi2);
   zupt.r.head<3>() = Eigen::Vector3d(0.01, -0.01, 0.005);
   EXPECT_TRUE(aiding::passes_gate(x, zupt, cfg, &v));
+}
+
+TEST(AidingHeading, OpenHeadingDecorrelatesAndKeepsPositiveDefinite) {
+  ins::InsState x = state({0, 0, 0}, ypr(0.3, 0.0, 0.0));
+  x.P(ins::kAtt + 2, ins::kVel) = x.P(ins::kVel, ins::kAtt + 2) = 5e-5;
+  aiding::open_heading(x, 1.0);
+  EXPECT_DOUBLE_EQ(x.P(ins::kAtt + 2, ins::kAtt + 2), 1.0);
+  EXPECT_DOUBLE_EQ(x.P(ins::kAtt + 2, ins::kVel), 0.0);
+  EXPECT_DOUBLE_EQ(x.P(ins::kVel, ins::kAtt + 2), 0.0);
+  EXPECT_EQ(Eigen::LLT<ins::ErrorCov>(x.P).info(), Eigen::Success);
+  EXPECT_THROW(aiding::open_heading(x, 0.0), std::invalid_argument);
 }

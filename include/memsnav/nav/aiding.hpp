@@ -106,6 +106,12 @@ std::optional<ins::Update> magnetometer_heading_update(const ins::InsState& x, c
 std::optional<ins::Update> heading_hold_update(const ins::InsState& x, double psi_hold_rad,
                                                const AidingConfig& cfg, Verdict* verdict = nullptr);
 
+/// Makes the heading (attitude error about n z) uncorrelated with every other state and of variance
+/// sigma_rad^2 (rad): for a filter whose heading is not tied to the frame of the fixes it is about to
+/// take (n = initial forward, fixes in NED). With 4 Hz position fixes on a walking unit the heading
+/// converges from any initial value once the unit moves (docs/nav_aiding.md).
+void open_heading(ins::InsState& x, double sigma_rad);
+
 /// The innovation gate alone, for updates built elsewhere (zupt, zaru): true when cfg.gate_chi2 is 0 or
 /// NIS <= gate_chi2. Fills verdict->nis and verdict->gate.
 bool passes_gate(const ins::InsState& x, const ins::Update& u, const AidingConfig& cfg,

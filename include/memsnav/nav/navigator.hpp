@@ -78,6 +78,10 @@ struct AidingConfig {
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
   double mag_dip_tolerance_rad = 0.1;    ///< dip-angle gate, rad
   double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
+  /// Heading uncertainty opened at the first position fix when the heading is not tied to north (no
+  /// magnetometer): the fixes' frame then defines n, and the filter finds its heading in it once the
+  /// unit moves (aiding::open_heading), rad.
+  double fix_heading_sigma_rad = 1.0;
 };
 
 /// Handling of clipped samples (nav/saturation.hpp): what a clipped reading may hide, and for how long

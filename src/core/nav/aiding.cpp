@@ -70,6 +70,14 @@ Eigen::RowVector3d heading_jacobian(const Eigen::Quaterniond& q_nb) {
   return {-R(0, 0) * R(2, 0) / d, -R(1, 0) * R(2, 0) / d, 1.0};
 }
 
+void open_heading(ins::InsState& x, double sigma_rad) {
+  if (!std::isfinite(sigma_rad) || sigma_rad <= 0.0) throw std::invalid_argument("open_heading: sigma must be > 0");
+  constexpr int k = ins::kAtt + 2;
+  x.P.row(k).setZero();
+  x.P.col(k).setZero();
+  x.P(k, k) = sigma_rad * sigma_rad;
+}
+
 bool passes_gate(const ins::InsState& x, const ins::Update& u, const AidingConfig& cfg, Verdict* verdict) {
   const double v = ins::nis(x, u);
   if (verdict != nullptr) {
