@@ -95,6 +95,39 @@ TEST(AidingJacobian, PositionFixWithLeverArm) {
   expect_jacobian(x, [&](const ins::InsState& s) { return aiding::position_fix_update(s, f, open_gate()); }, 1e-7);
 }
 
+TEST(AidingJacobian, VelocityFixWithLeverArmAndGyroBias) {
+  ins::InsState x = state({3.0, -2.0, 0.5}, ypr(0.8, 0.3, -0.4));
+  x.b_g = {0.01, -0.02, 0.005};
+  PositionFix f;
+  f.v_nb_n = Eigen::Vector3d(1.2, -0.4, 0.1);
+  f.v_sigma_mps = {0.05, 0.05, 0.08};
+  f.lever_arm_b = {0.3, -0.2, 0.5};
+  const Eigen::Vector3d w(0.4, -1.1, 2.0);  // turning fast: the lever-arm velocity matters
+  expect_jacobian(x, [&](const ins::InsState& s) { return aiding::velocity_fix_update(s, f, w, open_gate()); }, 1e-7);
+  const auto u = aiding::velocity_fix_update(x, f, w, open_gate());
+  ASSERT_TRUE(u);
+  const double bg_coupling = u->H.block<3, 3>(0, ins::kGyroBias).norm();
+  EXPECT_GT(bg_coupling, 0.1);
+  PositionFix none;
+  aiding::Verdict v;
+  EXPECT_FALSE(aiding::velocity_fix_update(x, none, w, open_gate(), &v));
+  EXPECT_EQ(v.gate, aiding::Gate::bad_input);
+}
+
+TEST(AidingUpdate, VelocityFixReducesVelocityError) {
+  ins::InsState x = state({0, 0, 0}, ypr(0.3, 0.0, 0.0));
+  x.P.block<3, 3>(ins::kVel, ins::kVel) = Eigen::Matrix3d::Identity() * 0.25;
+  const Eigen::Vector3d v_true(1.0, 0.5, 0.0);
+  PositionFix f;
+  f.v_nb_n = v_true;
+  f.v_sigma_mps = Eigen::Vector3d::Constant(0.02);
+  const double before = (x.v_nb_n - v_true).norm();
+  const auto u = aiding::velocity_fix_update(x, f, Eigen::Vector3d::Zero(), open_gate());
+  ASSERT_TRUE(u);
+  ins::apply_update(x, *u);
+  EXPECT_LT((x.v_nb_n - v_true).norm(), 0.05 * before);
+}
+
 TEST(AidingJacobian, RangeToBeaconWithLeverArm) {
   const ins::InsState x = state({3.0, -2.0, 0.5}, ypr(-1.2, 0.1, 0.6));
   aiding::RangeMeasurement m;

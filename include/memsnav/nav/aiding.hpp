@@ -52,6 +52,13 @@ double wrap_angle(double a_minus_b_rad);
 std::optional<ins::Update> position_fix_update(const ins::InsState& x, const PositionFix& fix,
                                                const AidingConfig& cfg, Verdict* verdict = nullptr);
 
+/// Velocity of the fix (fix.v_nb_n, m/s, n): h = v_nb_n + R_nb (w x l), w = w_ib_b - b_g the body rate
+/// (rad/s; earth rate neglected), l = fix.lever_arm_b; H = [0, I3, -[(R_nb (w x l)) x], 0, R_nb [l x]];
+/// R = diag(v_sigma_mps^2). Gated out: bad_input (no velocity, non-finite, sigma <= 0), chi2.
+std::optional<ins::Update> velocity_fix_update(const ins::InsState& x, const PositionFix& fix,
+                                               const Eigen::Vector3d& w_ib_b, const AidingConfig& cfg,
+                                               Verdict* verdict = nullptr);
+
 /// A surveyed landmark (a door, a stair landing) the unit is known to be at: a position fix with the
 /// landmark's own survey sigma (m, 1-sigma, the same on every axis).
 struct Landmark {

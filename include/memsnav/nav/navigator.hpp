@@ -121,6 +121,10 @@ struct PositionFix {
   Eigen::Vector3d p_nb_n = Eigen::Vector3d::Zero();   ///< m
   Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  ///< m, 1-sigma per axis
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  ///< fix antenna relative to the IMU, body, m
+  /// Antenna velocity in n (GNSS Doppler velocity, RTKLIB vn/ve/vu turned into n), m/s, when the source
+  /// gives one, with its 1-sigma per axis (aiding::velocity_fix_update).
+  std::optional<Eigen::Vector3d> v_nb_n;
+  Eigen::Vector3d v_sigma_mps = Eigen::Vector3d::Constant(0.1);
 };
 
 class Navigator {

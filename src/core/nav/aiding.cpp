@@ -108,6 +108,29 @@ std::optional<ins::Update> position_fix_update(const ins::InsState& x, const Pos
   return gate(x, u, cfg, verdict);
 }
 
+std::optional<ins::Update> velocity_fix_update(const ins::InsState& x, const PositionFix& fix,
+                                               const Eigen::Vector3d& w_ib_b, const AidingConfig& cfg,
+                                               Verdict* verdict) {
+  if (verdict != nullptr) *verdict = Verdict{};
+  if (!fix.v_nb_n || !finite(*fix.v_nb_n) || !finite(w_ib_b) || !finite(fix.lever_arm_b) || !finite(fix.v_sigma_mps) ||
+      (fix.v_sigma_mps.array() <= 0.0).any())
+    return reject(verdict, Gate::bad_input);
+  const Eigen::Matrix3d R = x.q_nb.toRotationMatrix();
+  const Eigen::Vector3d& l = fix.lever_arm_b;
+  const Eigen::Vector3d w = w_ib_b - x.b_g;
+  const Eigen::Vector3d v_arm_n = R * w.cross(l);
+  ins::Update u;
+  u.m = 3;
+  u.name = "velocity";
+  u.r.head<3>() = *fix.v_nb_n - (x.v_nb_n + v_arm_n);
+  u.H.block<3, 3>(0, ins::kVel).setIdentity();
+  u.H.block<3, 3>(0, ins::kAtt) = -ins::skew(v_arm_n);
+  // w x l = -[l x] w and dw/db_g = -I.
+  u.H.block<3, 3>(0, ins::kGyroBias) = R * ins::skew(l);
+  u.R.topLeftCorner<3, 3>() = fix.v_sigma_mps.array().square().matrix().asDiagonal();
+  return gate(x, u, cfg, verdict);
+}
+
 std::optional<ins::Update> landmark_update(const ins::InsState& x, const Landmark& lm, const AidingConfig& cfg,
                                            Verdict* verdict) {
   PositionFix f;
