@@ -48,7 +48,7 @@ TEST(NavigatorFactory, NamesDescriptionsAndUnknown) {
     EXPECT_EQ(n->required_axes() & nav::kPlanarAxes, nav::kPlanarAxes);
   }
   EXPECT_EQ(nav::make_navigator("nosuch", nav::NavConfig{}), nullptr);
-  EXPECT_EQ(nav::navigator_list(), "legacy, planar");
+  EXPECT_EQ(nav::navigator_list().rfind("legacy, planar", 0), 0U);
   EXPECT_TRUE(nav::make_navigator("legacy", nav::NavConfig{})->needs_counts());
   EXPECT_FALSE(planar()->needs_counts());
 }

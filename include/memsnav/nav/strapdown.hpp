@@ -76,17 +76,23 @@ struct Alignment {
 /// f_z^2)) of the mean specific force (at rest f_b = R_bn (0, 0, -g)); gyro bias = mean rate; heading
 /// from the mean magnetic field levelled by roll and pitch, yaw = atan2(-m_y, m_x), when the samples
 /// carry m_b, else `yaw0` (0: n x = initial forward).
+/// The window ends after duration_s, or earlier at the first sample that moves (|w| above
+/// gyro_gate_radps or | |f| - |f_mean| | above acc_gate_mps2, once min_samples are in): recordings
+/// that start walking within the first half second still align on the part that was still.
 class Aligner {
  public:
-  explicit Aligner(double duration_s) : duration_s_(duration_s) {}
-  /// Returns true when the window is complete (s is the last sample of it).
+  explicit Aligner(double duration_s, double gyro_gate_radps = 0.2, double acc_gate_mps2 = 1.0,
+                   std::size_t min_samples = 10)
+      : duration_s_(duration_s), gyro_gate_(gyro_gate_radps), acc_gate_(acc_gate_mps2), min_samples_(min_samples) {}
+  /// Returns true when the window is complete (a moving sample that ends it is not included).
   bool push(const ImuSample& s);
   /// Throws std::invalid_argument when fewer than two samples were pushed or the mean force is ~0.
   Alignment result(double yaw0) const;
   std::size_t samples() const { return n_; }
 
  private:
-  double duration_s_;
+  double duration_s_, gyro_gate_, acc_gate_;
+  std::size_t min_samples_;
   std::size_t n_ = 0, n_mag_ = 0;
   std::int64_t t0_ = 0, t_last_ = 0;
   Eigen::Vector3d sum_f_ = Eigen::Vector3d::Zero(), sum_w_ = Eigen::Vector3d::Zero(),

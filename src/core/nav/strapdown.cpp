@@ -70,6 +70,10 @@ Eigen::Quaterniond quaternion_from_euler(double roll, double pitch, double yaw) 
 }
 
 bool Aligner::push(const ImuSample& s) {
+  if (n_ >= min_samples_) {
+    const double g_mean = (sum_f_ / static_cast<double>(n_)).norm();
+    if (s.w_ib_b.norm() > gyro_gate_ || std::fabs(s.f_ib_b.norm() - g_mean) > acc_gate_) return true;
+  }
   if (n_ == 0) t0_ = s.t_ns;
   t_last_ = s.t_ns;
   ++n_;
