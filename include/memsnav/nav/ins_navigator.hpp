@@ -13,6 +13,7 @@
 
 #include "memsnav/nav/eskf.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/nav/saturation.hpp"
 #include "memsnav/nav/strapdown.hpp"
 #include "memsnav/nav/zero_velocity.hpp"
 
@@ -36,7 +37,11 @@ class InsNavigator final : public Navigator {
   /// Opens the bias covariance to its initial sigmas at the next still period, so the biases are
   /// re-estimated there from scratch; returns true.
   bool recalibrate() override;
-  /// Position fix through aiding::position_fix_update (lever arm, chi-square gate of AidingConfig).
+  /// Position fix through aiding::position_fix_update (lever arm, chi-square gate of AidingConfig), and
+  /// its velocity through aiding::velocity_fix_update when it has one. Without a magnetometer heading,
+  /// the first fix opens the heading (aiding::open_heading, AidingConfig::fix_heading_sigma_rad): n
+  /// becomes the fixes' frame. Fixes during the alignment window are not used (the unit is at rest at
+  /// its start). Returns true.
   bool fix(const PositionFix& f) override;
 
   /// The filter state (nominal + 15x15 covariance).
@@ -63,6 +68,10 @@ class InsNavigator final : public Navigator {
   std::optional<ZeroVelocityDetector> detector_;
   ZvDecision det_;
   bool aligned_ = false;
+  bool fixes_seen_ = false;
+  Eigen::Vector3d w_last_b_ = Eigen::Vector3d::Zero();  // rate of the last sample, for the lever-arm velocity
+  saturation::ClipGuard clip_guard_;                     // clipped samples veto stance decisions
+  double window_s_ = 0.0;                                // detector window, s
   bool external_still_ = false;
   bool recalibrate_pending_ = false;
   bool still_ = true;

@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "memsnav/nav/aiding.hpp"
+
 namespace memsnav::nav {
 
 InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
@@ -20,7 +22,8 @@ void InsNavigator::reset(const NavInit& init) {
   align_result_ = ins::Alignment{};
   detector_.reset();
   det_ = ZvDecision{};
-  aligned_ = external_still_ = recalibrate_pending_ = false;
+  aligned_ = external_still_ = recalibrate_pending_ = fixes_seen_ = false;
+  clip_guard_ = saturation::ClipGuard{};
   still_ = true;
   t_ns_ = init.t_ns;
   samples_ = zupts_ = 0;
@@ -45,6 +48,7 @@ void InsNavigator::finish_alignment(const ImuSample& s) {
   eskf_.propagate(s);  // opens the first interval
   const double rate = cfg_.rate_hz > 0.0 ? cfg_.rate_hz : align_result_.rate_hz;
   detector_.emplace(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, rate, kImuAxes);
+  window_s_ = static_cast<double>(cfg_.detector.window) / rate;
   aligned_ = true;
 }
 
@@ -65,6 +69,7 @@ void InsNavigator::push(const ImuSample& s) {
   if (samples_ > 0 && s.t_ns <= t_ns_)
     throw std::invalid_argument(std::string(name()) + " navigator: time does not increase (" +
                                 std::to_string(s.t_ns) + " ns after " + std::to_string(t_ns_) + " ns)");
+  const double dt = samples_ > 0 ? static_cast<double>(s.t_ns - t_ns_) * 1e-9 : 0.0;
   t_ns_ = s.t_ns;
   ++samples_;
   if (!aligned_) {
@@ -74,8 +79,15 @@ void InsNavigator::push(const ImuSample& s) {
     return;
   }
   eskf_.propagate(s);
+  w_last_b_ = s.w_ib_b;
+  // Clipped samples (nav/saturation.hpp): the covariance grows by what the clipping may hide, and no
+  // stance is declared from a window that holds one.
+  saturation::note(clip_guard_, s);
+  if (const auto infl = saturation::inflation(s, dt, cfg_.saturation); infl.any())
+    saturation::inflate(eskf_.state().P, eskf_.state().q_nb, infl);
   det_ = detector_->push(s);
-  const bool detected = mode_ == Mode::zupt && det_.still;
+  const bool detected =
+      mode_ == Mode::zupt && det_.still && saturation::zupt_allowed(clip_guard_, s.t_ns, window_s_, cfg_.saturation);
   still_ = detected || external_still_;
   if (still_) still_update(s);
 }
@@ -106,6 +118,15 @@ bool InsNavigator::recalibrate() {
   return true;
 }
 
-bool InsNavigator::fix(const PositionFix& /*f*/) { return false; }
+bool InsNavigator::fix(const PositionFix& f) {
+  if (!aligned_) return true;
+  auto& x = eskf_.state();
+  if (!fixes_seen_ && !align_result_.heading_from_magnetometer) aiding::open_heading(x, cfg_.aiding.fix_heading_sigma_rad);
+  fixes_seen_ = true;
+  if (const auto u = aiding::position_fix_update(x, f, cfg_.aiding)) eskf_.update(*u);
+  if (f.v_nb_n)
+    if (const auto u = aiding::velocity_fix_update(x, f, w_last_b_, cfg_.aiding)) eskf_.update(*u);
+  return true;
+}
 
 }  // namespace memsnav::nav
