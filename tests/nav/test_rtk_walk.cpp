@@ -1,0 +1,175 @@
+// The hand-held walk of ../shared/data/rtk-imu-walk (TDK ICM45686 at ~152 Hz, u-blox X20 RTK fixes at
+// 4 Hz, 134 s of walking in tight turns): with GNSS removed for 15 s at a time on the publisher's
+// schedule, the horizontal error at the end of each outage for the zupt-free INS ("ins", fused with
+// the fixes in use) and for step-and-heading ("pdr", re-anchored at each outage start), against the
+// RTK-fixed track; and the full-GNSS fused track against the fixes' standard deviations.
+// Figures and the command that prints them: docs/nav_aiding.md. The thresholds are what this code
+// achieves, with a margin; they fail when the fusion or a navigator gets worse.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "memsnav/io/rtklib_pos.hpp"
+#include "memsnav/io/sources.hpp"
+#include "memsnav/nav/gnss_outage.hpp"
+#include "memsnav/nav/imu_sample.hpp"
+#include "memsnav/nav/navigator.hpp"
+
+using namespace memsnav;
+
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(MEMSNAV_SHARED_DATA_DIR) / "rtk-imu-walk";
+
+// Antenna relative to the IMU in body FRD: the publisher's imu_offset (0, 0.05, 0) m in its body axes
+// (imu_misalign rpy 180, 0, -90: its x = FRD y, its y = -FRD x), so the antenna is 5 cm along FRD x.
+const Eigen::Vector3d kLeverArm_b(0.05, 0.0, 0.0);
+
+
+struct Fixes {
+  std::vector<nav::PositionFix> all;  ///< fix and float (Q <= 2), NED about the first epoch
+  std::vector<nav::PositionFix> rtk;  ///< RTK-fixed only (Q = 1): the reference track
+};
+
+Fixes load_fixes(bool with_velocity) {
+  const io::RtkPosFile pos = io::read_rtklib_pos(kDir / "gnss_1730_sf.pos");
+  io::PositionFixOptions o;
+  o.max_q = 2;
+  o.lever_arm_b = kLeverArm_b;
+  // Doppler velocity sigmas of the same epochs (position_fixes keeps the epochs with Q <= max_q in order).
+  std::vector<Eigen::Vector3d> sd_v;
+  for (const auto& e : pos.epochs)
+    if (e.q <= o.max_q && e.sd_v_neu_mps) sd_v.push_back(*e.sd_v_neu_mps);
+  Fixes f;
+  const auto fixes = io::position_fixes(pos, o);
+  EXPECT_EQ(sd_v.size(), fixes.size());
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    nav::PositionFix fix = fixes[i].fix;
+    if (with_velocity && fixes[i].v_n_mps && i < sd_v.size()) {
+      fix.v_nb_n = fixes[i].v_n_mps;
+      fix.v_sigma_mps = sd_v[i].cwiseMax(1e-3);
+    }
+    f.all.push_back(fix);
+    if (fixes[i].q == 1) f.rtk.push_back(fix);
+  }
+  return f;
+}
+
+struct Track {
+  std::vector<std::int64_t> t_ns;
+  std::vector<Eigen::Vector3d> p;  ///< m, n (the fixes' NED when fused: the filter finds its heading in it)
+  std::size_t fixes_given = 0;
+  /// After each fix was applied: |p - fix| horizontal over the fix's sigma_h (a posteriori residuals).
+  std::vector<double> post_over_sigma, post_m;
+};
+
+// Runs `method` over the _sf log; fixes in use (by the schedule) are given to the navigator at the
+// first sample at or after their time. p: the position of each sample before its fixes (a priori).
+Track run(const std::string& method, const std::vector<nav::PositionFix>* fixes, const nav::gnss::OutageSchedule& s) {
+  auto src = io::open_source("rtkimu:" + (kDir / "imu_1730_sf.csv").string());
+  nav::NavConfig cfg;
+  const nav::ImuConverter conv(src->layout(), cfg.front_end, "imu_1730_sf.csv");
+  auto navr = nav::make_navigator(method, cfg);
+  Track tr;
+  if (!navr) {
+    ADD_FAILURE() << "no navigator " << method;
+    return tr;
+  }
+  Frame fr;
+  std::size_t k = 0;
+  bool first = true;
+  nav::ImuSample smp;
+  while (src->next(fr)) {
+    conv.convert(fr, smp);
+    if (first) {
+      nav::NavInit init;
+      init.t_ns = smp.t_ns - 1;
+      navr->reset(init);
+      first = false;
+    }
+    navr->push(smp);
+    tr.t_ns.push_back(smp.t_ns);
+    tr.p.push_back(navr->state().p_nb_n);
+    if (fixes != nullptr) {
+      for (; k < fixes->size() && (*fixes)[k].t_ns <= smp.t_ns; ++k) {
+        const auto& f = (*fixes)[k];
+        if (!nav::gnss::fix_in_use(s, static_cast<double>(f.t_ns) * 1e-9)) continue;
+        EXPECT_TRUE(navr->fix(f)) << method << " takes no fixes";
+        ++tr.fixes_given;
+        // The antenna after the update (the IMU plus the lever arm) against the fix.
+        const nav::NavState st = navr->state();
+        const Eigen::Vector3d ant = st.p_nb_n + (st.q_nb ? *st.q_nb * f.lever_arm_b : Eigen::Vector3d::Zero());
+        const double e = (ant - f.p_nb_n).head<2>().norm();
+        tr.post_m.push_back(e);
+        tr.post_over_sigma.push_back(e / std::hypot(f.sigma_m.x(), f.sigma_m.y()));
+      }
+    }
+  }
+  return tr;
+}
+
+double seconds(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
+
+}  // namespace
+
+double fraction_within(const std::vector<double>& v, double k) {
+  std::size_t n = 0;
+  for (double x : v) n += x <= k ? 1U : 0U;
+  return v.empty() ? 0.0 : static_cast<double>(n) / static_cast<double>(v.size());
+}
+
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+TEST(RtkWalk, OutageEndErrorsOfInsAndPdrAndTheFusedTrack) {
+  ASSERT_TRUE(std::filesystem::exists(kDir / "imu_1730_sf.csv")) << kDir;
+  const Fixes fx = load_fixes(true);
+  const Fixes fx_pos = load_fixes(false);
+  ASSERT_GT(fx.rtk.size(), 300U);
+  const auto sched = nav::gnss::publisher_schedule(seconds(fx.all.front().t_ns), seconds(fx.all.back().t_ns), 15.0);
+  nav::gnss::OutageSchedule none = sched;
+  none.outage_s = 0.0;
+
+  const Track ins = run("ins", &fx.all, sched);
+  const auto ins_rep = nav::gnss::outage_end_errors(sched, ins.t_ns, ins.p, fx.rtk);
+  const Track ins_pos = run("ins", &fx_pos.all, sched);
+  const auto ins_pos_rep = nav::gnss::outage_end_errors(sched, ins_pos.t_ns, ins_pos.p, fx.rtk);
+  const Track pdr = run("pdr", nullptr, sched);
+  const auto pdr_rep = nav::gnss::reanchored_outage_errors(sched, pdr.t_ns, pdr.p, fx.rtk);
+  const Track full = run("ins", &fx.all, none);
+  const auto vs = nav::gnss::track_vs_fixes(full.t_ns, full.p, fx.all);
+
+  std::printf("outage (s after first fix)  ins pos+vel  ins pos  pdr (m)\n");
+  for (std::size_t i = 0; i < ins_rep.outages.size(); ++i)
+    std::printf("%5.1f-%5.1f               %6.2f   %6.2f   %6.2f\n", ins_rep.outages[i].outage.start_s - sched.origin_s,
+                ins_rep.outages[i].outage.end_s - sched.origin_s, ins_rep.outages[i].horizontal_error_m,
+                i < ins_pos_rep.outages.size() ? ins_pos_rep.outages[i].horizontal_error_m : -1.0,
+                i < pdr_rep.outages.size() ? pdr_rep.outages[i].horizontal_error_m : -1.0);
+  std::printf("full GNSS, a priori (track before each fix): %zu fixes, rms %.3f m, max %.3f m, median sigma_h %.3f m, "
+              "within 1/2/3 sigma_h %.2f/%.2f/%.2f\n", vs.fixes, vs.rms_horizontal_m, vs.max_horizontal_m,
+              vs.median_sigma_h_m, vs.within_1sigma, vs.within_2sigma, vs.within_3sigma);
+  std::printf("full GNSS, a posteriori (antenna after each fix): %zu fixes, rms %.3f m, within 1/2/3 sigma_h "
+              "%.2f/%.2f/%.2f\n", full.post_m.size(), rms(full.post_m), fraction_within(full.post_over_sigma, 1.0),
+              fraction_within(full.post_over_sigma, 2.0), fraction_within(full.post_over_sigma, 3.0));
+
+  // Measured (docs/nav_aiding.md): ins 9.70 / 6.09 m, pdr 10.37 / 6.68 m at the two outage ends; fused
+  // track a priori rms 0.126 m, a posteriori 0.073 m. Bounds: those with about 30 % margin.
+  ASSERT_EQ(ins_rep.outages.size(), 2U);
+  ASSERT_EQ(pdr_rep.outages.size(), 2U);
+  for (const auto& o : ins_rep.outages) EXPECT_LT(o.horizontal_error_m, 13.0);
+  for (const auto& o : pdr_rep.outages) EXPECT_LT(o.horizontal_error_m, 14.0);
+  EXPECT_LT(ins_rep.mean_m, 10.5);
+  EXPECT_LT(pdr_rep.mean_m, 11.0);
+  EXPECT_GT(vs.fixes, 500U);
+  EXPECT_LT(vs.rms_horizontal_m, 0.17);
+  EXPECT_LT(rms(full.post_m), 0.10);
+  // Not achieved: the fused track within the fixes' sigmas (RTK-fixed sigma_h ~ 1.4 cm); the printed
+  // fractions say how far it is (docs/nav_aiding.md).
+}
