@@ -258,3 +258,27 @@ TEST(Eskf, NeesWithinChiSquareBoundsWithZeroVelocityUpdates) {
   s0.gyro_bias_radps = 2e-3;
   check_nees(true, 30.0, 40, 2000, s0);
 }
+
+TEST(Eskf, ApplyUpdateIsTheJosephForm) {
+  // Against the textbook dense Joseph form (I - K H) P (I - K H)' + K R K' with K = P H' S^-1, for a
+  // dense random H (every column touched) and the sparse ZUPT+ZARU.
+  std::mt19937_64 rng(21);
+  Eigen::Matrix<double, kStates, kStates> A;
+  for (int i = 0; i < kStates; ++i) A.col(i) = random_normal(rng);
+  InsState x;
+  x.P = A * A.transpose() * 1e-2 + ErrorCov::Identity() * 1e-4;
+  for (int dense_h = 0; dense_h < 2; ++dense_h) {
+    Update u = zupt_zaru_update(x, Eigen::Vector3d(0.01, 0.02, -0.01), 0.01, 1e-3);
+    if (dense_h)
+      for (int i = 0; i < 6; ++i) u.H.row(i) = random_normal(rng).transpose();
+    const Eigen::Matrix<double, 6, kStates> H = u.H;
+    const Eigen::Matrix<double, 6, 6> R = u.R;
+    const Eigen::Matrix<double, 6, 6> S = H * x.P * H.transpose() + R;
+    const Eigen::Matrix<double, kStates, 6> K = x.P * H.transpose() * S.inverse();
+    const ErrorCov IKH = ErrorCov::Identity() - K * H;
+    const ErrorCov expect = IKH * x.P * IKH.transpose() + K * R * K.transpose();
+    InsState y = x;
+    apply_update(y, u);
+    EXPECT_LT((y.P - expect).cwiseAbs().maxCoeff(), 1e-10 * expect.cwiseAbs().maxCoeff()) << dense_h;
+  }
+}

@@ -60,11 +60,11 @@ struct DetectorConfig {
                                     ///< mag (acc magnitude) | adaptive
   std::size_t window = 5;           ///< samples in the test window
   double threshold = 0.0;           ///< 0 = the kind's documented default
-  double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
-  double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
+  double sigma_a_mps2 = 0.01;       ///< acc normalisation of the statistic, m/s^2; 0 = from ImuNoise
+  double sigma_w_radps = 1.745e-3;  ///< gyro normalisation of the statistic (0.1 deg/s), rad/s; 0 = from ImuNoise
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
   double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
-  double adaptive_horizon_s = 2.0;  ///< adaptive: span of the running min/max of log10 T, s
+  double adaptive_horizon_s = 1.2;  ///< adaptive: span of the running min/max of log10 T, s (about a gait cycle)
   double threshold_floor = 0.0;     ///< adaptive: lowest threshold (T units); 0 = documented default
   double threshold_ceiling = 0.0;   ///< adaptive: highest threshold (T units); 0 = documented default
 };
@@ -72,7 +72,7 @@ struct DetectorConfig {
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
 struct AidingConfig {
   double zupt_sigma_mps = 0.01;          ///< zero-velocity update, m/s per axis
-  double zaru_sigma_radps = 1.0e-3;      ///< zero-angular-rate update, rad/s per axis
+  double zaru_sigma_radps = 0.1;         ///< zero-angular-rate update, rad/s per axis (a foot rolls in stance)
   double heading_hold_sigma_rad = 1.0e-3;///< heading hold while still, rad
   double mag_sigma_rad = 0.05;           ///< magnetometer heading, rad
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
@@ -96,6 +96,10 @@ struct NavConfig {
   double rate_hz = 0.0;          ///< nominal sample rate, Hz; 0 = from the timestamps
   double align_s = 0.5;          ///< still time at the start used for roll/pitch (and bias) alignment, s
   ImuNoise noise;
+  /// Least process noise of the 3-D filters (per entry: max(noise, process_floor)): a foot's unmodelled
+  /// dynamics (heel strike, vibration, the linearisation over a fast swing) dwarf a MEMS part's own
+  /// figures. Default: 0.5 m/s^2 and 0.5 deg/s per sample at 200 Hz as densities (docs/nav_ins.md).
+  ImuNoise process_floor{0.035, 0.0, 6.2e-4, 0.0};
   DetectorConfig detector;
   AidingConfig aiding;
   PdrConfig pdr;

@@ -46,23 +46,40 @@ double nis(const InsState& x, const Update& u) {
   return r.dot(llt.solve(r));
 }
 
-double apply_update(InsState& x, const Update& u) {
-  check_dim(u);
-  const MatHM H = u.H.topRows(u.m);
-  const MatM R = u.R.topLeftCorner(u.m, u.m);
-  const VecM r = u.r.head(u.m);
-  const Eigen::Matrix<double, kStates, Eigen::Dynamic, 0, kStates, kMaxMeas> PHt = x.P * H.transpose();
-  const MatM S = H * PHt + R;
-  const Eigen::LLT<MatM> llt(S);
+namespace {
+
+// The Joseph form for a fixed dimension M, with the products arranged for the few states an update
+// touches (H has a handful of non-zero columns: ZUPT 3, ZUPT+ZARU 6, a position fix 6):
+//   HP = H P (sum over H's non-zero columns j of H(:,j) P(j,:)),  S = HP H' + R,  K' = S^-1 HP,
+//   A = (I - K H) P = P - K HP,   (I - K H) P (I - K H)' + K R K' = A + (K R - A H') K'.
+// Algebraically the Joseph form (no use of K being optimal), about 4000 multiplications instead of the
+// 8000 of the two dense 15x15 products, and fixed-size (no general matrix-product dispatch).
+template <int M>
+double joseph_update(InsState& x, const Update& u) {
+  using MatFS = Eigen::Matrix<double, M, kStates>;
+  using MatSF = Eigen::Matrix<double, kStates, M>;
+  using MatFF = Eigen::Matrix<double, M, M>;
+  using VecF = Eigen::Matrix<double, M, 1>;
+  const MatFS H = u.H.template topRows<M>();
+  const MatFF R = u.R.template topLeftCorner<M, M>();
+  const VecF r = u.r.template head<M>();
+  int cols[kStates];
+  int nc = 0;
+  for (int j = 0; j < kStates; ++j)
+    if (!H.col(j).isZero(0.0)) cols[nc++] = j;
+  MatFS HP = MatFS::Zero();
+  for (int c = 0; c < nc; ++c) HP.noalias() += H.col(cols[c]) * x.P.row(cols[c]);
+  MatFF S = R;
+  for (int c = 0; c < nc; ++c) S.noalias() += HP.col(cols[c]) * H.col(cols[c]).transpose();
+  const Eigen::LLT<MatFF> llt(S);
   if (llt.info() != Eigen::Success) throw std::invalid_argument("ins update: innovation covariance not positive definite");
-  // K = P H' S^-1, from the Cholesky factor (S symmetric positive definite).
-  const Eigen::Matrix<double, kStates, Eigen::Dynamic, 0, kStates, kMaxMeas> K =
-      llt.solve(PHt.transpose()).transpose();
+  const MatSF K = llt.solve(HP).transpose();
   const double nis_value = r.dot(llt.solve(r));
   const ErrorVector dx = K * r;
-  // Joseph form: stays symmetric positive semi-definite under rounding, unlike (I - K H) P.
-  const ErrorCov IKH = ErrorCov::Identity() - K * H;
-  ErrorCov P = IKH * x.P * IKH.transpose() + K * R * K.transpose();
+  const ErrorCov A = x.P - K.lazyProduct(HP);
+  MatSF B = K.lazyProduct(R);
+  for (int c = 0; c < nc; ++c) B.noalias() -= A.col(cols[c]) * H.col(cols[c]).transpose();
+  ErrorCov P = A + B.lazyProduct(K.transpose());
   x.P = 0.5 * (P + P.transpose());
 
   x.p_nb_n += dx.segment<3>(kPos);
@@ -71,6 +88,20 @@ double apply_update(InsState& x, const Update& u) {
   x.b_a += dx.segment<3>(kAccBias);
   x.b_g += dx.segment<3>(kGyroBias);
   return nis_value;
+}
+
+}  // namespace
+
+double apply_update(InsState& x, const Update& u) {
+  check_dim(u);
+  switch (u.m) {
+    case 1: return joseph_update<1>(x, u);
+    case 2: return joseph_update<2>(x, u);
+    case 3: return joseph_update<3>(x, u);
+    case 4: return joseph_update<4>(x, u);
+    case 5: return joseph_update<5>(x, u);
+    default: return joseph_update<6>(x, u);
+  }
 }
 
 }  // namespace memsnav::nav::ins

@@ -1,12 +1,29 @@
 #include "memsnav/nav/ins_navigator.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace memsnav::nav {
 
+namespace {
+
+ImuNoise floored(const ImuNoise& n, const ImuNoise& f) {
+  ImuNoise o;
+  o.accelerometer_noise_density = std::max(n.accelerometer_noise_density, f.accelerometer_noise_density);
+  o.accelerometer_random_walk = std::max(n.accelerometer_random_walk, f.accelerometer_random_walk);
+  o.gyroscope_noise_density = std::max(n.gyroscope_noise_density, f.gyroscope_noise_density);
+  o.gyroscope_random_walk = std::max(n.gyroscope_random_walk, f.gyroscope_random_walk);
+  return o;
+}
+
+}  // namespace
+
 InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
-    : cfg_(config), mode_(mode), eskf_(config.noise, config.gravity_mps2), aligner_(config.align_s) {
+    : cfg_(config),
+      mode_(mode),
+      eskf_(floored(config.noise, config.process_floor), config.gravity_mps2),
+      aligner_(config.align_s) {
   // Reject a bad detector configuration now rather than after the alignment window (both modes run
   // the detector: "ins" only reports it).
   ZeroVelocityDetector(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, cfg_.rate_hz > 0.0 ? cfg_.rate_hz : 100.0,

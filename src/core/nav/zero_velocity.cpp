@@ -15,13 +15,13 @@ constexpr AxisMask kAccAxes = kAccX | kAccY | kAccZ;
 constexpr AxisMask kGyroAxes = kGyroX | kGyroY | kGyroZ;
 
 // Defaults chosen on the foot-mounted recordings (docs/nav_ins.md, "Detector defaults").
-constexpr double kShoeDefault = 2.0e4;
+constexpr double kShoeDefault = 3.0e5;
 constexpr double kAredDefault = 1.0e4;
 constexpr double kAmvDefault = 1.0e3;
 constexpr double kMagDefault = 1.0e3;
-constexpr double kAdaptiveFraction = 0.25;
-constexpr double kAdaptiveFloor = 2.0e3;
-constexpr double kAdaptiveCeiling = 1.0e6;
+constexpr double kAdaptiveFraction = 0.15;
+constexpr double kAdaptiveFloor = 1.0e4;
+constexpr double kAdaptiveCeiling = 3.0e7;
 
 Eigen::Vector3d masked(const Eigen::Vector3d& v, AxisMask present, AxisMask x, AxisMask y, AxisMask z) {
   return {(present & x) ? v.x() : 0.0, (present & y) ? v.y() : 0.0, (present & z) ? v.z() : 0.0};

@@ -1,0 +1,206 @@
+// Navigators "ins" and "zupt-ins": the seam contract (factory, alignment, NavState, events), a
+// stop-and-go walk with known answer, and the measured figures of the ONE default configuration on
+// real foot-mounted recordings (docs/nav_ins.md): x-io NGIMU short walk return-to-start, PyShoe VICON
+// mean 2-D ARMSE. The thresholds are the measured figures plus a small margin.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "memsnav/io/formats/pyshoe_mat.hpp"
+#include "memsnav/io/sources.hpp"
+#include "memsnav/nav/ins_navigator.hpp"
+#include "memsnav/nav/navigator.hpp"
+
+using namespace memsnav;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kG = 9.80665;
+
+nav::ImuSample imu(std::int64_t t_ns, const Eigen::Vector3d& w, const Eigen::Vector3d& f) {
+  nav::ImuSample s;
+  s.t_ns = t_ns;
+  s.w_ib_b = w;
+  s.f_ib_b = f;
+  s.present = nav::kImuAxes;
+  return s;
+}
+
+// Every sample of a source through a navigator; positions per sample.
+std::vector<Eigen::Vector3d> navigate(const std::string& spec, nav::Navigator& n, double* stance = nullptr) {
+  auto src = io::open_source(spec);
+  const nav::ImuConverter conv(src->layout(), nav::FrontEnd{}, spec);
+  n.reset(nav::NavInit{});
+  Frame f;
+  nav::ImuSample s;
+  std::vector<Eigen::Vector3d> p;
+  std::size_t still = 0;
+  while (src->next(f)) {
+    conv.convert(f, s);
+    n.push(s);
+    const auto st = n.state();
+    p.push_back(st.p_nb_n);
+    still += st.still ? 1U : 0U;
+  }
+  if (stance) *stance = static_cast<double>(still) / static_cast<double>(p.size());
+  return p;
+}
+
+// PyShoe's 2-D ARMSE (pyshoe-vicon/SOURCE.txt): start offsets removed, the estimate turned about z so
+// that its position at the first ground-truth point 0.8 m or more from the start points the same way,
+// then the mean over samples of sqrt(mean over x, y of the squared error).
+double pyshoe_armse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
+  const std::size_t n = std::min(est.size(), gt.size());
+  std::size_t k = 0;
+  while (k + 1 < n && (gt[k] - gt[0]).head<2>().norm() < 0.8) ++k;
+  const Eigen::Vector2d e_k = (est[k] - est[0]).head<2>(), g_k = (gt[k] - gt[0]).head<2>();
+  const Eigen::Rotation2Dd R(std::atan2(g_k.y(), g_k.x()) - std::atan2(e_k.y(), e_k.x()));
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = R * Eigen::Vector2d((est[i] - est[0]).head<2>()) - (gt[i] - gt[0]).head<2>();
+    sum += std::sqrt(0.5 * d.squaredNorm());
+  }
+  return sum / static_cast<double>(n);
+}
+
+const fs::path kData = MEMSNAV_SHARED_DATA_DIR;
+
+}  // namespace
+
+TEST(InsNavigator, FactoryNamesAxesAndBadDetector) {
+  for (const char* name : {"ins", "zupt-ins"}) {
+    const auto n = nav::make_navigator(name, nav::NavConfig{});
+    ASSERT_NE(n, nullptr) << name;
+    EXPECT_EQ(n->name(), name);
+    EXPECT_EQ(n->required_axes(), nav::kImuAxes);
+    EXPECT_TRUE(n->recalibrate());
+  }
+  nav::NavConfig bad;
+  bad.detector.kind = "nosuch";
+  EXPECT_THROW(nav::make_navigator("zupt-ins", bad), std::invalid_argument);
+}
+
+TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
+  // Tilted unit at rest for 3 s with a gyro bias: roll/pitch from gravity, bias from the window; the
+  // ZUPT filter stays within a millimetre and every sample after alignment is still.
+  nav::InsNavigator n(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);
+  const Eigen::Quaterniond q = nav::ins::quaternion_from_euler(0.1, -0.2, 0.0);
+  const Eigen::Vector3d f_b = -(q.conjugate() * Eigen::Vector3d(0, 0, kG));
+  const Eigen::Vector3d bias(0.01, -0.005, 0.002);
+  std::size_t still = 0, total = 0;
+  for (int k = 0; k < 600; ++k) {
+    n.push(imu(k * 5'000'000LL, bias, f_b));
+    if (n.aligned()) {
+      ++total;
+      still += n.state().still ? 1U : 0U;
+    }
+  }
+  ASSERT_TRUE(n.aligned());
+  EXPECT_NEAR(n.alignment().roll, 0.1, 1e-9);
+  EXPECT_NEAR(n.alignment().pitch, -0.2, 1e-9);
+  const auto st = n.state();
+  EXPECT_LT(st.p_nb_n.norm(), 1e-3);
+  EXPECT_NEAR(st.psi_nb, 0.0, 1e-6);
+  ASSERT_TRUE(st.q_nb.has_value());
+  ASSERT_TRUE(st.P.has_value());
+  EXPECT_EQ(st.P->rows(), 15);
+  ASSERT_TRUE(st.zv_statistic.has_value());
+  EXPECT_LT(*st.zv_statistic, *st.zv_threshold);
+  EXPECT_GE(still + 10, total);  // all but the detector's first window
+  EXPECT_LT((n.ins_state().b_g - bias).norm(), 1e-6);
+  EXPECT_EQ(st.samples, 600U);
+  EXPECT_THROW(n.push(imu(599 * 5'000'000LL, bias, f_b)), std::invalid_argument);
+}
+
+TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
+  // 10 strides of 0.6 m along x: 0.5 s still, 0.6 s with a(t) = A sin(2 pi t / T) (velocity back to 0),
+  // A chosen so each stride is 0.6 m. With ZUPTs the end is within a few cm of 6 m; free INS with the
+  // same noisy data is not held.
+  const double T = 0.6, A = 0.6 * 2.0 * std::numbers::pi / (T * T);
+  std::vector<nav::ImuSample> v;
+  std::int64_t k = 0;
+  std::uint64_t state = 12345;
+  const auto noise = [&state] {  // small deterministic noise (LCG), m/s^2 or rad/s scale 1
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 2.0;
+  };
+  for (int stride = 0; stride < 11; ++stride) {
+    for (int i = 0; i < 100; ++i, ++k) v.push_back(imu(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()), Eigen::Vector3d(0.02 * noise(), 0.02 * noise(), -kG)));
+    if (stride == 10) break;
+    for (int i = 0; i < 120; ++i, ++k) {
+      const double a = A * std::sin(2.0 * std::numbers::pi * (i + 0.5) / 120.0);
+      v.push_back(imu(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()),
+                      Eigen::Vector3d(a + 0.02 * noise(), 0.02 * noise(), -kG)));
+    }
+  }
+  nav::InsNavigator z(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);
+  for (const auto& s : v) z.push(s);
+  const auto st = z.state();
+  EXPECT_NEAR(st.p_nb_n.x(), 6.0, 0.1);
+  EXPECT_NEAR(st.p_nb_n.y(), 0.0, 0.05);
+  EXPECT_LT(st.v_nb_n.norm(), 0.01);
+  EXPECT_GT(z.zupt_count(), 800U);
+  // recalibrate(): the bias covariance is reopened at the next still sample.
+  const double before = z.ins_state().P(nav::ins::kGyroBias, nav::ins::kGyroBias);
+  z.recalibrate();
+  z.push(imu(k * 5'000'000LL + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG)));
+  EXPECT_GT(z.ins_state().P(nav::ins::kGyroBias, nav::ins::kGyroBias), before);
+  // External still events drive ZUPTs in the free INS.
+  nav::InsNavigator f(nav::NavConfig{}, nav::InsNavigator::Mode::free);
+  f.reset(nav::NavInit{});
+  for (const auto& s : v) f.push(s);
+  EXPECT_EQ(f.zupt_count(), 0U);
+  f.still_start(v.back().t_ns);
+  f.push(imu(v.back().t_ns + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG)));
+  EXPECT_EQ(f.zupt_count(), 1U);
+  EXPECT_TRUE(f.state().still);
+}
+
+TEST(InsNavigatorData, XioShortWalkReturnToStart) {
+  // Measured with the default configuration (docs/nav_ins.md): 0.442 m 3-D, 0.283 m horizontal on the
+  // ~25 m loop (the target was 0.05 m; the publisher's offline result 0.082 m).
+  const fs::path f = kData / "xio-ngimu-loop" / "short_walk.csv";
+  ASSERT_TRUE(fs::exists(f)) << f;
+  const auto n = nav::make_navigator("zupt-ins", nav::NavConfig{});
+  double stance = 0.0;
+  const auto p = navigate("xio:" + f.string(), *n, &stance);
+  double path = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) path += (p[i] - p[i - 1]).head<2>().norm();
+  const double err = (p.back() - p.front()).norm();
+  RecordProperty("return_to_start_m", std::to_string(err));
+  EXPECT_GT(path, 22.0);
+  EXPECT_LT(path, 28.0);
+  EXPECT_GT(stance, 0.3);
+  EXPECT_LT(stance, 0.8);
+  EXPECT_LT(err, 0.46) << "return-to-start " << err << " m over " << path << " m";
+  EXPECT_LT((p.back() - p.front()).head<2>().norm(), 0.30);
+}
+
+TEST(InsNavigatorData, PyShoeViconMeanArmse) {
+  // The 28 trials with the single default configuration: measured mean 2-D ARMSE 0.091 m (the
+  // publisher's filter with a per-trial tuned threshold: 0.056 m).
+  const fs::path dir = kData / "pyshoe-vicon";
+  ASSERT_TRUE(fs::exists(dir)) << dir;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".mat") files.push_back(e.path());
+  ASSERT_EQ(files.size(), 28U);
+  double sum = 0.0, worst = 0.0;
+  for (const auto& f : files) {
+    const auto n = nav::make_navigator("zupt-ins", nav::NavConfig{});
+    const auto p = navigate("pyshoe:" + f.string(), *n);
+    const auto gt = io::read_pyshoe_mat(f, false).gt_m;
+    ASSERT_EQ(gt.size(), p.size()) << f;
+    const double a = pyshoe_armse(p, gt);
+    sum += a;
+    worst = std::max(worst, a);
+  }
+  const double mean = sum / static_cast<double>(files.size());
+  RecordProperty("mean_armse_m", std::to_string(mean));
+  EXPECT_LT(mean, 0.095) << "mean 2-D ARMSE " << mean << " m, worst trial " << worst << " m";
+}
