@@ -118,7 +118,8 @@ TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
 }
 
 TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
-  // 10 strides of 0.6 m along x: 0.5 s still, 0.6 s with a(t) = A sin(2 pi t / T) (velocity back to 0),
+  // 10 strides of 0.6 m along x: 0.5 s still, 0.6 s with a_n(t) = A sin(2 pi t / T) (velocity back to 0)
+  // while the foot pitches,
   // A chosen so each stride is 0.6 m. With ZUPTs the end is within a few cm of 6 m; free INS with the
   // same noisy data is not held.
   const double T = 0.6, A = 0.6 * 2.0 * std::numbers::pi / (T * T);
@@ -132,10 +133,14 @@ TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
   for (int stride = 0; stride < 11; ++stride) {
     for (int i = 0; i < 100; ++i, ++k) v.push_back(imu(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()), Eigen::Vector3d(0.02 * noise(), 0.02 * noise(), -kG)));
     if (stride == 10) break;
-    for (int i = 0; i < 120; ++i, ++k) {
-      const double a = A * std::sin(2.0 * std::numbers::pi * (i + 0.5) / 120.0);
-      v.push_back(imu(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()),
-                      Eigen::Vector3d(a + 0.02 * noise(), 0.02 * noise(), -kG)));
+    for (int i = 1; i <= 120; ++i, ++k) {
+      // The foot pitches up and back: pitch rate W sin, pitch W T/(2 pi) (1 - cos) (0.57 rad at most).
+      const double ph = 2.0 * std::numbers::pi * i / 120.0, W = 3.0;
+      const double a = A * std::sin(ph), pitch = W * T / (2.0 * std::numbers::pi) * (1.0 - std::cos(ph));
+      const Eigen::Vector3d f_b = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).inverse() *
+                                  Eigen::Vector3d(a, 0.0, -kG);
+      v.push_back(imu(k * 5'000'000LL, Eigen::Vector3d(0.0, W * std::sin(ph), 0.0) + 1e-3 * Eigen::Vector3d(noise(), noise(), noise()),
+                      f_b + 0.02 * Eigen::Vector3d(noise(), noise(), 0.0)));
     }
   }
   nav::InsNavigator z(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);

@@ -31,7 +31,8 @@
 // clamped to [threshold_floor, threshold_ceiling]
 // (standing still: U - L collapses and the floor keeps everything still; no stance in the horizon, e.g.
 // shuffling: the ceiling stops mid-swing from being called still). Hysteresis (leave stance only above
-// threshold * hysteresis) stops chattering at the stance edges.
+// threshold * hysteresis) stops chattering at the stance edges. During the first horizon after reset
+// the threshold is the floor (no gait cycle seen yet).
 #include <cstddef>
 #include <cstdint>
 #include <deque>

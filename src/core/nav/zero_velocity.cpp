@@ -151,6 +151,9 @@ double ZeroVelocityDetector::adaptive_threshold(double t) {
   max_q_.emplace_back(n_, z);
   while (min_q_.front().first + horizon_ <= n_) min_q_.pop_front();
   while (max_q_.front().first + horizon_ <= n_) max_q_.pop_front();
+  // Until a whole horizon has been seen the gait's floor is unknown (a first swing would look like a
+  // stance against itself): the floor alone decides.
+  if (n_ + 1 < horizon_) return floor_;
   const double lo = min_q_.front().second, hi = max_q_.front().second;
   const double thr = std::pow(10.0, lo + fraction_ * (hi - lo));
   return std::clamp(thr, floor_, ceiling_);
