@@ -78,6 +78,19 @@ struct AidingConfig {
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
   double mag_dip_tolerance_rad = 0.1;    ///< dip-angle gate, rad
   double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
+  /// Heading uncertainty opened at the first position fix when the heading is not tied to north (no
+  /// magnetometer): the fixes' frame then defines n, and the filter finds its heading in it once the
+  /// unit moves (aiding::open_heading), rad.
+  double fix_heading_sigma_rad = 1.0;
+};
+
+/// Handling of clipped samples (nav/saturation.hpp): what a clipped reading may hide, and for how long
+/// after a shock no still decision is taken.
+struct SaturationConfig {
+  double acc_excess_sigma_mps2 = 30.0;    ///< 1-sigma of the unseen part of a clipped acc axis, m/s^2 (~3 g)
+  double gyro_excess_sigma_radps = 5.0;   ///< same for a clipped gyro axis, rad/s (~290 deg/s)
+  double hold_off_s = 0.05;               ///< no ZUPT/ZARU within this time after a clipped sample, s
+  double max_clipped_fraction = 0.5;      ///< a record with more clipped samples than this is bad input
 };
 
 /// Step-and-heading (--method pdr).
@@ -103,6 +116,7 @@ struct NavConfig {
   DetectorConfig detector;
   AidingConfig aiding;
   PdrConfig pdr;
+  SaturationConfig saturation;
 };
 
 /// An external position fix (GNSS, a surveyed landmark): position in n with its 1-sigma per axis.
@@ -111,6 +125,10 @@ struct PositionFix {
   Eigen::Vector3d p_nb_n = Eigen::Vector3d::Zero();   ///< m
   Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  ///< m, 1-sigma per axis
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  ///< fix antenna relative to the IMU, body, m
+  /// Antenna velocity in n (GNSS Doppler velocity, RTKLIB vn/ve/vu turned into n), m/s, when the source
+  /// gives one, with its 1-sigma per axis (aiding::velocity_fix_update).
+  std::optional<Eigen::Vector3d> v_nb_n;
+  Eigen::Vector3d v_sigma_mps = Eigen::Vector3d::Constant(0.1);
 };
 
 class Navigator {
@@ -142,6 +160,9 @@ class Navigator {
   /// An external position fix at f.t_ns (no later than the last sample pushed). Returns false when the
   /// navigator does not use fixes.
   virtual bool fix(const PositionFix& /*f*/) { return false; }
+  /// Steps counted since reset (step-and-heading navigators); nullopt for navigators that do not
+  /// detect steps (so that `navigate --json` can print "steps" for every method).
+  virtual std::optional<std::size_t> steps() const { return std::nullopt; }
 };
 
 /// A navigator by name; nullptr when the name is unknown (see navigator_names()).
