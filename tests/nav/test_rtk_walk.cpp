@@ -159,17 +159,18 @@ TEST(RtkWalk, OutageEndErrorsOfInsAndPdrAndTheFusedTrack) {
               "%.2f/%.2f/%.2f\n", full.post_m.size(), rms(full.post_m), fraction_within(full.post_over_sigma, 1.0),
               fraction_within(full.post_over_sigma, 2.0), fraction_within(full.post_over_sigma, 3.0));
 
-  // Measured (docs/nav_aiding.md): ins 9.70 / 6.09 m, pdr 10.37 / 6.68 m at the two outage ends; fused
-  // track a priori rms 0.126 m, a posteriori 0.073 m. Bounds: those with about 30 % margin.
+  // Measured (docs/nav_aiding.md): ins 6.73 / 2.24 m, pdr 10.44 / 9.00 m at the two outage ends; fused
+  // track a priori rms 0.062 m, a posteriori 0.016 m with 66 / 91 / 98 % within 1 / 2 / 3 sigma_h.
+  // Bounds: those with about 30 % margin.
   ASSERT_EQ(ins_rep.outages.size(), 2U);
   ASSERT_EQ(pdr_rep.outages.size(), 2U);
-  for (const auto& o : ins_rep.outages) EXPECT_LT(o.horizontal_error_m, 13.0);
-  for (const auto& o : pdr_rep.outages) EXPECT_LT(o.horizontal_error_m, 14.0);
-  EXPECT_LT(ins_rep.mean_m, 10.5);
-  EXPECT_LT(pdr_rep.mean_m, 11.0);
+  for (const auto& o : ins_rep.outages) EXPECT_LT(o.horizontal_error_m, 9.0);
+  for (const auto& o : pdr_rep.outages) EXPECT_LT(o.horizontal_error_m, 13.5);
+  EXPECT_LT(ins_rep.mean_m, 6.0);
+  EXPECT_LT(pdr_rep.mean_m, 12.5);
   EXPECT_GT(vs.fixes, 500U);
-  EXPECT_LT(vs.rms_horizontal_m, 0.17);
-  EXPECT_LT(rms(full.post_m), 0.10);
-  // Not achieved: the fused track within the fixes' sigmas (RTK-fixed sigma_h ~ 1.4 cm); the printed
-  // fractions say how far it is (docs/nav_aiding.md).
+  EXPECT_LT(vs.rms_horizontal_m, 0.085);
+  EXPECT_LT(rms(full.post_m), 0.022);
+  EXPECT_GT(fraction_within(full.post_over_sigma, 2.0), 0.8);
+  // Not achieved: the a-priori track (between fixes) within the fixes' sigmas (RTK-fixed sigma_h ~ 1.4 cm).
 }
