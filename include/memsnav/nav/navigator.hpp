@@ -60,11 +60,11 @@ struct DetectorConfig {
                                     ///< mag (acc magnitude) | adaptive
   std::size_t window = 5;           ///< samples in the test window
   double threshold = 0.0;           ///< 0 = the kind's documented default
-  double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
-  double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
+  double sigma_a_mps2 = 0.01;       ///< acc normalisation of the statistic, m/s^2; 0 = from ImuNoise
+  double sigma_w_radps = 1.745e-3;  ///< gyro normalisation of the statistic (0.1 deg/s), rad/s; 0 = from ImuNoise
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
   double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
-  double adaptive_horizon_s = 2.0;  ///< adaptive: span of the running min/max of log10 T, s
+  double adaptive_horizon_s = 1.2;  ///< adaptive: span of the running min/max of log10 T, s (about a gait cycle)
   double threshold_floor = 0.0;     ///< adaptive: lowest threshold (T units); 0 = documented default
   double threshold_ceiling = 0.0;   ///< adaptive: highest threshold (T units); 0 = documented default
 };
@@ -72,12 +72,25 @@ struct DetectorConfig {
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
 struct AidingConfig {
   double zupt_sigma_mps = 0.01;          ///< zero-velocity update, m/s per axis
-  double zaru_sigma_radps = 1.0e-3;      ///< zero-angular-rate update, rad/s per axis
+  double zaru_sigma_radps = 0.1;         ///< zero-angular-rate update, rad/s per axis (a foot rolls in stance)
   double heading_hold_sigma_rad = 1.0e-3;///< heading hold while still, rad
   double mag_sigma_rad = 0.05;           ///< magnetometer heading, rad
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
   double mag_dip_tolerance_rad = 0.1;    ///< dip-angle gate, rad
   double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
+  /// Heading uncertainty opened at the first position fix when the heading is not tied to north (no
+  /// magnetometer): the fixes' frame then defines n, and the filter finds its heading in it once the
+  /// unit moves (aiding::open_heading), rad.
+  double fix_heading_sigma_rad = 1.0;
+};
+
+/// Handling of clipped samples (nav/saturation.hpp): what a clipped reading may hide, and for how long
+/// after a shock no still decision is taken.
+struct SaturationConfig {
+  double acc_excess_sigma_mps2 = 30.0;    ///< 1-sigma of the unseen part of a clipped acc axis, m/s^2 (~3 g)
+  double gyro_excess_sigma_radps = 5.0;   ///< same for a clipped gyro axis, rad/s (~290 deg/s)
+  double hold_off_s = 0.05;               ///< no ZUPT/ZARU within this time after a clipped sample, s
+  double max_clipped_fraction = 0.5;      ///< a record with more clipped samples than this is bad input
 };
 
 /// Step-and-heading (--method pdr).
@@ -96,9 +109,14 @@ struct NavConfig {
   double rate_hz = 0.0;          ///< nominal sample rate, Hz; 0 = from the timestamps
   double align_s = 0.5;          ///< still time at the start used for roll/pitch (and bias) alignment, s
   ImuNoise noise;
+  /// Least process noise of the 3-D filters (per entry: max(noise, process_floor)): a foot's unmodelled
+  /// dynamics (heel strike, vibration, the linearisation over a fast swing) dwarf a MEMS part's own
+  /// figures. Default: 0.5 m/s^2 and 0.5 deg/s per sample at 200 Hz as densities (docs/nav_ins.md).
+  ImuNoise process_floor{0.035, 0.0, 6.2e-4, 0.0};
   DetectorConfig detector;
   AidingConfig aiding;
   PdrConfig pdr;
+  SaturationConfig saturation;
 };
 
 /// An external position fix (GNSS, a surveyed landmark): position in n with its 1-sigma per axis.
@@ -107,6 +125,10 @@ struct PositionFix {
   Eigen::Vector3d p_nb_n = Eigen::Vector3d::Zero();   ///< m
   Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  ///< m, 1-sigma per axis
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  ///< fix antenna relative to the IMU, body, m
+  /// Antenna velocity in n (GNSS Doppler velocity, RTKLIB vn/ve/vu turned into n), m/s, when the source
+  /// gives one, with its 1-sigma per axis (aiding::velocity_fix_update).
+  std::optional<Eigen::Vector3d> v_nb_n;
+  Eigen::Vector3d v_sigma_mps = Eigen::Vector3d::Constant(0.1);
 };
 
 class Navigator {
