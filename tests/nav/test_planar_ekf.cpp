@@ -116,11 +116,17 @@ TEST(PlanarEkf, ZaruEstimatesTheGyroBiasAtAStop) {
   n.reset(nav::NavInit{});
   EXPECT_TRUE(n.recalibrate());  // the navigator re-estimates its biases itself
   const double bias = 0.004;     // rad/s left by the calibration
-  for (int k = 0; k < 300; ++k) n.push(sample(k * 10'000'000LL, 0.0, 0.0, bias));
+  int k = 0;
+  // Until the detector has seen enough to call the stop, the bias turns the heading.
+  for (; k < 1000 && !n.state().still; ++k) n.push(sample(k * 10'000'000LL, 0.0, 0.0, bias));
+  ASSERT_TRUE(n.state().still) << "no stop detected in 10 s of rest";
+  const double psi_at_stop = n.state().psi_nb;
+  const int end = k + 300;
+  for (; k < end; ++k) n.push(sample(k * 10'000'000LL, 0.0, 0.0, bias));
   EXPECT_NEAR(n.filter().b_g, bias, 2e-4);
   EXPECT_TRUE(n.state().still);
-  // Heading hold: the bias did not turn the unit while it was still.
-  EXPECT_NEAR(n.state().psi_nb, 0.0, 1e-6);
+  // Heading hold: once still, the bias does not turn the unit (3 s at 0.004 rad/s would be 0.012 rad).
+  EXPECT_NEAR(n.state().psi_nb, psi_at_stop, 1e-6);
   EXPECT_GE(n.still_periods(), 1U);
 }
 
