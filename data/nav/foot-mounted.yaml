@@ -1,0 +1,47 @@
+# memsnav navigation configuration: the default for a foot-mounted IMU (memsnav navigate --config foot-mounted).
+# These are the built-in defaults of nav::NavConfig written out (a test keeps the two equal), so running
+# without --config gives the same result. One configuration for every foot-mounted dataset: only the
+# sensor's noise figures change between sensors, and `memsnav allan --imu-yaml imu.yaml` measures them
+# from a still recording; pass both files, later ones override earlier ones:
+#   memsnav navigate walk.csv --method zupt-ins --config foot-mounted --config imu.yaml
+# Every key carries its unit in its name (or is dimensionless); an unknown key, a wrong unit or a value
+# out of range is an error naming this file, the line and the key. Reference: docs/navigation.md.
+description: default foot-mounted configuration
+
+gravity_mps2: 9.80665  # local gravity magnitude, m/s^2 (a dataset that states its own: use that)
+rate_hz: 0             # nominal sample rate, Hz; 0 = from the timestamps (a given rate is checked against them)
+align_s: 0.5           # still time at the start for roll/pitch and bias alignment, s
+threshold_mps2: 0      # legacy method only: |a| below this is zeroed, m/s^2; 0 = off
+
+# Sensor noise, Kalibr imu.yaml names and units (continuous-time densities: a filter at f Hz uses
+# density * sqrt(f) per sample). These are generic MEMS figures; measure yours with memsnav allan --imu-yaml.
+noise:
+  accelerometer_noise_density: 0.001  # m/s^2/sqrt(Hz), velocity random walk
+  accelerometer_random_walk: 0.0001   # m/s^3/sqrt(Hz), accelerometer bias random walk
+  gyroscope_noise_density: 0.0001     # rad/s/sqrt(Hz), angle random walk
+  gyroscope_random_walk: 1e-06        # rad/s^2/sqrt(Hz), gyro bias random walk
+
+# Zero-velocity (stance) detection: docs/nav_ins.md.
+detector:
+  kind: adaptive        # shoe | ared | amv | mag | adaptive
+  window_samples: 5     # samples in the test window
+  threshold: 0          # dimensionless (the statistic's own units); 0 = the kind's documented default
+  sigma_a_mps2: 0       # accelerometer noise per sample for the statistic, m/s^2; 0 = from noise
+  sigma_w_radps: 0      # gyro noise per sample for the statistic, rad/s; 0 = from noise
+  min_still_s: 0        # a stance shorter than this is ignored, s
+
+# Measurement noise of the still-period and aiding updates: docs/nav_aiding.md.
+aiding:
+  zupt_sigma_mps: 0.01          # zero-velocity update, m/s per axis
+  zaru_sigma_radps: 0.001       # zero-angular-rate update, rad/s per axis
+  heading_hold_sigma_rad: 0.001 # heading hold while still, rad
+  mag_sigma_rad: 0.05           # magnetometer heading, rad
+  mag_norm_tolerance: 0.15      # field-norm gate: |m| within this fraction of the reference
+  mag_dip_tolerance_rad: 0.1    # dip-angle gate, rad
+  gate_chi2: 0                  # innovation gate (chi-square per update); 0 = off
+
+# Step-and-heading (--method pdr): docs/nav_planar.md.
+pdr:
+  weinberg_k: 0.48   # step length = k * (a_max - a_min)^(1/4), m/(m/s^2)^(1/4)
+  min_step_s: 0.25   # shortest step interval, s
+  peak_mps2: 1       # minimum peak of |f| - g that counts as a step, m/s^2

@@ -1,0 +1,113 @@
+#pragma once
+// The `navigate` job: one recording through one navigator, by name (nav::navigators(): legacy, planar,
+// and every method registered later: planar-ekf, pdr, zupt-ins, ins). Reads through the one reading path
+// (io::open_source), converts each frame with nav::ImuConverter, and returns the summary and the track.
+//
+// Checks before a number is trusted (InputError naming the file and the field, exit 2 from the CLI):
+//  * the method's axes are present (ImuConverter::require: the missing channel is the field);
+//  * a given rate (rate_hz, or NavConfig::rate_hz) agrees with the timestamps within rate_tolerance
+//    (field: the time column);
+//  * not all samples are clipped (field: the channel clipped most).
+// Calibration at the start: a navigator that does not estimate its biases itself (recalibrate() returns
+// false: legacy, planar) is reset with the mean of the first NavConfig::align_s of the record as the
+// calibration in force (analog axes: zero-input volts; SI axes: acc x, y and the gyros), the report's
+// "average the first points" (5.3); every sample is navigated.
+// Outputs (trajectory CSV, figure) are written only when the whole run succeeded.
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "memsnav/app/request.hpp"
+#include "memsnav/io/sources.hpp"
+#include "memsnav/nav/evaluation.hpp"
+#include "memsnav/nav/navigator.hpp"
+
+namespace memsnav::app {
+
+/// A navigated track, one entry per sample (n frame, docs/conventions.md).
+struct NavTrack {
+  std::vector<std::int64_t> t_ns;
+  std::vector<Eigen::Vector3d> p_nb_n;  ///< m
+  std::vector<double> yaw_deg;          ///< heading, deg, clockwise positive
+  std::vector<bool> still;              ///< the navigator's still flag (NavState::still)
+  /// The navigator's stance-detector statistic and threshold per sample (dimensionless,
+  /// nav/zero_velocity.hpp); empty when the navigator has no detector.
+  std::vector<double> detector_statistic;
+  std::vector<double> detector_threshold;
+  std::size_t size() const { return t_ns.size(); }
+};
+
+/// A reference track (VICON, RTK fixes) in the navigation frame, m, origin at the start.
+struct ReferenceTrack {
+  std::string name;  ///< where it came from (file, "gt of FILE")
+  std::vector<std::int64_t> t_ns;
+  std::vector<Eigen::Vector3d> p_n;  ///< m
+};
+
+struct NavigateRequest {
+  std::string source;                               ///< io::open_source spec (FILE, csv:FILE, pyshoe:FILE.mat, ...)
+  io::SourceOptions source_options;                 ///< table options (column units, time column, ...)
+  std::string method = "zupt-ins";                  ///< navigator name
+  nav::NavConfig config;                            ///< base configuration (built-in defaults)
+  std::vector<std::filesystem::path> config_files;  ///< YAML (io/nav_config.hpp), applied in order on top
+  /// Sample rate, Hz (> 0): the times of a table without a time column, else checked against the
+  /// timestamps. Overrides NavConfig::rate_hz.
+  std::optional<double> rate_hz;
+  double rate_tolerance = 0.05;                         ///< allowed |median-interval rate / given rate - 1|
+  std::optional<ReferenceTrack> reference;              ///< for the figure and the metrics in the result
+  std::optional<std::filesystem::path> trajectory_out;  ///< t_s,x_m,y_m,z_m,yaw_deg
+  std::optional<std::filesystem::path> plot_out;        ///< .png or .svg (gnuplot)
+  /// false: only the summary; the track is then not returned, and kept in memory only when a figure or
+  /// a reference needs it (metrics that need it are left out: still_heading_drift_deg_per_min).
+  bool keep_track = true;
+  ProgressFn progress;  ///< ("navigate FILE", samples so far, frames expected or 0)
+};
+
+/// The track against a reference (nav/evaluation.hpp), on the reference's samples inside the track.
+struct ReferenceMetrics {
+  std::string name;
+  nav::Armse2d armse;                              ///< PyShoe-aligned 2-D ARMSE, m
+  std::optional<double> course_drift_deg_per_min;  ///< slope of the course error, deg/min
+  std::size_t points = 0;                          ///< reference samples used
+};
+
+struct NavigateResult {
+  std::string method;
+  std::string source;
+  std::size_t samples = 0;
+  double duration_s = 0.0;                                     ///< last minus first sample time, s
+  Eigen::Vector3d final_position_m = Eigen::Vector3d::Zero();  ///< n frame, m
+  double final_heading_deg = 0.0;                              ///< clockwise positive, deg
+  double distance_travelled_m = 0.0;                           ///< 3-D path length, m
+  double return_to_start_m = 0.0;                              ///< |p_end - p_start|, m
+  /// Fraction of samples flagged still (0..1); nullopt when the navigator never flags stillness and
+  /// has no detector.
+  std::optional<double> stance_fraction;
+  /// Steps: the navigator's own count (pdr), else the number of still -> moving transitions (a
+  /// foot-mounted unit: strides of that foot); nullopt when there are no still flags.
+  std::optional<std::size_t> steps;
+  double rate_hz = 0.0;             ///< measured from the timestamps (median interval), Hz
+  std::size_t clipped_samples = 0;  ///< samples with a clipped axis the method uses
+  /// Heading change while still, deg/min (nav::still_heading_drift_deg_per_min); nullopt without
+  /// 1 s of still time or when the track is not kept.
+  std::optional<double> still_heading_drift_deg_per_min;
+  std::optional<ReferenceMetrics> reference;  ///< when the request has a reference
+  nav::ImuCalibration calibration;            ///< calibration in force at reset
+  NavTrack track;                             ///< empty when !keep_track
+  std::vector<std::string> notes;             ///< things a user should know (clipped samples, time gaps)
+  std::vector<std::filesystem::path> files;   ///< outputs written
+};
+
+/// Run the job. RequestError (field "method", "rate_hz", "source", "config_files[i]") for a bad request;
+/// InputError (file, line, field) for bad data or configuration.
+NavigateResult navigate(const NavigateRequest& request);
+
+/// The configuration a request runs with: request.config with request.config_files applied in order
+/// (InputError naming the file, line and key for a bad file).
+nav::NavConfig effective_config(const NavigateRequest& request);
+
+}  // namespace memsnav::app
