@@ -29,6 +29,10 @@ struct NavState {
   std::optional<Eigen::MatrixXd> P;                   ///< error covariance (filters), layout of the navigator
   bool still = false;                                 ///< inside a still period
   std::size_t samples = 0;                            ///< samples pushed since reset
+  /// Zero-velocity detector output for the last sample (nav/zero_velocity.hpp), dimensionless, in
+  /// navigators that run a detector: the statistic T and the threshold it was compared with.
+  std::optional<double> zv_statistic;
+  std::optional<double> zv_threshold;
 };
 
 /// Initial state and the calibration in force at reset.
@@ -59,6 +63,10 @@ struct DetectorConfig {
   double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
   double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
+  double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
+  double adaptive_horizon_s = 2.0;  ///< adaptive: span of the running min/max of log10 T, s
+  double threshold_floor = 0.0;     ///< adaptive: lowest threshold (T units); 0 = documented default
+  double threshold_ceiling = 0.0;   ///< adaptive: highest threshold (T units); 0 = documented default
 };
 
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
@@ -70,6 +78,15 @@ struct AidingConfig {
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference
   double mag_dip_tolerance_rad = 0.1;    ///< dip-angle gate, rad
   double gate_chi2 = 0.0;                ///< innovation gate (chi-square, per update); 0 = off
+};
+
+/// Handling of clipped samples (nav/saturation.hpp): what a clipped reading may hide, and for how long
+/// after a shock no still decision is taken.
+struct SaturationConfig {
+  double acc_excess_sigma_mps2 = 30.0;    ///< 1-sigma of the unseen part of a clipped acc axis, m/s^2 (~3 g)
+  double gyro_excess_sigma_radps = 5.0;   ///< same for a clipped gyro axis, rad/s (~290 deg/s)
+  double hold_off_s = 0.05;               ///< no ZUPT/ZARU within this time after a clipped sample, s
+  double max_clipped_fraction = 0.5;      ///< a record with more clipped samples than this is bad input
 };
 
 /// Step-and-heading (--method pdr).
@@ -91,6 +108,7 @@ struct NavConfig {
   DetectorConfig detector;
   AidingConfig aiding;
   PdrConfig pdr;
+  SaturationConfig saturation;
 };
 
 /// An external position fix (GNSS, a surveyed landmark): position in n with its 1-sigma per axis.
