@@ -29,6 +29,10 @@ detector:
   sigma_a_mps2: 0       # accelerometer noise per sample for the statistic, m/s^2; 0 = from noise
   sigma_w_radps: 0      # gyro noise per sample for the statistic, rad/s; 0 = from noise
   min_still_s: 0        # a stance shorter than this is ignored, s
+  hysteresis: 1         # leave a stance only when the statistic exceeds threshold * hysteresis (>= 1)
+  adaptive_horizon_s: 2 # adaptive: span of the running min/max of log10 of the statistic, s
+  threshold_floor: 0    # adaptive: lowest threshold (statistic units); 0 = documented default
+  threshold_ceiling: 0  # adaptive: highest threshold (statistic units); 0 = documented default
 
 # Measurement noise of the still-period and aiding updates: docs/nav_aiding.md.
 aiding:
@@ -39,6 +43,13 @@ aiding:
   mag_norm_tolerance: 0.15      # field-norm gate: |m| within this fraction of the reference
   mag_dip_tolerance_rad: 0.1    # dip-angle gate, rad
   gate_chi2: 0                  # innovation gate (chi-square per update); 0 = off
+
+# Clipped samples (heel strikes reach 5-10 g): what a clipped axis may hide, and when a record is refused.
+saturation:
+  acc_excess_sigma_mps2: 30     # 1-sigma of what a clipped accelerometer axis may hide, m/s^2 (about 3 g)
+  gyro_excess_sigma_radps: 5    # the same for a clipped gyro axis, rad/s (about 290 deg/s)
+  hold_off_s: 0.05              # no zero-velocity update within this time after a clipped sample, s
+  max_clipped_fraction: 0.5     # a record with more clipped samples than this fraction is refused
 
 # Step-and-heading (--method pdr): docs/nav_planar.md.
 pdr:

@@ -134,8 +134,7 @@ struct Run {
     st.p_prev = ns.p_nb_n;
     st.t_last = t_ns;
     ++st.n;
-    const auto det = navigator->detector_output();
-    const bool still = ns.still || (det && det->still);
+    const bool still = ns.still;
     if (still) {
       ++st.still_samples;
       st.any_still = true;
@@ -143,6 +142,7 @@ struct Run {
       ++st.still_to_moving;
     }
     st.prev_still = still;
+    const bool det = ns.zv_statistic.has_value();
     if (det) st.have_detector = true;
     if (traj) traj->push(t_ns, ns.p_nb_n, yaw);
     if (!keep) return;
@@ -154,8 +154,8 @@ struct Run {
       // Fill the samples before the first output so the vectors stay aligned with t_ns.
       st.track.detector_statistic.resize(st.track.t_ns.size() - 1, std::nan(""));
       st.track.detector_threshold.resize(st.track.t_ns.size() - 1, std::nan(""));
-      st.track.detector_statistic.push_back(det ? det->statistic : std::nan(""));
-      st.track.detector_threshold.push_back(det ? det->threshold : std::nan(""));
+      st.track.detector_statistic.push_back(ns.zv_statistic.value_or(std::nan("")));
+      st.track.detector_threshold.push_back(ns.zv_threshold.value_or(std::nan("")));
     }
   }
 };
@@ -184,13 +184,18 @@ void finish_checks(Run& r, NavigateResult& res) {
   if (r.st.n < 2)
     throw InputError(spec, r.src->position_line(), "",
                      "only " + std::to_string(r.st.n) + " sample(s): navigation needs at least 2 (one interval)");
-  if (r.st.clipped_samples == r.st.n) {
+  // The saturation policy (nav/saturation.hpp): a record with more clipped samples than
+  // max_clipped_fraction is bad input. Counted on the axes the method uses: a clipped axis it ignores
+  // costs nothing.
+  const double clipped = static_cast<double>(r.st.clipped_samples) / static_cast<double>(r.st.n);
+  if (r.st.clipped_samples == r.st.n || clipped > r.cfg.saturation.max_clipped_fraction) {
     const auto worst = static_cast<std::size_t>(std::max_element(r.st.clipped_axis.begin(), r.st.clipped_axis.end()) -
                                                 r.st.clipped_axis.begin());
     throw InputError(spec, 0, channel_name(r.src->layout(), *r.conv, worst),
-                     fmt::format("every one of the {} samples is clipped (saturated) on an axis the method uses: "
-                                 "nothing to navigate (sensor range too small, or a wrong unit or scale)",
-                                 r.st.n));
+                     fmt::format("{} of the {} samples ({:.1f} %) are clipped (saturated) on an axis the method uses, "
+                                 "more than saturation.max_clipped_fraction = {:.3g}: nothing trustworthy to navigate "
+                                 "(sensor range too small, or a wrong unit or scale)",
+                                 r.st.clipped_samples, r.st.n, 100.0 * clipped, r.cfg.saturation.max_clipped_fraction));
   }
   if (r.q.rate_hz && !r.rate_checked) check_rate(*r.src, spec, *r.q.rate_hz, r.q.rate_tolerance);
   if (r.st.clipped_samples > 0)

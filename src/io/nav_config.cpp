@@ -155,6 +155,37 @@ void add_noise_and_detector(std::vector<Entry>& v) {
                      [](C& c) -> double& { return c.detector.min_still_s; }));
 }
 
+void add_detector_tuning_and_saturation(std::vector<Entry>& v) {
+  v.push_back(number(
+      "detector", "hysteresis", "hysteresis", "",
+      "leave a stance only when the statistic exceeds threshold * hysteresis (>= 1)",
+      [](C& c) -> double& { return c.detector.hysteresis; }, 1.0));
+  v.push_back(number(
+      "detector", "adaptive_horizon_s", "adaptive_horizon", "s",
+      "adaptive: span of the running min/max of log10 of the statistic",
+      [](C& c) -> double& { return c.detector.adaptive_horizon_s; }, 0.0, true));
+  v.push_back(number("detector", "threshold_floor", "threshold_floor", "",
+                     "adaptive: lowest threshold (statistic units); 0 = documented default",
+                     [](C& c) -> double& { return c.detector.threshold_floor; }));
+  v.push_back(number("detector", "threshold_ceiling", "threshold_ceiling", "",
+                     "adaptive: highest threshold (statistic units); 0 = documented default",
+                     [](C& c) -> double& { return c.detector.threshold_ceiling; }));
+  v.push_back(number("saturation", "acc_excess_sigma_mps2", "acc_excess_sigma", "m/s^2",
+                     "1-sigma of what a clipped accelerometer axis may hide",
+                     [](C& c) -> double& { return c.saturation.acc_excess_sigma_mps2; }));
+  v.push_back(number("saturation", "gyro_excess_sigma_radps", "gyro_excess_sigma", "rad/s",
+                     "1-sigma of what a clipped gyro axis may hide",
+                     [](C& c) -> double& { return c.saturation.gyro_excess_sigma_radps; }));
+  v.push_back(number("saturation", "hold_off_s", "hold_off", "s",
+                     "no zero-velocity / zero-angular-rate update within this time after a clipped sample",
+                     [](C& c) -> double& { return c.saturation.hold_off_s; }));
+  Entry f = number("saturation", "max_clipped_fraction", "max_clipped_fraction", "",
+                   "a record with a larger fraction of clipped samples is refused (0..1)",
+                   [](C& c) -> double& { return c.saturation.max_clipped_fraction; });
+  f.max = 1.0;
+  v.push_back(f);
+}
+
 void add_aiding_pdr_and_kalibr(std::vector<Entry>& v) {
   v.push_back(number(
       "aiding", "zupt_sigma_mps", "zupt_sigma", "m/s", "zero-velocity update, per axis",
@@ -209,6 +240,7 @@ const std::vector<Entry>& entries() {
     std::vector<Entry> v;
     add_top_and_front_end(v);
     add_noise_and_detector(v);
+    add_detector_tuning_and_saturation(v);
     add_aiding_pdr_and_kalibr(v);
     return v;
   }();
@@ -216,7 +248,7 @@ const std::vector<Entry>& entries() {
 }
 
 const std::vector<std::string>& sections() {
-  static const std::vector<std::string> s{"front_end", "noise", "detector", "aiding", "pdr"};
+  static const std::vector<std::string> s{"front_end", "noise", "detector", "aiding", "saturation", "pdr"};
   return s;
 }
 
@@ -247,6 +279,8 @@ bool is_number(const std::string& s) {
   }
 }
 
+std::string unit_after(const Entry& e) { return e.unit.empty() ? "" : " " + e.unit; }
+
 std::string unit_text(const Entry& e) { return e.unit.empty() ? "dimensionless" : e.unit; }
 
 struct Loader {
@@ -266,8 +300,8 @@ struct Loader {
     const double v = parse_double(s, file, line_of(n), path);
     if (e.min_exclusive ? !(v > e.min) : !(v >= e.min))
       fail(n, path,
-           "must be " + std::string(e.min_exclusive ? "> " : ">= ") + shown(e.min) + " " + e.unit + " (got " + s + ")");
-    if (v > e.max) fail(n, path, "must be <= " + shown(e.max) + " " + e.unit + " (got " + s + ")");
+           "must be " + std::string(e.min_exclusive ? "> " : ">= ") + shown(e.min) + unit_after(e) + " (got " + s + ")");
+    if (v > e.max) fail(n, path, "must be <= " + shown(e.max) + unit_after(e) + " (got " + s + ")");
     return v;
   }
 
@@ -285,7 +319,8 @@ struct Loader {
         if (!n.IsScalar()) fail(n, path, "expected an integer (" + unit_text(e) + ")");
         const long long v = parse_integer(n.Scalar(), file, line_of(n), path);
         if (static_cast<double>(v) < e.min || static_cast<double>(v) > e.max)
-          fail(n, path, "must be " + shown(e.min) + " .. " + shown(e.max) + " " + e.unit + " (got " + n.Scalar() + ")");
+          fail(n, path,
+               "must be " + shown(e.min) + " .. " + shown(e.max) + unit_after(e) + " (got " + n.Scalar() + ")");
         e.set_int(c, v);
         break;
       }

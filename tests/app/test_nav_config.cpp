@@ -138,8 +138,8 @@ TEST(NavConfig, FormatReadsBackToTheSameConfiguration) {
 }
 
 namespace {
-// The built-in defaults with every value outside front_end changed (numbers + 1, texts to "shoe"), as
-// YAML: a base under which a key missing from a file shows.
+// The built-in defaults with every value outside front_end changed (numbers x 1.25 or 0 -> 0.125, windows + 1, texts to
+// "shoe"), as YAML: a base under which a key missing from a file shows.
 std::string perturbed_defaults() {
   std::istringstream in(io::format_nav_config(nav::NavConfig{}));
   std::string line, out;
@@ -157,8 +157,8 @@ std::string perturbed_defaults() {
     try {
       std::size_t pos = 0;
       const double v = std::stod(value, &pos);
-      changed =
-          key.find("window") != std::string::npos ? std::to_string(static_cast<int>(v) + 1) : std::to_string(v + 1.0);
+      changed = key.find("window") != std::string::npos ? std::to_string(static_cast<int>(v) + 1)
+                                                        : std::to_string(v == 0.0 ? 0.125 : v * 1.25);
     } catch (const std::exception&) {
     }
     out += key + " " + changed + "\n";

@@ -7,7 +7,8 @@
 //  * the method's axes are present (ImuConverter::require: the missing channel is the field);
 //  * a given rate (rate_hz, or NavConfig::rate_hz) agrees with the timestamps within rate_tolerance
 //    (field: the time column);
-//  * not all samples are clipped (field: the channel clipped most).
+//  * no more than SaturationConfig::max_clipped_fraction of the samples are clipped on an axis the
+//    method uses (field: the channel clipped most).
 // Calibration at the start: a navigator that does not estimate its biases itself (recalibrate() returns
 // false: legacy, planar) is reset with the mean of the first NavConfig::align_s of the record as the
 // calibration in force (analog axes: zero-input volts; SI axes: acc x, y and the gyros), the report's

@@ -119,13 +119,6 @@ struct PositionFix {
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  ///< fix antenna relative to the IMU, body, m
 };
 
-/// A stance detector's output for one sample (Navigator::detector_output).
-struct DetectorOutput {
-  double statistic = 0.0;  ///< dimensionless
-  double threshold = 0.0;  ///< in force for this sample, same units
-  bool still = false;
-};
-
 class Navigator {
  public:
   virtual ~Navigator() = default;
@@ -156,10 +149,6 @@ class Navigator {
   /// navigator does not use fixes.
   virtual bool fix(const PositionFix& /*f*/) { return false; }
 
-  /// The stance detector's output for the last sample pushed (statistic and threshold in the
-  /// detector's dimensionless units, nav/zero_velocity.hpp); nullopt when the navigator has none.
-  /// For `memsnav navigate`'s figures and per-sample output.
-  virtual std::optional<DetectorOutput> detector_output() const { return std::nullopt; }
   /// Steps counted since reset (step-and-heading); nullopt when the navigator does not count steps.
   virtual std::optional<std::size_t> steps() const { return std::nullopt; }
 };
