@@ -21,6 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint64_t kProgressEvery = 1U << 16;  // samples between progress reports
+constexpr double kMinSwing_s = 0.1;                 // shortest move counted as a step (a swing lasts 0.3 s or more)
 
 const char* const kAxisNames[6] = {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
 
@@ -75,8 +76,10 @@ struct RunState {
   std::array<std::size_t, 6> clipped_axis{};
   std::size_t clipped_samples = 0;
   std::size_t still_samples = 0;
-  std::size_t still_to_moving = 0;
+  std::size_t swings = 0;  // moves of at least kMinSwing_s that followed a still period
   bool any_still = false, prev_still = false, have_detector = false;
+  bool swing_pending = false;  // moving since swing_start_ns, after a still period
+  std::int64_t swing_start_ns = 0;
   std::int64_t t_first = 0, t_last = 0;
   std::size_t n = 0;
   Eigen::Vector3d p_first = Eigen::Vector3d::Zero(), p_prev = Eigen::Vector3d::Zero();
@@ -123,6 +126,13 @@ struct Run {
     }
   }
 
+  // A step of the instrumented foot: a move between still periods (or to the end of the record) that
+  // lasts kMinSwing_s; shorter ones are the detector flickering at a stance edge.
+  void end_swing(std::int64_t t_ns) {
+    if (st.swing_pending && static_cast<double>(t_ns - st.swing_start_ns) * 1e-9 >= kMinSwing_s) ++st.swings;
+    st.swing_pending = false;
+  }
+
   void record(const nav::NavState& ns, std::int64_t t_ns) {
     const double yaw = navigator->heading_deg();
     if (st.n == 0) {
@@ -138,8 +148,10 @@ struct Run {
     if (still) {
       ++st.still_samples;
       st.any_still = true;
+      end_swing(t_ns);
     } else if (st.prev_still) {
-      ++st.still_to_moving;
+      st.swing_pending = true;
+      st.swing_start_ns = t_ns;
     }
     st.prev_still = still;
     const bool det = ns.zv_statistic.has_value();
@@ -214,6 +226,7 @@ void finish_checks(Run& r, NavigateResult& res) {
 }
 
 void summarise(Run& r, NavigateResult& res) {
+  r.end_swing(r.st.t_last);
   const nav::NavState ns = r.navigator->state();
   res.samples = r.st.n;
   res.duration_s = static_cast<double>(r.st.t_last - r.st.t_first) * 1e-9;
@@ -227,7 +240,7 @@ void summarise(Run& r, NavigateResult& res) {
   if (const auto k = r.navigator->steps())
     res.steps = *k;
   else if (res.stance_fraction)
-    res.steps = r.st.still_to_moving;
+    res.steps = r.st.swings;
   const TimeAxisCheck* ta = r.src->time_axis();
   if (ta && ta->nominal_dt_ns() > 0.0)
     res.rate_hz = 1e9 / ta->nominal_dt_ns();

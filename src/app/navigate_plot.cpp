@@ -2,7 +2,9 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "memsnav/core/error.hpp"
@@ -96,11 +98,17 @@ io::PlotSpec detector_panel(const NavTrack& tr) {
     p.logy = true;
     io::PlotSeries st{"statistic", {}, {}, "lines", {}, {}, "lc rgb '#9467bd'"};
     io::PlotSeries th{"threshold", {}, {}, "lines", {}, {}, "dt 2 lc rgb '#000000'"};
+    // Log scale: a noise-free stance drives the statistic towards 0; draw it at 1e-4 of the lowest
+    // threshold so the figure keeps the decades that matter.
+    double floor = std::numeric_limits<double>::infinity();
+    for (const double th_i : tr.detector_threshold)
+      if (th_i > 0.0) floor = std::min(floor, 1e-4 * th_i);
     for (std::size_t i = 0; i < tr.size(); ++i) {
       const double t = seconds(tr.t_ns[i], tr.t_ns.front());
-      if (tr.detector_statistic[i] > 0.0) {
+      const double v = tr.detector_statistic[i];
+      if (v >= 0.0) {  // NaN (no output yet) left out
         st.x.push_back(t);
-        st.y.push_back(tr.detector_statistic[i]);
+        st.y.push_back(std::isfinite(floor) ? std::max(v, floor) : v);
       }
       if (tr.detector_threshold[i] > 0.0) {
         th.x.push_back(t);
@@ -126,11 +134,16 @@ io::PlotSpec heading_panel(const NavTrack& tr) {
   io::PlotSpec p;
   p.title = "Heading against time";
   p.xlabel = "time since start (s)";
-  p.ylabel = "heading, clockwise (deg)";
+  p.ylabel = "heading, clockwise, unwrapped (deg)";
   io::PlotSeries h{"heading", {}, {}, "lines", {}, {}, "lc rgb '#ff7f0e'"};
+  double prev = 0.0;
   for (std::size_t i = 0; i < tr.size(); ++i) {
+    // Unwrapped, so a turn through +-180 deg is not drawn as a jump across the panel.
+    double y = tr.yaw_deg[i];
+    if (i > 0) y = prev + std::remainder(y - prev, 360.0);
+    prev = y;
     h.x.push_back(seconds(tr.t_ns[i], tr.t_ns.front()));
-    h.y.push_back(tr.yaw_deg[i]);
+    h.y.push_back(y);
   }
   p.series.push_back(std::move(h));
   return p;

@@ -14,6 +14,7 @@
 #include "cli_run.hpp"
 #include "memsnav/app/navigate.hpp"
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/units.hpp"
 #include "memsnav/io/plot.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "scratch.hpp"
@@ -103,24 +104,48 @@ TEST(Navigate, TextOutputCarriesUnits) {
 }
 
 TEST(Navigate, StillFlagsGiveStanceFractionAndSteps) {
-  // planar holds velocity at zero inside still periods it is told about; here the track is the
-  // navigator's own, so stance and steps come from its still flags when it sets them, else are absent.
+  // A foot-like record at 200 Hz: 1 s still, then five 0.4 s swings (the foot pitching and accelerating)
+  // each followed by 0.6 s of stance.
+  const test::ScratchDir d("navigate-steps");
+  const auto f = d / "steps.csv";
+  constexpr int kSteps = 5;
+  {
+    std::ofstream o(f);
+    o << "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps\n";
+    const double rate = 200.0;
+    for (int i = 0; i < static_cast<int>((1.0 + kSteps * 1.0 + 0.5) * rate); ++i) {
+      const double t = i / rate;
+      const double phase = t - 1.0 - std::floor(t - 1.0);  // 0..1 within a step
+      const bool swing = t >= 1.0 && t < 1.0 + kSteps && phase < 0.4;
+      const double w = swing ? 4.0 * std::sin(units::kPi * phase / 0.4) : 0.0;
+      const double a = swing ? 6.0 * std::sin(2.0 * units::kPi * phase / 0.4) : 0.0;
+      o << t << "," << a << ",0," << -9.80665 + 0.5 * std::abs(a) << ",0," << w << ",0\n";
+    }
+  }
   app::NavigateRequest q;
-  q.source = kSampleRun;
-  q.method = "planar";
+  q.source = f.string();
+  q.method = "zupt-ins";
   const auto res = app::navigate(q);
-  std::size_t still = 0, transitions = 0;
+  ASSERT_TRUE(res.stance_fraction);
+  std::size_t still = 0, swings = 0;
+  std::int64_t move_start = -1;
   for (std::size_t i = 0; i < res.track.size(); ++i) {
     still += res.track.still[i] ? 1U : 0U;
-    if (i > 0 && res.track.still[i - 1] && !res.track.still[i]) ++transitions;
+    if (i > 0 && res.track.still[i - 1] && !res.track.still[i]) move_start = res.track.t_ns[i];
+    const bool ends = res.track.still[i] || i + 1 == res.track.size();
+    if (ends && move_start >= 0) {
+      if (res.track.t_ns[i] - move_start >= 100'000'000) ++swings;
+      move_start = -1;
+    }
   }
-  if (res.stance_fraction) {
-    EXPECT_DOUBLE_EQ(*res.stance_fraction, static_cast<double>(still) / static_cast<double>(res.samples));
-    ASSERT_TRUE(res.steps);
-    EXPECT_EQ(*res.steps, transitions);
-  } else {
-    EXPECT_EQ(still, 0U);
-  }
+  EXPECT_DOUBLE_EQ(*res.stance_fraction, static_cast<double>(still) / static_cast<double>(res.samples));
+  ASSERT_TRUE(res.steps);
+  EXPECT_EQ(*res.steps, swings);
+  EXPECT_EQ(*res.steps, static_cast<std::size_t>(kSteps));
+  EXPECT_GT(*res.stance_fraction, 0.5);
+  EXPECT_LT(*res.stance_fraction, 0.85);
+  EXPECT_FALSE(res.track.detector_statistic.empty()) << "zupt-ins reports its detector";
+  EXPECT_EQ(res.track.detector_statistic.size(), res.track.size());
 }
 
 TEST(Navigate, TooFewChannelsNamesTheFileAndTheMissingChannel) {

@@ -88,8 +88,8 @@ struct NavigateResult {
   /// Fraction of samples flagged still (0..1); nullopt when the navigator never flags stillness and
   /// has no detector.
   std::optional<double> stance_fraction;
-  /// Steps: the navigator's own count (pdr), else the number of still -> moving transitions (a
-  /// foot-mounted unit: strides of that foot); nullopt when there are no still flags.
+  /// Steps: the navigator's own count (pdr), else the number of moves of at least 0.1 s that follow a
+  /// still period (a foot-mounted unit: the strides of that foot); nullopt when there are no still flags.
   std::optional<std::size_t> steps;
   double rate_hz = 0.0;             ///< measured from the timestamps (median interval), Hz
   std::size_t clipped_samples = 0;  ///< samples with a clipped axis the method uses
