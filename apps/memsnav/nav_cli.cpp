@@ -8,6 +8,7 @@
 #include <iostream>
 #include <system_error>
 
+#include "memsnav/io/channel_map.hpp"
 #include "memsnav/io/nav_config.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/navigator.hpp"
@@ -27,6 +28,10 @@ void add_nav_options(CLI::App& cmd, NavOptions& o) {
                  "Sample rate, Hz: the times of a table without a time column; with timestamps it is checked "
                  "against them (a mismatch is an error)")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--column-map", o.column_map,
+                 "Which column is which channel, in which unit and sign (docs/nav_data.md): \"t=Time (s), "
+                 "acc_x=Accelerometer X (g), acc_y=-Accelerometer Y (g), gyro_z=-c6:dps\"; also channel_map: in a "
+                 "--config file");
   cmd.add_option("--column-units", o.column_units,
                  "Units of columns whose names carry none: \"gyro_x=dps,acc_x=g\" or \"*=g\"");
   cmd.add_option("--time-column", o.time_column,
@@ -44,6 +49,7 @@ app::NavigateRequest make_request(const NavOptions& o, const std::string& source
   for (const auto& c : o.configs) q.config_files.push_back(io::resolve_nav_config(c));
   q.rate_hz = o.rate_hz;
   q.source_options.column_units = o.column_units;
+  if (!o.column_map.empty()) q.source_options.channel_map = io::parse_channel_map(o.column_map, "--column-map");
   q.source_options.time_column = o.time_column;
   q.source_options.skip_rows = o.skip_rows;
   q.source_options.check_profile = false;  // navigation needs no sensor profile

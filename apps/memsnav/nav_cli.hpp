@@ -16,13 +16,14 @@ struct NavOptions {
   std::vector<std::string> configs;  ///< paths or bundled names, applied in order
   std::optional<double> rate_hz;
   std::string column_units;
+  std::string column_map;
   std::string time_column;
   std::size_t skip_rows = 0;
   bool keep_duplicate_times = false;
   bool quiet = false;
 };
 
-/// Adds --method, --config, --rate, --column-units, --time-column, --skip-rows, --keep-duplicate-times,
+/// Adds --method, --config, --rate, --column-map, --column-units, --time-column, --skip-rows, --keep-duplicate-times,
 /// --quiet to cmd.
 void add_nav_options(CLI::App& cmd, NavOptions& o);
 

@@ -221,7 +221,7 @@ void finish_checks(Run& r, NavigateResult& res) {
                                                [](const TimeGap& a, const TimeGap& b) { return a.dt_ns < b.dt_ns; })
                                   ->dt_ns) *
               1e-9));
-    if (ta->duplicates() > 0) res.notes.push_back(fmt::format("{} duplicated timestamp(s) kept", ta->duplicates()));
+    if (ta->duplicates() > 0) res.notes.push_back(fmt::format("{} repeated timestamp(s) in the record", ta->duplicates()));
   }
 }
 
@@ -272,15 +272,18 @@ void compare_reference(const ReferenceTrack& ref, const NavTrack& tr, NavigateRe
 
 }  // namespace
 
-nav::NavConfig effective_config(const NavigateRequest& q) {
+nav::NavConfig effective_config(const NavigateRequest& q, std::optional<io::ChannelMap>* channel_map) {
   nav::NavConfig cfg = q.config;
-  for (const auto& f : q.config_files) cfg = io::load_nav_config(f, cfg);
+  std::optional<io::ChannelMap> map;
+  for (const auto& f : q.config_files) cfg = io::load_nav_config(f, cfg, &map);
+  if (channel_map) *channel_map = map;
   if (q.rate_hz) cfg.rate_hz = *q.rate_hz;
   return cfg;
 }
 
 NavigateResult navigate(const NavigateRequest& q) {
-  nav::NavConfig cfg = effective_config(q);
+  std::optional<io::ChannelMap> config_map;
+  nav::NavConfig cfg = effective_config(q, &config_map);
   NavigateRequest req = q;
   if (!req.rate_hz && cfg.rate_hz > 0.0) req.rate_hz = cfg.rate_hz;  // a rate in the config is checked too
   check_request(req, cfg);
@@ -300,6 +303,8 @@ NavigateResult navigate(const NavigateRequest& q) {
         false};
   io::SourceOptions so = req.source_options;
   if (req.rate_hz && !so.table_rate_hz) so.table_rate_hz = req.rate_hz;
+  if (!so.channel_map) so.channel_map = config_map;
+  so.adc_bits = cfg.front_end.adc_bits;  // counts are range-checked against the front end in use
   r.src = io::open_source(req.source, so);
   const Layout& layout = r.src->layout();
   r.conv.emplace(layout, cfg.front_end, req.source);

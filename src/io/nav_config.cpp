@@ -265,8 +265,10 @@ std::string keys_of(const std::string& section) {
   std::string s;
   for (const auto& e : entries())
     if (e.section == section) s += (s.empty() ? "" : ", ") + e.key;
-  if (section.empty())
+  if (section.empty()) {
     for (const auto& sec : sections()) s += ", " + sec + ":";
+    s += ", channel_map:";
+  }
   return s;
 }
 
@@ -285,6 +287,7 @@ std::string unit_text(const Entry& e) { return e.unit.empty() ? "dimensionless" 
 
 struct Loader {
   std::string file;
+  std::optional<ChannelMap>* channel_map = nullptr;
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
     throw InputError(file, line_of(n), key, msg);
@@ -299,8 +302,9 @@ struct Loader {
       fail(n, path, "'" + s + "': write the number alone; the key's unit is " + unit_text(e) + " (its name says so)");
     const double v = parse_double(s, file, line_of(n), path);
     if (e.min_exclusive ? !(v > e.min) : !(v >= e.min))
-      fail(n, path,
-           "must be " + std::string(e.min_exclusive ? "> " : ">= ") + shown(e.min) + unit_after(e) + " (got " + s + ")");
+      fail(
+          n, path,
+          "must be " + std::string(e.min_exclusive ? "> " : ">= ") + shown(e.min) + unit_after(e) + " (got " + s + ")");
     if (v > e.max) fail(n, path, "must be <= " + shown(e.max) + unit_after(e) + " (got " + s + ")");
     return v;
   }
@@ -397,6 +401,15 @@ struct Loader {
         section(it->second, key, c, seen);
         continue;
       }
+      if (name.empty() && key == "channel_map") {
+        if (!channel_map) fail(it->first, key, "a column map is not used here (memsnav navigate and evaluate read it)");
+        if (!seen.insert(key).second) fail(it->first, key, "given twice");
+        YAML::Emitter em;
+        em << it->second;
+        *channel_map =
+            channel_map_from_yaml(em.c_str(), file + ":" + std::to_string(line_of(it->first)) + " (channel_map)");
+        continue;
+      }
       const Entry* e = find(name, key);
       if (!e) unknown(it->first, name, key);
       const std::string canonical = path_of(e->section, e->key);
@@ -418,7 +431,8 @@ fs::path bundled_dir() { return data_path("data/nav"); }
 
 }  // namespace
 
-nav::NavConfig parse_nav_config(const std::string& text, const std::string& source_name, const nav::NavConfig& base) {
+nav::NavConfig parse_nav_config(const std::string& text, const std::string& source_name, const nav::NavConfig& base,
+                                std::optional<ChannelMap>* channel_map) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -428,15 +442,16 @@ nav::NavConfig parse_nav_config(const std::string& text, const std::string& sour
   }
   nav::NavConfig c = base;
   if (root.IsNull()) return c;  // an empty file changes nothing
-  const Loader l{source_name};
+  const Loader l{source_name, channel_map};
   if (!root.IsMap()) l.fail(root, "", "a navigation configuration must be a YAML mapping (key: value lines)");
   std::set<std::string> seen;
   l.section(root, "", c, seen);
   return c;
 }
 
-nav::NavConfig load_nav_config(const fs::path& path, const nav::NavConfig& base) {
-  return parse_nav_config(read_text(path), path.string(), base);
+nav::NavConfig load_nav_config(const fs::path& path, const nav::NavConfig& base,
+                               std::optional<ChannelMap>* channel_map) {
+  return parse_nav_config(read_text(path), path.string(), base, channel_map);
 }
 
 std::string format_nav_config(const nav::NavConfig& config) {
@@ -503,6 +518,7 @@ fs::path resolve_nav_config(const std::string& arg) {
 std::vector<std::string> nav_config_keys() {
   std::vector<std::string> out;
   for (const auto& e : entries()) out.push_back(path_of(e.section, e.key));
+  out.emplace_back("channel_map");
   return out;
 }
 

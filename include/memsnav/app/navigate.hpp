@@ -108,7 +108,8 @@ struct NavigateResult {
 NavigateResult navigate(const NavigateRequest& request);
 
 /// The configuration a request runs with: request.config with request.config_files applied in order
-/// (InputError naming the file, line and key for a bad file).
-nav::NavConfig effective_config(const NavigateRequest& request);
+/// (InputError naming the file, line and key for a bad file). channel_map, when given, receives the
+/// last `channel_map:` of the files (used when request.source_options has none).
+nav::NavConfig effective_config(const NavigateRequest& request, std::optional<io::ChannelMap>* channel_map = nullptr);
 
 }  // namespace memsnav::app

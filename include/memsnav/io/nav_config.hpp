@@ -7,24 +7,32 @@
 // level or under noise:, and its rostopic / update_rate keys (ignored: the densities are continuous-time,
 // independent of the rate). Files are applied on top of a base, so several merge in order.
 //
+// A table's column map may live in the same file (channel_map:, io/channel_map.hpp), so a user's own
+// logger is described once.
+//
 // Every defect raises InputError(file, line, key, message): a YAML syntax error, an unknown key (the
 // message lists the section's keys), a known quantity with another unit ("gravity_g": the message names
 // gravity_mps2), a key without its unit ("window" for window_samples), a value with a unit in it
 // ("9.8 m/s^2"), a value out of range.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "memsnav/io/channel_map.hpp"
 #include "memsnav/nav/navigator.hpp"
 
 namespace memsnav::io {
 
 /// Apply the YAML file at `path` on top of `base`. Throws InputError (see the file comment).
-nav::NavConfig load_nav_config(const std::filesystem::path& path, const nav::NavConfig& base = {});
+/// A top-level `channel_map:` (the column/unit/axis mapping of a table, YAML form of io/channel_map.hpp)
+/// is stored into *channel_map; with channel_map null such a file is refused (it would be ignored).
+nav::NavConfig load_nav_config(const std::filesystem::path& path, const nav::NavConfig& base = {},
+                               std::optional<ChannelMap>* channel_map = nullptr);
 
 /// The same from text; `source_name` names it in errors.
 nav::NavConfig parse_nav_config(const std::string& yaml_text, const std::string& source_name,
-                                const nav::NavConfig& base = {});
+                                const nav::NavConfig& base = {}, std::optional<ChannelMap>* channel_map = nullptr);
 
 /// The configuration as YAML that parse_nav_config reads back to the same values (numbers in shortest
 /// round-trip form), each key with its unit and meaning in a comment.
