@@ -221,7 +221,8 @@ void finish_checks(Run& r, NavigateResult& res) {
                                                [](const TimeGap& a, const TimeGap& b) { return a.dt_ns < b.dt_ns; })
                                   ->dt_ns) *
               1e-9));
-    if (ta->duplicates() > 0) res.notes.push_back(fmt::format("{} repeated timestamp(s) in the record", ta->duplicates()));
+    if (ta->duplicates() > 0)
+      res.notes.push_back(fmt::format("{} repeated timestamp(s) in the record", ta->duplicates()));
   }
 }
 
@@ -248,11 +249,22 @@ void summarise(Run& r, NavigateResult& res) {
     res.rate_hz = static_cast<double>(r.st.n - 1) / res.duration_s;
 }
 
+struct ReferenceTrackZDown {
+  std::string name;
+  std::vector<std::int64_t> t_ns;
+  std::vector<Eigen::Vector3d> p_n;  // m, a z-down frame
+};
+
 // Metrics against the reference, and the reference turned into the estimate's frame for the figure
 // (the inverse of the alignment that turns the estimate onto the reference).
-void compare_reference(const ReferenceTrack& ref, const NavTrack& tr, NavigateResult& res,
+void compare_reference(const io::ReferenceTrack& ref_in, const NavTrack& tr, NavigateResult& res,
                        std::vector<Eigen::Vector3d>& ref_aligned) {
-  if (ref.t_ns.size() != ref.p_n.size()) throw std::invalid_argument("reference: times and positions differ in size");
+  if (ref_in.t_ns.size() != ref_in.p_m.size())
+    throw std::invalid_argument("reference: times and positions differ in size");
+  // z up (VICON): 180 deg about x gives z down, a proper rotation, so nothing is mirrored.
+  const bool z_up = ref_in.frame.find("z up") != std::string::npos;
+  ReferenceTrackZDown ref{ref_in.file, ref_in.t_ns, {}};
+  for (const auto& p : ref_in.p_m) ref.p_n.push_back(z_up ? Eigen::Vector3d(p.x(), -p.y(), -p.z()) : p);
   const nav::PairedTracks pr = nav::pair_tracks(tr.t_ns, tr.p_nb_n, ref.t_ns, ref.p_n);
   if (pr.est.empty()) throw InputError(ref.name, 0, "", "the reference track does not overlap the recording in time");
   ReferenceMetrics m;
@@ -339,7 +351,7 @@ NavigateResult navigate(const NavigateRequest& q) {
         nav::still_heading_drift_deg_per_min(r.st.track.t_ns, r.st.track.yaw_deg, r.st.track.still);
   // The figure first: a failure to draw leaves no trajectory file either.
   if (req.plot_out) {
-    detail::write_navigate_plot(*req.plot_out, res, r.st.track, req.reference ? req.reference->name : "",
+    detail::write_navigate_plot(*req.plot_out, res, r.st.track, req.reference ? req.reference->file : "",
                                 req.reference ? req.reference->t_ns : std::vector<std::int64_t>{}, ref_aligned);
     res.files.push_back(*req.plot_out);
   }

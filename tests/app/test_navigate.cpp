@@ -229,13 +229,14 @@ TEST(Navigate, ReferenceMetricsOfTheTrackAgainstItselfTurnedAreZero) {
   q.source = kSampleRun;
   q.method = "planar";
   const auto first = app::navigate(q);
-  app::ReferenceTrack ref;
-  ref.name = "turned copy";
+  io::ReferenceTrack ref;
+  ref.file = "turned copy";
+  ref.frame = "navigation frame (x initial forward, z down)";
   const double a = 0.5235987755982988, c = std::cos(a), s = std::sin(a);
   for (std::size_t i = 0; i < first.track.size(); ++i) {
     const auto& p = first.track.p_nb_n[i];
     ref.t_ns.push_back(first.track.t_ns[i]);
-    ref.p_n.emplace_back(3.0 + c * p.x() - s * p.y(), -2.0 + s * p.x() + c * p.y(), p.z());
+    ref.p_m.emplace_back(3.0 + c * p.x() - s * p.y(), -2.0 + s * p.x() + c * p.y(), p.z());
   }
   q.reference = ref;
   const auto res = app::navigate(q);

@@ -14,12 +14,12 @@
 namespace memsnav::app {
 
 struct EvaluateRequest {
-  std::vector<std::string> sources;     ///< io::open_source specs, evaluated in order
+  std::vector<std::string> sources;  ///< io::open_source specs, evaluated in order
   /// Reference per source, in the same order (a file io::read_reference_track reads: .mat, .pos,
   /// trajectory CSV), "" for none; empty vector: each source's own reference where it has one.
   std::vector<std::string> references;
-  NavigateRequest navigate;             ///< method, configuration, table options (source/outputs ignored)
-  ProgressFn progress;                  ///< ("evaluate FILE", files done, files)
+  NavigateRequest navigate;  ///< method, configuration, table options (source/outputs ignored)
+  ProgressFn progress;       ///< ("evaluate FILE", files done, files)
 };
 
 /// One recording's figures. Optional ones are nullopt when they do not apply (no reference, nothing
@@ -28,16 +28,16 @@ struct EvaluateRow {
   std::string source;
   std::string reference;  ///< file of the reference, "" when none
   std::size_t samples = 0;
-  double duration_s = 0.0;                            ///< s
-  double distance_travelled_m = 0.0;                  ///< m
-  double return_to_start_m = 0.0;                     ///< |p_end - p_start|, m
-  std::optional<double> return_to_start_percent;      ///< % of the distance travelled
-  std::optional<double> armse_2d_m;                   ///< PyShoe-aligned 2-D ARMSE against the reference, m
-  std::optional<double> final_error_xy_m;             ///< horizontal error at the last reference point, m
+  double duration_s = 0.0;                        ///< s
+  double distance_travelled_m = 0.0;              ///< m
+  double return_to_start_m = 0.0;                 ///< |p_end - p_start|, m
+  std::optional<double> return_to_start_percent;  ///< % of the distance travelled
+  std::optional<double> armse_2d_m;               ///< PyShoe-aligned 2-D ARMSE against the reference, m
+  std::optional<double> final_error_xy_m;         ///< horizontal error at the last reference point, m
   /// deg/min: the course drift against the reference when there is one, else the heading change while
   /// still (nav/evaluation.hpp).
   std::optional<double> heading_drift_deg_per_min;
-  std::optional<double> stance_fraction;              ///< 0..1
+  std::optional<double> stance_fraction;  ///< 0..1
   std::optional<std::size_t> steps;
   /// The data publisher's own 2-D ARMSE for this trial, m (PyShoe: trial_error with SHOE at its per-trial
   /// optimal threshold), when the reference carries one.

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "memsnav/app/request.hpp"
+#include "memsnav/io/reference.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/navigator.hpp"
@@ -42,13 +43,6 @@ struct NavTrack {
   std::size_t size() const { return t_ns.size(); }
 };
 
-/// A reference track (VICON, RTK fixes) in the navigation frame, m, origin at the start.
-struct ReferenceTrack {
-  std::string name;  ///< where it came from (file, "gt of FILE")
-  std::vector<std::int64_t> t_ns;
-  std::vector<Eigen::Vector3d> p_n;  ///< m
-};
-
 struct NavigateRequest {
   std::string source;                               ///< io::open_source spec (FILE, csv:FILE, pyshoe:FILE.mat, ...)
   io::SourceOptions source_options;                 ///< table options (column units, time column, ...)
@@ -59,7 +53,10 @@ struct NavigateRequest {
   /// timestamps. Overrides NavConfig::rate_hz.
   std::optional<double> rate_hz;
   double rate_tolerance = 0.05;                         ///< allowed |median-interval rate / given rate - 1|
-  std::optional<ReferenceTrack> reference;              ///< for the figure and the metrics in the result
+  /// A known answer (io/reference.hpp: PyShoe gt, RTK fixes, a trajectory CSV) for the metrics and the
+  /// figure. A reference in a z-up frame (VICON) is turned 180 deg about x into a z-down one first, so
+  /// that the alignment about z compares like with like.
+  std::optional<io::ReferenceTrack> reference;
   std::optional<std::filesystem::path> trajectory_out;  ///< t_s,x_m,y_m,z_m,yaw_deg
   std::optional<std::filesystem::path> plot_out;        ///< .png or .svg (gnuplot)
   /// false: only the summary; the track is then not returned, and kept in memory only when a figure or
@@ -70,7 +67,7 @@ struct NavigateRequest {
 
 /// The track against a reference (nav/evaluation.hpp), on the reference's samples inside the track.
 struct ReferenceMetrics {
-  std::string name;
+  std::string name;                                ///< the reference's file
   nav::Armse2d armse;                              ///< PyShoe-aligned 2-D ARMSE, m
   std::optional<double> course_drift_deg_per_min;  ///< slope of the course error, deg/min
   std::size_t points = 0;                          ///< reference samples used
