@@ -54,8 +54,8 @@ struct NavigateRequest {
   std::optional<double> rate_hz;
   double rate_tolerance = 0.05;                         ///< allowed |median-interval rate / given rate - 1|
   /// A known answer (io/reference.hpp: PyShoe gt, RTK fixes, a trajectory CSV) for the metrics and the
-  /// figure. A reference in a z-up frame (VICON) is turned 180 deg about x into a z-down one first, so
-  /// that the alignment about z compares like with like.
+  /// figure. A reference in a z-up frame (VICON) has its z negated (heights compare); x and y are
+  /// compared as they are, in the plane, as the publisher does.
   std::optional<io::ReferenceTrack> reference;
   std::optional<std::filesystem::path> trajectory_out;  ///< t_s,x_m,y_m,z_m,yaw_deg
   std::optional<std::filesystem::path> plot_out;        ///< .png or .svg (gnuplot)
