@@ -69,7 +69,8 @@ const OptionNames& option_names() {
                              {"trajectory_out", "--trajectory"},
                              {"plot_out", "--plot"},
                              {"rate_tolerance", "--rate"},
-                             {"reference", "--reference"}};
+                             {"reference", "--reference"},
+                             {"references", "--reference"}};
   return n;
 }
 
