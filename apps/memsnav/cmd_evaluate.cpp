@@ -82,7 +82,7 @@ void print_table(const app::EvaluateResult& r) {
                row.stance_fraction ? fmt::format("{:.1f}%", 100.0 * *row.stance_fraction) : std::string("-"),
                row.steps ? std::to_string(*row.steps) : std::string("-"), cell(row.published_armse_m, 4));
   }
-  fmt::print("\n{:<26} {:>4} {:>12} {:>12} {:>12}\n", "column (unit)", "n", "mean", "median", "p95");
+  fmt::print("\n{:<38} {:>4} {:>12} {:>12} {:>12}\n", "column (unit)", "n", "mean", "median", "p95");
   static const std::vector<std::pair<std::string, std::string>> units{{"duration_s", "s"},
                                                                       {"distance_travelled_m", "m"},
                                                                       {"return_to_start_m", "m"},
@@ -98,7 +98,7 @@ void print_table(const app::EvaluateResult& r) {
     std::string unit;
     for (const auto& [k, u] : units)
       if (k == c.name) unit = u;
-    fmt::print("{:<26} {:>4} {:>12.5g} {:>12.5g} {:>12.5g}\n", c.name + " (" + unit + ")", c.stats.n, c.stats.mean,
+    fmt::print("{:<38} {:>4} {:>12.5g} {:>12.5g} {:>12.5g}\n", c.name + " (" + unit + ")", c.stats.n, c.stats.mean,
                c.stats.median, c.stats.p95);
   }
   fmt::print(
