@@ -13,6 +13,8 @@
 #include "command.hpp"
 #include "memsnav/app/navigate.hpp"
 #include "memsnav/io/nav_config.hpp"
+#include "memsnav/io/reference.hpp"
+#include "memsnav/io/rtklib_pos.hpp"
 #include "nav_cli.hpp"
 #include "request_errors.hpp"
 
@@ -28,6 +30,9 @@ struct NavigateArgs {
   bool print_config = false;
   std::string trajectory;
   std::string plot;
+  std::string fixes;
+  std::optional<double> outage_s;
+  std::string reference;
 };
 
 nlohmann::ordered_json optional_json(const std::optional<double>& v) {
@@ -87,6 +92,12 @@ void print_text(const app::NavigateResult& r) {
                         : ", never 0.8 m from the start: not rotated",
         m.armse.final_error_xy_m, nav_cli::with_unit(m.course_drift_deg_per_min, "deg/min"));
   }
+  if (r.fixes_used + r.fixes_withheld > 0)
+    fmt::print("Position fixes: {} used, {} withheld in outages\n", r.fixes_used, r.fixes_withheld);
+  if (r.outage_report)
+    for (const auto& o : r.outage_report->outages)
+      fmt::print("Outage {:.1f} .. {:.1f} s (record clock): horizontal error at its end {:.3f} m (fix sigma {:.3f} m)\n",
+                 o.outage.start_s, o.outage.end_s, o.horizontal_error_m, o.ref_sigma_h_m);
   for (const auto& f : r.files) fmt::print("Wrote {}\n", f.string());
 }
 
@@ -100,6 +111,15 @@ void run(const NavigateArgs& a) {
   if (a.file.empty()) throw CLI::ValidationError("FILE", "a recording is required (or --print-config)");
   app::NavigateRequest q = nav_cli::make_request(a.nav, a.file);
   if (!a.trajectory.empty()) q.trajectory_out = a.trajectory;
+  if (!a.fixes.empty()) {
+    for (const auto& f : io::position_fixes(io::read_rtklib_pos(a.fixes))) q.fixes.push_back(f.fix);
+    if (a.outage_s && !q.fixes.empty())
+      q.outages = memsnav::nav::gnss::publisher_schedule(static_cast<double>(q.fixes.front().t_ns) * 1e-9,
+                                                         static_cast<double>(q.fixes.back().t_ns) * 1e-9, *a.outage_s);
+  } else if (a.outage_s) {
+    throw CLI::ValidationError("--outage-s", "needs --fixes (the outages remove position fixes)");
+  }
+  if (!a.reference.empty()) q.reference = io::read_reference_track(a.reference);
   if (!a.plot.empty()) q.plot_out = a.plot;
   q.keep_track = !a.plot.empty();
   const app::NavigateResult r = memsnav::cli::run_request(nav_cli::option_names(), [&] { return app::navigate(q); });
@@ -134,6 +154,17 @@ const memsnav::cli::Registrar reg{
       cmd->add_option("--plot", args->plot,
                       "Write the figure (.png or .svg, gnuplot): path from above with stance points, height, detector "
                       "output and heading against time");
+      cmd->add_option(
+          "--fixes", args->fixes,
+          "RTKLIB .pos position fixes (fix and float epochs, local NED about the first) given to the navigator "
+          "(methods that use fixes: ins)");
+      cmd->add_option(
+             "--outage-s", args->outage_s,
+             "Remove the fixes for this long at a time, as the rtk-imu-walk publisher does (GNSS for 25 s, then "
+             "outages of S s every 3 S s, none in the last 45 s); prints the horizontal error at each outage's end")
+          ->check(CLI::PositiveNumber);
+      cmd->add_option("--reference", args->reference,
+                      "Reference track (.mat gt, RTKLIB .pos, trajectory CSV): 2-D ARMSE and the figure's reference");
       cmd->add_flag("--print-config", args->print_config,
                     "Print the configuration in force (defaults with the --config files applied) as YAML and exit");
       cmd->callback([args] { run(*args); });

@@ -96,6 +96,21 @@ struct Run {
   bool keep = true;
   RunState st;
   bool rate_checked = false;
+  std::size_t next_fix = 0;
+  std::size_t fixes_used = 0, fixes_withheld = 0;
+
+  // Fixes up to the sample just pushed (Navigator::fix: no later than the last sample).
+  void feed_fixes(std::int64_t t_ns) {
+    for (; next_fix < q.fixes.size() && q.fixes[next_fix].t_ns <= t_ns; ++next_fix) {
+      const nav::PositionFix& f = q.fixes[next_fix];
+      if (st.n == 0 && f.t_ns < t_ns) continue;  // before the recording
+      if (q.outages && !nav::gnss::fix_in_use(*q.outages, static_cast<double>(f.t_ns) * 1e-9)) {
+        ++fixes_withheld;
+        continue;
+      }
+      if (navigator->fix(f)) ++fixes_used;
+    }
+  }
 
   void push(const Frame& f, nav::ImuSample& s) {
     conv->convert(f, s);
@@ -114,6 +129,7 @@ struct Run {
     } catch (const std::invalid_argument& e) {
       throw InputError(src->position().file, src->position_line(), "", e.what());
     }
+    feed_fixes(s.t_ns);
     record(navigator->state(), s.t_ns);
     if (q.progress && st.n % kProgressEvery == 0)
       q.progress("navigate " + q.source, st.n, q.source_options.frames_hint);
@@ -312,9 +328,12 @@ NavigateResult navigate(const NavigateRequest& q) {
         nullptr,
         std::nullopt,
         std::nullopt,
-        req.keep_track || req.plot_out.has_value() || req.reference.has_value(),
+        req.keep_track || req.plot_out.has_value() || req.reference.has_value() || req.outages.has_value(),
         {},
-        false};
+        false,
+        0,
+        0,
+        0};
   io::SourceOptions so = req.source_options;
   if (req.rate_hz && !so.table_rate_hz) so.table_rate_hz = req.rate_hz;
   if (!so.channel_map) so.channel_map = config_map;
@@ -346,6 +365,10 @@ NavigateResult navigate(const NavigateRequest& q) {
   while (r.src->next(f)) r.push(f, s);
   finish_checks(r, res);
   summarise(r, res);
+  res.fixes_used = r.fixes_used;
+  res.fixes_withheld = r.fixes_withheld;
+  if (req.outages && !req.fixes.empty() && r.keep)
+    res.outage_report = nav::gnss::outage_end_errors(*req.outages, r.st.track.t_ns, r.st.track.p_nb_n, req.fixes);
   std::vector<Eigen::Vector3d> ref_aligned;
   if (req.reference) compare_reference(*req.reference, r.st.track, res, ref_aligned);
   if (r.keep && res.samples > 1)

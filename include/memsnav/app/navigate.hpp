@@ -26,6 +26,7 @@
 #include "memsnav/io/reference.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/evaluation.hpp"
+#include "memsnav/nav/gnss_outage.hpp"
 #include "memsnav/nav/navigator.hpp"
 
 namespace memsnav::app {
@@ -52,11 +53,16 @@ struct NavigateRequest {
   /// Sample rate, Hz (> 0): the times of a table without a time column, else checked against the
   /// timestamps. Overrides NavConfig::rate_hz.
   std::optional<double> rate_hz;
-  double rate_tolerance = 0.05;                         ///< allowed |median-interval rate / given rate - 1|
+  double rate_tolerance = 0.05;  ///< allowed |median-interval rate / given rate - 1|
   /// A known answer (io/reference.hpp: PyShoe gt, RTK fixes, a trajectory CSV) for the metrics and the
   /// figure. A reference in a z-up frame (VICON) has its z negated (heights compare); x and y are
   /// compared as they are, in the plane, as the publisher does.
   std::optional<io::ReferenceTrack> reference;
+  /// Position fixes in n (e.g. io::position_fixes of an RTKLIB .pos), sorted by time: each is given to
+  /// the navigator (Navigator::fix) after the first sample at or after its time, unless an outage of
+  /// `outages` covers it.
+  std::vector<nav::PositionFix> fixes;
+  std::optional<nav::gnss::OutageSchedule> outages;     ///< GNSS removed on a schedule (nav/gnss_outage.hpp)
   std::optional<std::filesystem::path> trajectory_out;  ///< t_s,x_m,y_m,z_m,yaw_deg
   std::optional<std::filesystem::path> plot_out;        ///< .png or .svg (gnuplot)
   /// false: only the summary; the track is then not returned, and kept in memory only when a figure or
@@ -94,10 +100,14 @@ struct NavigateResult {
   /// 1 s of still time or when the track is not kept.
   std::optional<double> still_heading_drift_deg_per_min;
   std::optional<ReferenceMetrics> reference;  ///< when the request has a reference
-  nav::ImuCalibration calibration;            ///< calibration in force at reset
-  NavTrack track;                             ///< empty when !keep_track
-  std::vector<std::string> notes;             ///< things a user should know (clipped samples, time gaps)
-  std::vector<std::filesystem::path> files;   ///< outputs written
+  std::size_t fixes_used = 0;                 ///< fixes the navigator accepted (Navigator::fix true)
+  std::size_t fixes_withheld = 0;             ///< fixes inside an outage
+  /// Horizontal error at the end of each outage against all the fixes (with outages and a kept track).
+  std::optional<nav::gnss::OutageReport> outage_report;
+  nav::ImuCalibration calibration;           ///< calibration in force at reset
+  NavTrack track;                            ///< empty when !keep_track
+  std::vector<std::string> notes;            ///< things a user should know (clipped samples, time gaps)
+  std::vector<std::filesystem::path> files;  ///< outputs written
 };
 
 /// Run the job. RequestError (field "method", "rate_hz", "source", "config_files[i]") for a bad request;
