@@ -160,13 +160,8 @@ class Navigator {
   /// An external position fix at f.t_ns (no later than the last sample pushed). Returns false when the
   /// navigator does not use fixes.
   virtual bool fix(const PositionFix& /*f*/) { return false; }
-<<<<<<< HEAD
   /// Steps counted since reset (step-and-heading navigators); nullopt for navigators that do not
   /// detect steps (so that `navigate --json` can print "steps" for every method).
-=======
-
-  /// Steps counted since reset (step-and-heading); nullopt when the navigator does not count steps.
->>>>>>> navapp
   virtual std::optional<std::size_t> steps() const { return std::nullopt; }
 };
 
