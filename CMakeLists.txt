@@ -15,6 +15,7 @@ option(MEMSNAV_BUILD_TESTS "Build the GoogleTest suite" ${MEMSNAV_TOP_LEVEL})
 option(MEMSNAV_BUILD_BENCH "Build the Google Benchmark target" ${MEMSNAV_TOP_LEVEL})
 option(MEMSNAV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(MEMSNAV_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+option(MEMSNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -44,6 +45,9 @@ set(MEMSNAV_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data CACHE PATH "Fol
 include(memsnav_layout)
 add_subdirectory(src)
 add_subdirectory(apps/memsnav)
+if(MEMSNAV_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 include(memsnav_install)
 
 if(MEMSNAV_BUILD_TESTS)

@@ -1,0 +1,238 @@
+#pragma once
+// The body of every fuzz target (docs/fuzzing.md), shared by the libFuzzer executables (fuzz/fuzz_*.cpp)
+// and by the regression test that replays the inputs the fuzzer found (tests/io/test_fuzz_regressions.cpp),
+// so both go through exactly the same entry point.
+//
+// Each body takes the raw bytes, writes them to a scratch file when the API takes a path, calls the parser
+// and consumes everything it returns. Bad input must end in memsnav::InputError naming the file; any other
+// exception escapes (libFuzzer reports it as a crash, the test as a failure), and so do a crash, a hang
+// or a sanitizer report. Multi-file formats take their files from one input split at NUL bytes
+// (text files hold none): legacy = timing, accelx, accely, gyro, cal; imu_tk = acc, gyro.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/core/source.hpp"
+#include "memsnav/io/calib_readers.hpp"
+#include "memsnav/io/calibration_file.hpp"
+#include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/legacy_folder.hpp"
+#include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/scenario_yaml.hpp"
+#include "memsnav/io/sources.hpp"
+#include "memsnav/io/speccheck_measurements.hpp"
+#include "memsnav/io/table_reader.hpp"
+
+namespace memsnav::fuzz {
+
+/// What a parser made of one input.
+struct Outcome {
+  bool refused = false;  ///< an InputError was raised
+  std::string what;      ///< its message when refused
+};
+
+/// A folder of this process for the scratch files (removed by scripts/fuzz.sh and the test).
+inline const std::filesystem::path& scratch_dir() {
+  static const std::filesystem::path dir = [] {
+    auto d = std::filesystem::temp_directory_path() / ("memsnav-fuzz-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+/// Write bytes to `path` (replacing it).
+inline void write_bytes(const std::filesystem::path& path, std::string_view bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw std::runtime_error("fuzz: cannot write " + path.string());
+}
+
+/// Write bytes to a scratch file named `name`; an xz stream (magic FD '7zXZ' 00) gets ".xz" appended
+/// so the readers decompress it.
+inline std::filesystem::path scratch_file(std::string_view bytes, const std::string& name) {
+  static constexpr std::string_view kXzMagic("\xFD" "7zXZ\0", 6);
+  auto path = scratch_dir() / (bytes.substr(0, kXzMagic.size()) == kXzMagic ? name + ".xz" : name);
+  write_bytes(path, bytes);
+  return path;
+}
+
+/// The input split at NUL bytes into at most `max_parts` parts (the last takes the rest).
+inline std::vector<std::string_view> split_parts(std::string_view bytes, std::size_t max_parts) {
+  std::vector<std::string_view> parts;
+  while (parts.size() + 1 < max_parts) {
+    const auto nul = bytes.find('\0');
+    if (nul == std::string_view::npos) break;
+    parts.push_back(bytes.substr(0, nul));
+    bytes.remove_prefix(nul + 1);
+  }
+  parts.push_back(bytes);
+  return parts;
+}
+
+/// Run a parser body: InputError is the documented refusal (it must name a file); everything else
+/// escapes.
+inline Outcome run(const std::function<void()>& body) {
+  try {
+    body();
+    return {};
+  } catch (const InputError& e) {
+    if (e.file().empty()) throw std::logic_error(std::string("InputError without a file: ") + e.what());
+    return {true, e.what()};
+  }
+}
+
+/// Pull every frame of a source and ask it where it is, as the pipeline does.
+inline void drain(Source& src) {
+  Frame f;
+  while (src.next(f)) (void)src.position_line();
+  (void)src.position();
+  (void)src.stats();
+}
+
+// ---- the targets ----
+
+/// io::open_source("csv:FILE"): the project's recording or any numeric table (plain or xz).
+inline Outcome csv_source(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "input.csv");
+    drain(*io::open_source("csv:" + path.string()));
+  });
+}
+
+/// io::TableReader, the fast bulk reader under every table format, with default and lenient options.
+inline Outcome table_reader(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "table.csv");
+    io::TableOptions lenient;
+    lenient.allow_nonfinite = true;
+    lenient.allow_short_rows = true;
+    for (const auto& options : {io::TableOptions{}, lenient}) {
+      io::TableReader t(path, options);
+      (void)t.meta("rate_hz");
+      const std::size_t n = t.columns().size();
+      std::vector<double> block(n * 16), row;
+      while (t.next_rows(block.data(), 16) > 0 && t.next(row)) {
+      }
+    }
+  });
+}
+
+/// io::open_source("legacy:DIR") and io::read_cal_file: parts timing, accelx, accely, gyro, cal
+/// (a missing part is a missing file).
+inline Outcome legacy_folder(std::string_view bytes) {
+  return run([&] {
+    const auto dir = scratch_dir() / "legacy";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const char* names[] = {io::legacy_files::kTiming, io::legacy_files::kAccelX, io::legacy_files::kAccelY,
+                           io::legacy_files::kGyro, io::legacy_files::kCal};
+    const auto parts = split_parts(bytes, 5);
+    for (std::size_t i = 0; i < parts.size(); ++i) write_bytes(dir / names[i], parts[i]);
+    if (parts.size() == 5) {
+      try {
+        (void)io::read_cal_file(dir / io::legacy_files::kCal);
+      } catch (const InputError& e) {
+        if (e.file().empty()) throw;
+      }
+    }
+    drain(*io::open_source("legacy:" + dir.string()));
+  });
+}
+
+/// io::open_source("imu_tk:ACC,GYRO") and io::read_imu_tk (the calibration reader): parts acc, gyro.
+inline Outcome imu_tk(std::string_view bytes) {
+  return run([&] {
+    const auto parts = split_parts(bytes, 2);
+    const auto acc = scratch_file(parts[0], "acc.mat");
+    const auto gyro = parts.size() > 1 ? scratch_file(parts[1], "gyro.mat") : std::filesystem::path();
+    drain(*io::open_source("imu_tk:" + acc.string() + "," + gyro.string()));
+    auto rec = io::read_imu_tk(acc, gyro);
+    io::check_increasing(rec);
+  });
+}
+
+/// io::open_source("mpu6050:FILE") and io::read_mpu6050 with the time clean-up of the calibrations.
+inline Outcome mpu6050(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "mpu6050.csv");
+    drain(*io::open_source("mpu6050:" + path.string()));
+    auto rec = io::read_mpu6050(path);
+    io::make_uniform_time(rec);
+    io::check_increasing(rec);
+  });
+}
+
+/// Profile YAML: a sensor profile or a test bed, by its `type:` (io::load_profile / io::load_testbed).
+inline Outcome profile_yaml(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "profile.yaml").string();
+    if (io::profile_type(path) == "testbed") (void)io::load_testbed(path);
+    else (void)io::load_profile(path);
+  });
+}
+
+/// Scenario YAML (io::parse_scenario), then the trajectory it makes, sampled over its duration.
+inline Outcome scenario_yaml(std::string_view bytes) {
+  return run([&] {
+    const auto spec = io::parse_scenario(std::string(bytes), "scenario.yaml");
+    const auto traj = spec.make();
+    const double T = traj->duration_s();
+    for (int i = 0; i <= 16; ++i) (void)traj->at(T * i / 16.0);
+  });
+}
+
+/// Spec-measurement YAML (io::parse_spec_measurements), evaluated against the report's sensors and
+/// formatted as table and JSON as `memsnav spec-check` does.
+inline Outcome spec_measurements(std::string_view bytes) {
+  static const auto accel = io::load_profile("adxl203");
+  static const auto gyro = io::load_profile("adxrs150");
+  return run([&] {
+    const auto file = io::parse_spec_measurements(std::string(bytes), "spec.yaml");
+    const auto lines = speccheck::evaluate(file.measurements, &accel, &gyro);
+    (void)io::format_spec_table(lines);
+    (void)io::spec_to_json(lines).dump();
+  });
+}
+
+/// Calibration files: the YAML record (io::parse_calibration; a record read must write and read back)
+/// and imu_tk's .calib text (io::read_imu_tk_calib).
+inline Outcome calibration(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "imu.calib");
+    try {
+      (void)io::read_imu_tk_calib(path);
+    } catch (const InputError& e) {
+      if (e.file().empty()) throw;
+    }
+    const auto rec = io::parse_calibration(std::string(bytes), "calibration.yaml");
+    const auto again = io::parse_calibration(io::to_yaml(rec), "written.yaml");
+    if (again.parameters.size() != rec.parameters.size() || again.matrices.size() != rec.matrices.size())
+      throw std::logic_error("calibration record does not read back as written");
+  });
+}
+
+/// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
+/// tests/io/fuzz_regressions/<name>/).
+inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
+  static const std::map<std::string, std::function<Outcome(std::string_view)>> t = {
+      {"csv_source", csv_source},         {"table_reader", table_reader},
+      {"legacy_folder", legacy_folder},   {"imu_tk", imu_tk},
+      {"mpu6050", mpu6050},               {"profile_yaml", profile_yaml},
+      {"scenario_yaml", scenario_yaml},   {"spec_measurements", spec_measurements},
+      {"calibration", calibration}};
+  return t;
+}
+
+}  // namespace memsnav::fuzz
