@@ -1,19 +1,47 @@
 # libFuzzer targets, one per parser (docs/fuzzing.md, run by scripts/fuzz.sh). Configured only with
 # -DMEMSNAV_FUZZ=ON and clang: the libraries get libFuzzer's coverage instrumentation through
 # memsnav::sanitize (with MEMSNAV_SANITIZE=address;undefined for the sanitizers), each target links
-# libFuzzer's main. Only the io, sim and core libraries are needed.
+# libFuzzer's main.
+#
+# The targets link one library of just the parsers and what they call (listed below), not the whole of
+# memsnav::io/sim/core: it halves the instrumented compile, which is most of the fuzz pass's CI time. A
+# parser that starts calling more shows up as an undefined symbol at link time: add its source here.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "MEMSNAV_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 target_compile_options(memsnav_sanitize INTERFACE -fsanitize=fuzzer-no-link
   -Wno-unknown-warning-option)  # the shared warning list names g++-only options
 
+set(_core ${PROJECT_SOURCE_DIR}/src/core)
+set(_io ${PROJECT_SOURCE_DIR}/src/io)
+add_library(memsnav_fuzz_parsers STATIC
+  ${_core}/legacy/params.cpp ${_core}/legacy/pipeline.cpp ${_core}/profile.cpp ${_core}/sample.cpp
+  ${_core}/sensor/adc.cpp ${_core}/sensor/analog.cpp ${_core}/source.cpp ${_core}/speccheck/speccheck.cpp
+  ${_core}/time_axis.cpp
+  ${PROJECT_SOURCE_DIR}/src/sim/error_model.cpp ${PROJECT_SOURCE_DIR}/src/sim/rng.cpp
+  ${PROJECT_SOURCE_DIR}/src/sim/testbed_sim.cpp ${PROJECT_SOURCE_DIR}/src/sim/trajectory.cpp
+  ${_io}/atomic_file.cpp ${_io}/calib_readers.cpp ${_io}/calibration_file.cpp ${_io}/channels.cpp
+  ${_io}/data_dir.cpp ${_io}/legacy_folder.cpp ${_io}/line_reader.cpp ${_io}/parse.cpp
+  ${_io}/profile_yaml.cpp ${_io}/scenario_yaml.cpp ${_io}/sink.cpp ${_io}/sources.cpp
+  ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp
+  ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp)
+target_include_directories(memsnav_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_compile_features(memsnav_fuzz_parsers PUBLIC cxx_std_20)
+target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}"
+  MEMSNAV_DATA_RELDIR="${MEMSNAV_DATA_RELDIR}"
+  # 512-byte read blocks instead of 1 MiB (src/io/line_reader.cpp): fuzz inputs of a few KiB then cross
+  # block boundaries, and no input pays for zeroing a 2 MiB buffer (~60 times faster executions).
+  MEMSNAV_LINE_READER_CHUNK=512)
+target_link_libraries(memsnav_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json memsnav::sanitize
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::FFTW3 Boost::headers
+          Threads::Threads)
+
 set(MEMSNAV_FUZZ_TARGETS csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml
     spec_measurements calibration)
 foreach(t ${MEMSNAV_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE MEMSNAV_FUZZ_TARGET=${t} MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(fuzz_${t} PRIVATE memsnav::io memsnav::sim memsnav::core memsnav::warnings)
+  target_link_libraries(fuzz_${t} PRIVATE memsnav_fuzz_parsers)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   list(APPEND _fuzz_bins fuzz_${t})

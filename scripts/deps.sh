@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages memsnav needs to build, test and draw figures.
 set -euo pipefail
-# dpkg-dev: dpkg-shlibdeps computes the .deb's Depends (CPack); python3: scripts/check_structure.py.
+# dpkg-dev: dpkg-shlibdeps computes the .deb's Depends (CPack); python3: scripts/check_structure.py;
+# clang + libclang-rt-14-dev (libFuzzer and the sanitizer runtimes) + xz-utils: scripts/fuzz.sh.
 PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-      libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy)
+      libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy
+      clang libclang-rt-14-dev xz-utils)
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi

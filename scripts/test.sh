@@ -4,8 +4,11 @@
 #     statistical tests (Monte Carlo, multi-seed noise fits, big Allan runs), the structure check and
 #     the install check; then the Debian package is built and checked (scripts/check_package.sh);
 #  2. ASan+UBSan build, every test except the `long` ones (ctest -LE long): they exercise the same
-#     code as the short tests, only with more seeds and samples, and are the slowest under the sanitizers.
-# Usage: scripts/test.sh   (env: JOBS=N, MEMSNAV_SKIP_SANITIZE=1 to run only pass 1,
+#     code as the short tests, only with more seeds and samples, and are the slowest under the sanitizers;
+#  3. the libFuzzer targets of fuzz/ (clang, ASan + UBSan), FUZZ_SECONDS (default 20) s each on the seed
+#     corpus (scripts/fuzz.sh, docs/fuzzing.md); any crash, hang or sanitizer report fails.
+# Usage: scripts/test.sh   (env: JOBS=N, MEMSNAV_SKIP_SANITIZE=1 to run only pass 1, MEMSNAV_SKIP_FUZZ=1
+#                           to skip pass 3,
 #                           the structure check fails on file/function lengths: MEMSNAV_STRUCTURE_STRICT is ON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,5 +34,11 @@ if [ "${MEMSNAV_SKIP_SANITIZE:-0}" != 1 ]; then
   cmake --build build/asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$JOBS" --output-on-failure --timeout 1800 -LE long
+fi
+if [ "${MEMSNAV_SKIP_FUZZ:-0}" != 1 ]; then
+  echo "== pass 3: fuzz targets (libFuzzer, ASan + UBSan)"
+  fuzz_start=$SECONDS
+  JOBS=$JOBS ./scripts/fuzz.sh
+  echo "== pass 3 done in $((SECONDS - fuzz_start)) s"
 fi
 echo "== all tests passed in $((SECONDS - start)) s"

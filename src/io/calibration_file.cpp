@@ -160,6 +160,7 @@ std::string to_yaml(const CalibrationRecord& rec) {
 }
 
 CalibrationRecord parse_calibration(const std::string& yaml_text, const std::string& file) {
+  check_utf8(yaml_text, file);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);

@@ -18,7 +18,12 @@
 namespace memsnav::io {
 
 namespace {
-constexpr std::size_t kChunk = 1 << 20;
+// Block size of a read. The fuzz build (fuzz/CMakeLists.txt) makes it small, so inputs of a few KiB cross
+// block boundaries and grow the buffer as megabyte files do here.
+#ifndef MEMSNAV_LINE_READER_CHUNK
+#define MEMSNAV_LINE_READER_CHUNK (1 << 20)
+#endif
+constexpr std::size_t kChunk = MEMSNAV_LINE_READER_CHUNK;
 constexpr std::size_t kXzBlocks = 4;  // decompressed blocks in flight: bounds memory to ~4 MiB
 
 // read(2) that retries on EINTR and fills as much of [p, p+n) as the file has; returns bytes read.

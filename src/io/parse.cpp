@@ -133,6 +133,39 @@ long long parse_integer(std::string_view tok, const std::string& file, std::size
   return static_cast<long long>(d);
 }
 
+void check_utf8(std::string_view text, const std::string& file) {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    if (b < 0x80) {
+      line += b == '\n';
+      ++i;
+      continue;
+    }
+    // Length of the sequence and the range of its second byte (no overlong forms, surrogates or > U+10FFFF).
+    std::size_t n = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (b >= 0xC2 && b <= 0xDF) {
+      n = 2;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      n = 3;
+      if (b == 0xE0) lo = 0xA0;
+      if (b == 0xED) hi = 0x9F;
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      n = 4;
+      if (b == 0xF0) lo = 0x90;
+      if (b == 0xF4) hi = 0x8F;
+    }
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      const auto c = static_cast<unsigned char>(text[i + k]);
+      ok = k == 1 ? (c >= lo && c <= hi) : (c >= 0x80 && c <= 0xBF);
+    }
+    if (!ok) throw InputError(file, line, "", "not valid UTF-8 text (byte " + shown_excerpt(text.substr(i, 1)) + ")");
+    i += n;
+  }
+}
+
 void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& out) {
   out.clear();
   if (delimiter == ' ') {

@@ -38,6 +38,7 @@ struct Ctx {
 };
 
 YAML::Node parse_text(const std::string& text, const std::string& file) {
+  check_utf8(text, file);
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {

@@ -114,6 +114,7 @@ std::unique_ptr<sim::Trajectory> ScenarioSpec::make() const { return sim::make_s
 
 ScenarioSpec parse_scenario(const std::string& yaml_text, const std::string& source_name) {
   const Ctx c{source_name};
+  check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);

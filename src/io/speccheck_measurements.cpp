@@ -10,6 +10,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
+#include "memsnav/io/parse.hpp"
 
 namespace memsnav::io {
 namespace {
@@ -218,6 +219,7 @@ speccheck::TempcoMeasurement tempco_entry(const Ctx& c, const YAML::Node& e, con
 
 SpecMeasurementsFile parse_spec_measurements(const std::string& yaml_text, const std::string& source_name) {
   Ctx c{source_name};
+  check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);

@@ -28,6 +28,10 @@ bool parse_row_fast(std::string_view line, char delimiter, double* out, std::siz
 /// input bytes with "..." appended.
 std::string shown_excerpt(std::string_view tok, std::size_t max_chars = 40);
 
+/// Throws InputError (file, line of the first bad byte) unless `text` is valid UTF-8: YAML files must be,
+/// and their text ends up in JSON output, which cannot hold other bytes.
+void check_utf8(std::string_view text, const std::string& file);
+
 /// Split a line into fields. delimiter ',' / ';' / '\t' splits on that character (fields trimmed);
 /// delimiter ' ' splits on runs of whitespace. Views point into `line`.
 void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& out);
