@@ -37,7 +37,7 @@ seed() {  # seed TARGET NAME FILE [LINES]: the first LINES lines (default 60) of
   local t=$1 name=$2 f=$3 n=${4:-60}
   [ -f "$f" ] || return 0
   mkdir -p "$CORPUS/$t"
-  head -n "$n" "$f" | head -c 4096 >"$CORPUS/$t/$name"
+  { head -n "$n" "$f" || true; } | head -c 4096 >"$CORPUS/$t/$name"  # the first head may see SIGPIPE
 }
 seed_xz() {  # seed_xz TARGET NAME FILE.xz: its first 40 lines, compressed again
   local t=$1 name=$2 f=$3
@@ -54,7 +54,7 @@ seed_parts() {  # seed_parts TARGET NAME FILE... : the first 30 lines of each fi
   for f in "$@"; do
     [ $first = 1 ] || printf '\0' >>"$out"
     first=0
-    head -n 30 "$f" | head -c 2048 >>"$out"
+    { head -n 30 "$f" || true; } | head -c 2048 >>"$out"
   done
 }
 GOLDEN=tests/legacy/data/golden
