@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <iterator>
 #include <set>
 
 #include "../../fuzz/fuzz_targets.hpp"
@@ -16,8 +15,11 @@ using memsnav::test::kSourceDir;
 namespace {
 
 std::string read_all(const std::filesystem::path& p) {
+  std::string bytes(std::filesystem::file_size(p), '\0');
   std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_TRUE(in) << p;
+  return bytes;
 }
 
 TEST(FuzzRegressions, EveryFoundInputIsRefusedOrReadAsNamed) {
