@@ -17,14 +17,16 @@ set(_io ${PROJECT_SOURCE_DIR}/src/io)
 add_library(memsnav_fuzz_parsers STATIC
   ${_core}/legacy/params.cpp ${_core}/legacy/pipeline.cpp ${_core}/profile.cpp ${_core}/sample.cpp
   ${_core}/sensor/adc.cpp ${_core}/sensor/analog.cpp ${_core}/source.cpp ${_core}/speccheck/speccheck.cpp
-  ${_core}/time_axis.cpp
+  ${_core}/time_axis.cpp ${_core}/nav/geodesy.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/error_model.cpp ${PROJECT_SOURCE_DIR}/src/sim/rng.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/testbed_sim.cpp ${PROJECT_SOURCE_DIR}/src/sim/trajectory.cpp
   ${_io}/atomic_file.cpp ${_io}/calib_readers.cpp ${_io}/calibration_file.cpp ${_io}/channels.cpp
   ${_io}/data_dir.cpp ${_io}/legacy_folder.cpp ${_io}/line_reader.cpp ${_io}/parse.cpp
   ${_io}/profile_yaml.cpp ${_io}/scenario_yaml.cpp ${_io}/sink.cpp ${_io}/sources.cpp
-  ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp
-  ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp)
+  ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp ${_io}/channel_map.cpp ${_io}/reference.cpp
+  ${_io}/rtklib_pos.cpp
+  ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp
+  ${_io}/formats/pyshoe_mat.cpp ${_io}/formats/rtk.cpp ${_io}/formats/xio.cpp)
 target_include_directories(memsnav_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(memsnav_fuzz_parsers PUBLIC cxx_std_20)
 target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}"
@@ -32,12 +34,13 @@ target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJE
   # 512-byte read blocks instead of 1 MiB (src/io/line_reader.cpp): fuzz inputs of a few KiB then cross
   # block boundaries, and no input pays for zeroing a 2 MiB buffer (~60 times faster executions).
   MEMSNAV_LINE_READER_CHUNK=512)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # PyShoe .mat (as in src/CMakeLists.txt)
 target_link_libraries(memsnav_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json memsnav::sanitize
-  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::FFTW3 Boost::headers
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::FFTW3 PkgConfig::MATIO Boost::headers
           Threads::Threads)
 
 set(MEMSNAV_FUZZ_TARGETS csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml
-    spec_measurements calibration)
+    spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos)
 foreach(t ${MEMSNAV_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE MEMSNAV_FUZZ_TARGET=${t} MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -27,6 +27,9 @@
 #include "memsnav/io/calib_readers.hpp"
 #include "memsnav/io/calibration_file.hpp"
 #include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/pyshoe_mat.hpp"
+#include "memsnav/io/reference.hpp"
+#include "memsnav/io/rtklib_pos.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/scenario_yaml.hpp"
@@ -223,6 +226,43 @@ inline Outcome calibration(std::string_view bytes) {
   });
 }
 
+/// PyShoe MATLAB v5 trial (libmatio): io::read_pyshoe_mat with and without the IMU, then the source.
+inline Outcome pyshoe_mat(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "trial.mat");
+    (void)io::read_pyshoe_mat(path, false);
+    drain(*io::open_source("pyshoe:" + path.string()));
+  });
+}
+
+/// x-io NGIMU CSV: io::open_source("xio:FILE").
+inline Outcome xio(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "ngimu.csv");
+    drain(*io::open_source("xio:" + path.string()));
+  });
+}
+
+/// rtk-imu-walk IMU log (no .tag beside it): io::open_source("rtkimu:FILE").
+inline Outcome rtkimu(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "imu_0000_sf.csv");
+    drain(*io::open_source("rtkimu:" + path.string()));
+  });
+}
+
+/// RTKLIB .pos: io::read_rtklib_pos, its fixes in local NED (every quality) and the reference track.
+inline Outcome rtklib_pos(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "track.pos");
+    const auto pos = io::read_rtklib_pos(path);
+    io::PositionFixOptions all;
+    all.max_q = 6;
+    (void)io::position_fixes(pos, all);
+    (void)io::reference_from_rtklib_pos(path, all);
+  });
+}
+
 /// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
 /// tests/io/fuzz_regressions/<name>/).
 inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
@@ -231,7 +271,9 @@ inline const std::map<std::string, std::function<Outcome(std::string_view)>>& ta
       {"legacy_folder", legacy_folder},   {"imu_tk", imu_tk},
       {"mpu6050", mpu6050},               {"profile_yaml", profile_yaml},
       {"scenario_yaml", scenario_yaml},   {"spec_measurements", spec_measurements},
-      {"calibration", calibration}};
+      {"calibration", calibration},       {"pyshoe_mat", pyshoe_mat},
+      {"xio", xio},                       {"rtkimu", rtkimu},
+      {"rtklib_pos", rtklib_pos}};
   return t;
 }
 

@@ -14,7 +14,8 @@ MAX_LEN=${FUZZ_MAX_LEN:-8192}
 JOBS=${JOBS:-$(nproc)}
 SHARED=${MEMSNAV_SHARED_DATA_DIR:-$ROOT/../shared/data}
 BUILD=build/fuzz
-ALL=(csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml spec_measurements calibration)
+ALL=(csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml spec_measurements calibration
+     pyshoe_mat xio rtkimu rtklib_pos)
 TARGETS=("$@"); [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 CXX=${FUZZ_CXX:-clang++}
 command -v "$CXX" >/dev/null || { echo "fuzz: $CXX not found (scripts/deps.sh installs clang)" >&2; exit 1; }
@@ -87,6 +88,13 @@ for f in profiles/*.yaml; do seed profile_yaml "$(basename "$f")" "$f" 400; done
 for f in scenarios/*.yaml; do seed scenario_yaml "$(basename "$f")" "$f" 400; done
 seed spec_measurements spec-measurements data/report-2007/spec-measurements.yaml 400
 for f in fuzz/seeds/calibration/* "$SHARED"/imu_tk-xsens/*.calib; do seed calibration "$(basename "$f")" "$f" 400; done
+seed xio short_walk "$SHARED/xio-ngimu-loop/short_walk.csv"
+seed rtkimu imu_1730_sf "$SHARED/rtk-imu-walk/imu_1730_sf.csv"
+seed rtkimu imu_1730 "$SHARED/rtk-imu-walk/imu_1730.csv"
+seed rtklib_pos gnss_1730_sf "$SHARED/rtk-imu-walk/gnss_1730_sf.pos" 80
+for f in "$SHARED"/pyshoe-vicon/2017-11-22-11-22-03.mat; do  # binary: the first 4 KiB (header and start)
+  [ -f "$f" ] && mkdir -p "$CORPUS/pyshoe_mat" && head -c 4096 "$f" >"$CORPUS/pyshoe_mat/head.mat"
+done
 # Inputs that once failed are seeds too (tests/io/fuzz_regressions/<target>/).
 for t in "${ALL[@]}"; do
   for f in tests/io/fuzz_regressions/$t/*; do [ -f "$f" ] && mkdir -p "$CORPUS/$t" && cp "$f" "$CORPUS/$t/"; done
