@@ -61,6 +61,7 @@ struct Ctx {
     }
   }
   void require(const YAML::Node& map, const std::string& prefix, const std::set<std::string>& keys) const {
+    if (!map.IsMap()) fail(map, prefix, "expected a mapping");  // map[k] of a scalar throws YAML::BadSubscript
     for (const auto& k : keys)
       if (!map[k]) fail(map, prefix.empty() ? k : prefix + "." + k, "missing required key");
   }

@@ -28,6 +28,7 @@ struct Ctx {
 void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) {
   if (!map.IsMap()) c.fail(map, where, "expected a mapping");
   for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) c.fail(kv.first, where, "a key must be a plain name");  // as<> would throw
     const auto k = kv.first.as<std::string>();
     if (!allowed.count(k)) {
       std::string list;
