@@ -203,7 +203,13 @@ inline Outcome spec_measurements(std::string_view bytes) {
   static const auto gyro = io::load_profile("adxrs150");
   return run([&] {
     const auto file = io::parse_spec_measurements(std::string(bytes), "spec.yaml");
-    const auto lines = speccheck::evaluate(file.measurements, &accel, &gyro);
+    std::vector<speccheck::CheckLine> lines;
+    try {
+      lines = speccheck::evaluate(file.measurements, &accel, &gyro);
+    } catch (const std::invalid_argument& e) {
+      // evaluate's documented refusal (a pin the profile lacks, ...); app::spec_check maps it the same way
+      throw InputError("spec.yaml", 0, "", e.what());
+    }
     (void)io::format_spec_table(lines);
     (void)io::spec_to_json(lines).dump();
   });
