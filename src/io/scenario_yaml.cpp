@@ -61,6 +61,7 @@ struct Ctx {
     }
   }
   void require(const YAML::Node& map, const std::string& prefix, const std::set<std::string>& keys) const {
+    if (!map.IsMap()) fail(map, prefix, "expected a mapping");  // map[k] of a scalar throws YAML::BadSubscript
     for (const auto& k : keys)
       if (!map[k]) fail(map, prefix.empty() ? k : prefix + "." + k, "missing required key");
   }
@@ -114,6 +115,7 @@ std::unique_ptr<sim::Trajectory> ScenarioSpec::make() const { return sim::make_s
 
 ScenarioSpec parse_scenario(const std::string& yaml_text, const std::string& source_name) {
   const Ctx c{source_name};
+  check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);

@@ -10,6 +10,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
+#include "memsnav/io/parse.hpp"
 
 namespace memsnav::io {
 namespace {
@@ -27,6 +28,7 @@ struct Ctx {
 void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) {
   if (!map.IsMap()) c.fail(map, where, "expected a mapping");
   for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) c.fail(kv.first, where, "a key must be a plain name");  // as<> would throw
     const auto k = kv.first.as<std::string>();
     if (!allowed.count(k)) {
       std::string list;
@@ -218,6 +220,7 @@ speccheck::TempcoMeasurement tempco_entry(const Ctx& c, const YAML::Node& e, con
 
 SpecMeasurementsFile parse_spec_measurements(const std::string& yaml_text, const std::string& source_name) {
   Ctx c{source_name};
+  check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
