@@ -15,11 +15,7 @@ JOBS=${JOBS:-$(nproc)}
 SHARED=${MEMSNAV_SHARED_DATA_DIR:-$ROOT/../shared/data}
 BUILD=build/fuzz
 ALL=(csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml spec_measurements calibration
-     xio rtkimu)
-# Built, but run only when named, until their open findings (fuzz/findings/<target>/) are fixed:
-# pyshoe_mat (a size field of the .mat makes libmatio allocate 2.9 GB), rtklib_pos (signed overflow
-# converting a time to ns, src/io/rtklib_pos.cpp:58).
-PENDING=(pyshoe_mat rtklib_pos)
+     xio rtkimu pyshoe_mat rtklib_pos)
 TARGETS=("$@"); [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 CXX=${FUZZ_CXX:-clang++}
 command -v "$CXX" >/dev/null || { echo "fuzz: $CXX not found (scripts/deps.sh installs clang)" >&2; exit 1; }
@@ -100,7 +96,7 @@ for f in "$SHARED"/pyshoe-vicon/2017-11-22-11-22-03.mat; do  # binary: the first
   [ -f "$f" ] && mkdir -p "$CORPUS/pyshoe_mat" && head -c 4096 "$f" >"$CORPUS/pyshoe_mat/head.mat"
 done
 # Inputs that once failed are seeds too (tests/io/fuzz_regressions/<target>/).
-for t in "${ALL[@]}" "${PENDING[@]}"; do
+for t in "${ALL[@]}"; do
   for f in tests/io/fuzz_regressions/$t/*; do [ -f "$f" ] && mkdir -p "$CORPUS/$t" && cp "$f" "$CORPUS/$t/"; done
 done
 

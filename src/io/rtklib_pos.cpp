@@ -54,6 +54,8 @@ std::int64_t calendar_ns(std::string_view date, std::string_view time, const std
   if (std::sscanf(ts.c_str(), "%d:%d:%lf%c", &h, &mi, &s, &extra) != 3 || h < 0 || h > 23 || mi < 0 || mi > 59 ||
       !(s >= 0.0 && s < 61.0))
     throw InputError(file, line, "GPST", "bad time '" + ts + "' (expected HH:MM:SS.sss)");
+  // GPS time starts in 1980; nanoseconds since 1970 in int64 reach 2262. Outside that, a corrupt line.
+  if (y < 1980 || y > 2200) throw InputError(file, line, "GPST", "year " + std::to_string(y) + " outside 1980..2200");
   const std::int64_t whole = days_from_civil(y, mo, d) * 86400 + h * 3600 + mi * 60;
   return whole * 1'000'000'000 + std::llround(s * 1e9);
 }
@@ -81,7 +83,7 @@ RtkPosEpoch parse_epoch(const std::vector<std::string_view>& t, const std::strin
   } else {
     const long long week = parse_integer(t[0], file, n, "GPST");
     const double tow = parse_double(t[1], file, n, "GPST");
-    if (week < 0 || !(tow >= 0.0 && tow < 604800.0))
+    if (week < 0 || week > 11000 || !(tow >= 0.0 && tow < 604800.0))  // week 11000: year 2190
       throw InputError(file, n, "GPST", "bad GPS week/time of week");
     e.t_ns = (kGpsEpochS + week * 604800) * 1'000'000'000LL + std::llround(tow * 1e9);
   }

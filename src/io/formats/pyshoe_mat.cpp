@@ -1,6 +1,7 @@
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -46,13 +47,25 @@ struct Var {
   Var& operator=(const Var&) = delete;
 };
 
+// Variable names, each size claim checked against the file first: a corrupt header can claim gigabytes
+// that libmatio would allocate before noticing the data is not there. zlib-compressed data (MATLAB v7)
+// expands at most ~1030:1, so a claim beyond that of the file's size cannot be real.
 std::vector<std::string> variable_names(const std::string& path) {
   MatFile f(path);
   std::vector<std::string> names;
   if (!f.m) return names;
+  std::error_code ec;
+  const auto file_bytes = static_cast<double>(std::filesystem::file_size(path, ec));
   while (matvar_t* v = Mat_VarReadNextInfo(f.m)) {
-    if (v->name) names.emplace_back(v->name);
-    Mat_VarFree(v);
+    Var info(v);
+    const std::string name = v->name ? v->name : "";
+    double elements = 1.0;
+    for (int i = 0; i < v->rank; ++i) elements *= static_cast<double>(v->dims[i]);
+    if (!ec && elements * 8.0 > 1100.0 * file_bytes + 65536.0)
+      throw InputError(path, 0, name.empty() ? "variable" : name,
+                       "claims " + std::to_string(static_cast<long long>(elements)) + " elements, more than a file of " +
+                           std::to_string(static_cast<long long>(file_bytes)) + " bytes can hold (corrupt header)");
+    if (!name.empty()) names.push_back(name);
   }
   return names;
 }
