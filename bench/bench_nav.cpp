@@ -92,9 +92,15 @@ fs::path csv_file() {
 
 enum class Work { read_only, filter, filter_dense };
 
+nav::NavConfig with_foot_sigmas(nav::NavConfig c) {  // what InsNavigator does with sigmas left at 0
+  c.detector.sigma_a_mps2 = 0.01;
+  c.detector.sigma_w_radps = 1.745e-3;
+  return c;
+}
+
 // Dense propagation for the baseline: the same filter with Phi P Phi' + Q formed as full products.
 struct DenseFilter {
-  explicit DenseFilter(const nav::NavConfig& c) : cfg(c), eskf(c.noise, c.gravity_mps2) {
+  explicit DenseFilter(nav::NavConfig c) : cfg(with_foot_sigmas(c)), eskf(c.noise, c.gravity_mps2) {
     nav::ins::InsState x;
     x.P = nav::ins::initial_covariance(nav::ins::InitialSigmas{});
     eskf.initialize(x);
@@ -108,7 +114,7 @@ struct DenseFilter {
     const nav::ins::ErrorCov phi = nav::ins::transition_matrix(R, f_n, inc->dt);
     x.P = phi * x.P * phi.transpose() + nav::ins::process_noise(cfg.noise, inc->dt);
     const auto d = det->push(s);
-    if (d.still) eskf.update(nav::ins::zupt_zaru_update(x, s.w_ib_b, cfg.aiding.zupt_sigma_mps, cfg.aiding.zaru_sigma_radps));
+    if (d.still) eskf.update(nav::ins::zupt_zaru_update(x, s.w_ib_b, cfg.aiding.zupt_sigma_mps, cfg.aiding.foot_zaru_sigma_radps));
   }
   nav::NavConfig cfg;
   nav::ins::Eskf eskf;

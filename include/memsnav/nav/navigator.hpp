@@ -60,8 +60,10 @@ struct DetectorConfig {
                                     ///< mag (acc magnitude) | adaptive
   std::size_t window = 5;           ///< samples in the test window
   double threshold = 0.0;           ///< 0 = the kind's documented default
-  double sigma_a_mps2 = 0.01;       ///< acc normalisation of the statistic, m/s^2; 0 = from ImuNoise
-  double sigma_w_radps = 1.745e-3;  ///< gyro normalisation of the statistic (0.1 deg/s), rad/s; 0 = from ImuNoise
+  double sigma_a_mps2 = 0.0;        ///< acc noise per sample for the statistic, m/s^2; 0 = from ImuNoise
+                                    ///< (ins, zupt-ins: 0 = 0.01, the foot-mounted default, docs/nav_ins.md)
+  double sigma_w_radps = 0.0;       ///< gyro noise per sample for the statistic, rad/s; 0 = from ImuNoise
+                                    ///< (ins, zupt-ins: 0 = 1.745e-3 = 0.1 deg/s)
   double min_still_s = 0.0;         ///< a stance shorter than this is ignored, s
   double hysteresis = 1.0;          ///< leave a stance only when T > threshold * hysteresis (>= 1)
   double adaptive_horizon_s = 1.2;  ///< adaptive: span of the running min/max of log10 T, s (about a gait cycle)
@@ -72,7 +74,8 @@ struct DetectorConfig {
 /// Measurement noise of the aiding updates (nav/aiding.hpp) and the still-period updates.
 struct AidingConfig {
   double zupt_sigma_mps = 0.01;          ///< zero-velocity update, m/s per axis
-  double zaru_sigma_radps = 0.1;         ///< zero-angular-rate update, rad/s per axis (a foot rolls in stance)
+  double zaru_sigma_radps = 1.0e-3;      ///< zero-angular-rate update, rad/s per axis
+  double foot_zaru_sigma_radps = 0.1;    ///< the same for a foot-mounted unit (ins, zupt-ins): a foot rolls in stance
   double heading_hold_sigma_rad = 1.0e-3;///< heading hold while still, rad
   double mag_sigma_rad = 0.05;           ///< magnetometer heading, rad
   double mag_norm_tolerance = 0.15;      ///< field norm gate: |m| within this fraction of the reference

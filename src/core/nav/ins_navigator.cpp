@@ -19,10 +19,17 @@ ImuNoise floored(const ImuNoise& n, const ImuNoise& f) {
   return o;
 }
 
+// The foot-mounted detector normalisation when the configuration leaves it at 0 (docs/nav_ins.md).
+NavConfig foot_defaults(NavConfig c) {
+  if (c.detector.sigma_a_mps2 == 0.0) c.detector.sigma_a_mps2 = 0.01;
+  if (c.detector.sigma_w_radps == 0.0) c.detector.sigma_w_radps = 1.745e-3;
+  return c;
+}
+
 }  // namespace
 
 InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
-    : cfg_(config),
+    : cfg_(foot_defaults(config)),
       mode_(mode),
       eskf_(floored(config.noise, config.process_floor), config.gravity_mps2),
       aligner_(config.align_s) {
@@ -78,7 +85,7 @@ void InsNavigator::still_update(const ImuSample& s) {
     x.P.block<6, 6>(ins::kAccBias, ins::kAccBias) = p0.block<6, 6>(ins::kAccBias, ins::kAccBias);
     recalibrate_pending_ = false;
   }
-  eskf_.update(ins::zupt_zaru_update(x, s.w_ib_b, cfg_.aiding.zupt_sigma_mps, cfg_.aiding.zaru_sigma_radps));
+  eskf_.update(ins::zupt_zaru_update(x, s.w_ib_b, cfg_.aiding.zupt_sigma_mps, cfg_.aiding.foot_zaru_sigma_radps));
   ++zupts_;
 }
 
