@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   auto& reg = registry();
   std::sort(reg.begin(), reg.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (auto& [name, setup] : reg) setup(app);
-  refuse_negative_unsigned(app);
   try {
+    // Inside the try: a subcommand's help text may name bundled files (data folder lookup can fail).
+    for (auto& [name, setup] : reg) setup(app);
+    refuse_negative_unsigned(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);

@@ -21,28 +21,39 @@ noise:
   gyroscope_noise_density: 0.0001     # rad/s/sqrt(Hz), angle random walk
   gyroscope_random_walk: 1e-06        # rad/s^2/sqrt(Hz), gyro bias random walk
 
+# Least process noise of the 3-D filters (each entry: max(noise, process_floor)): a foot's unmodelled
+# dynamics (heel strike, vibration, linearisation over a fast swing) dwarf a MEMS part's own figures.
+# 0.035 = 0.5 m/s^2 per sample at 200 Hz, 6.2e-4 = 0.5 deg/s per sample at 200 Hz (docs/nav_ins.md).
+process_floor:
+  accelerometer_noise_density: 0.035  # m/s^2/sqrt(Hz)
+  accelerometer_random_walk: 0        # m/s^3/sqrt(Hz)
+  gyroscope_noise_density: 0.00062    # rad/s/sqrt(Hz)
+  gyroscope_random_walk: 0            # rad/s^2/sqrt(Hz)
+
 # Zero-velocity (stance) detection: docs/nav_ins.md.
 detector:
   kind: adaptive        # shoe | ared | amv | mag | adaptive
   window_samples: 5     # samples in the test window
   threshold: 0          # dimensionless (the statistic's own units); 0 = the kind's documented default
-  sigma_a_mps2: 0       # accelerometer noise per sample for the statistic, m/s^2; 0 = from noise
-  sigma_w_radps: 0      # gyro noise per sample for the statistic, rad/s; 0 = from noise
+  sigma_a_mps2: 0       # accelerometer noise per sample for the statistic, m/s^2; 0 = from noise (ins, zupt-ins: 0.01)
+  sigma_w_radps: 0      # gyro noise per sample for the statistic, rad/s; 0 = from noise (ins, zupt-ins: 0.1 deg/s)
   min_still_s: 0        # a stance shorter than this is ignored, s
   hysteresis: 1         # leave a stance only when the statistic exceeds threshold * hysteresis (>= 1)
-  adaptive_horizon_s: 2 # adaptive: span of the running min/max of log10 of the statistic, s
+  adaptive_horizon_s: 1.2 # adaptive: span of the running min/max of log10 of the statistic, s
   threshold_floor: 0    # adaptive: lowest threshold (statistic units); 0 = documented default
   threshold_ceiling: 0  # adaptive: highest threshold (statistic units); 0 = documented default
 
 # Measurement noise of the still-period and aiding updates: docs/nav_aiding.md.
 aiding:
   zupt_sigma_mps: 0.01          # zero-velocity update, m/s per axis
-  zaru_sigma_radps: 0.001       # zero-angular-rate update, rad/s per axis
+  zaru_sigma_radps: 0.001       # zero-angular-rate update, rad/s per axis (planar-ekf)
+  foot_zaru_sigma_radps: 0.1    # the same for a foot-mounted unit (ins, zupt-ins): a foot rolls in stance
   heading_hold_sigma_rad: 0.001 # heading hold while still, rad
   mag_sigma_rad: 0.05           # magnetometer heading, rad
   mag_norm_tolerance: 0.15      # field-norm gate: |m| within this fraction of the reference
   mag_dip_tolerance_rad: 0.1    # dip-angle gate, rad
   gate_chi2: 0                  # innovation gate (chi-square per update); 0 = off
+  fix_heading_sigma_rad: 1      # heading opened at the first position fix without a magnetometer, rad
 
 # Clipped samples (heel strikes reach 5-10 g): what a clipped axis may hide, and when a record is refused.
 saturation:

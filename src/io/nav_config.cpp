@@ -146,10 +146,10 @@ void add_noise_and_detector(std::vector<Entry>& v) {
                      "in the statistic's own dimensionless units; 0 = the kind's documented default",
                      [](C& c) -> double& { return c.detector.threshold; }));
   v.push_back(number("detector", "sigma_a_mps2", "sigma_a", "m/s^2",
-                     "accelerometer noise per sample for the statistic; 0 = from noise",
+                     "accelerometer noise per sample for the statistic; 0 = from noise (ins, zupt-ins: 0.01 m/s^2)",
                      [](C& c) -> double& { return c.detector.sigma_a_mps2; }));
   v.push_back(number("detector", "sigma_w_radps", "sigma_w", "rad/s",
-                     "gyro noise per sample for the statistic; 0 = from noise",
+                     "gyro noise per sample for the statistic; 0 = from noise (ins, zupt-ins: 0.1 deg/s)",
                      [](C& c) -> double& { return c.detector.sigma_w_radps; }));
   v.push_back(number("detector", "min_still_s", "min_still", "s", "a stance shorter than this is ignored",
                      [](C& c) -> double& { return c.detector.min_still_s; }));
@@ -186,6 +186,22 @@ void add_detector_tuning_and_saturation(std::vector<Entry>& v) {
   v.push_back(f);
 }
 
+// The 3-D filters' least process noise (NavConfig::process_floor), Kalibr's names and units.
+void add_process_floor(std::vector<Entry>& v) {
+  v.push_back(number("process_floor", "accelerometer_noise_density", "accelerometer_noise_density",
+                     "m/s^2/sqrt(Hz)", "least velocity random walk of the 3-D filters (a foot's unmodelled dynamics)",
+                     [](C& c) -> double& { return c.process_floor.accelerometer_noise_density; }));
+  v.push_back(number("process_floor", "accelerometer_random_walk", "accelerometer_random_walk", "m/s^3/sqrt(Hz)",
+                     "least accelerometer bias random walk of the 3-D filters",
+                     [](C& c) -> double& { return c.process_floor.accelerometer_random_walk; }));
+  v.push_back(number("process_floor", "gyroscope_noise_density", "gyroscope_noise_density", "rad/s/sqrt(Hz)",
+                     "least angle random walk of the 3-D filters",
+                     [](C& c) -> double& { return c.process_floor.gyroscope_noise_density; }));
+  v.push_back(number("process_floor", "gyroscope_random_walk", "gyroscope_random_walk", "rad/s^2/sqrt(Hz)",
+                     "least gyro bias random walk of the 3-D filters",
+                     [](C& c) -> double& { return c.process_floor.gyroscope_random_walk; }));
+}
+
 void add_aiding_pdr_and_kalibr(std::vector<Entry>& v) {
   v.push_back(number(
       "aiding", "zupt_sigma_mps", "zupt_sigma", "m/s", "zero-velocity update, per axis",
@@ -206,6 +222,14 @@ void add_aiding_pdr_and_kalibr(std::vector<Entry>& v) {
                      [](C& c) -> double& { return c.aiding.mag_dip_tolerance_rad; }));
   v.push_back(number("aiding", "gate_chi2", "gate_chi2", "", "innovation gate (chi-square per update); 0 = off",
                      [](C& c) -> double& { return c.aiding.gate_chi2; }));
+  v.push_back(number(
+      "aiding", "foot_zaru_sigma_radps", "foot_zaru_sigma", "rad/s",
+      "zero-angular-rate update of a foot-mounted unit (ins, zupt-ins): a foot rolls in stance",
+      [](C& c) -> double& { return c.aiding.foot_zaru_sigma_radps; }, 0.0, true));
+  v.push_back(number(
+      "aiding", "fix_heading_sigma_rad", "fix_heading_sigma", "rad",
+      "heading uncertainty opened at the first position fix when no magnetometer ties heading to north",
+      [](C& c) -> double& { return c.aiding.fix_heading_sigma_rad; }, 0.0, true));
   v.push_back(number(
       "pdr", "weinberg_k", "weinberg_k", "m/(m/s^2)^(1/4)", "step length = k * (a_max - a_min)^(1/4)",
       [](C& c) -> double& { return c.pdr.weinberg_k; }, 0.0, true));
@@ -242,13 +266,14 @@ const std::vector<Entry>& entries() {
     add_noise_and_detector(v);
     add_detector_tuning_and_saturation(v);
     add_aiding_pdr_and_kalibr(v);
+    add_process_floor(v);
     return v;
   }();
   return t;
 }
 
 const std::vector<std::string>& sections() {
-  static const std::vector<std::string> s{"front_end", "noise", "detector", "aiding", "saturation", "pdr"};
+  static const std::vector<std::string> s{"front_end", "noise", "process_floor", "detector", "aiding", "saturation", "pdr"};
   return s;
 }
 
@@ -492,7 +517,12 @@ std::string format_nav_config(const nav::NavConfig& config) {
 std::vector<std::string> bundled_nav_configs() {
   std::vector<std::string> out;
   std::error_code ec;
-  const fs::path dir = bundled_dir();
+  fs::path dir;
+  try {
+    dir = bundled_dir();
+  } catch (const InputError&) {
+    return out;  // no data folder: no bundled configurations (help texts say "none")
+  }
   if (!fs::is_directory(dir, ec)) return out;
   for (const auto& de : fs::directory_iterator(dir, ec))
     if (de.path().extension() == ".yaml") out.push_back(de.path().stem().string());
