@@ -17,6 +17,7 @@
 #include <random>
 #include <string>
 
+#include "baselines.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/eskf.hpp"
 #include "memsnav/nav/imu_sample.hpp"
@@ -27,34 +28,6 @@ namespace fs = std::filesystem;
 using namespace memsnav;
 
 constexpr std::size_t kRows = 400'000;  // 2000 s at 200 Hz
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-std::string cpu_name() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
-
-// The vector instructions this build's Eigen kernels use (fixed at compile time, no dispatch).
-std::string simd_path() {
-#if defined(__AVX512F__)
-  return "Eigen AVX-512";
-#elif defined(__AVX2__)
-  return "Eigen AVX2";
-#elif defined(__AVX__)
-  return "Eigen AVX";
-#elif defined(__SSE2__)
-  return "Eigen SSE2 (x86-64 baseline)";
-#else
-  return "Eigen scalar";
-#endif
-}
 
 // A foot-like recording at 200 Hz: 0.5 s still, 0.6 s swing, noise of a consumer MEMS IMU.
 fs::path csv_file() {
@@ -125,7 +98,7 @@ struct DenseFilter {
 
 double run_once(Work w, std::size_t& samples, double& checksum) {
   const nav::NavConfig cfg;
-  const double t0 = cpu_seconds();
+  const double t0 = bench::thread_cpu_seconds();
   auto src = io::open_source("csv:" + csv_file().string());
   const nav::ImuConverter conv(src->layout(), nav::FrontEnd{}, "bench");
   nav::InsNavigator ins(cfg, nav::InsNavigator::Mode::zupt);
@@ -142,7 +115,7 @@ double run_once(Work w, std::size_t& samples, double& checksum) {
   }
   if (w == Work::filter) checksum += ins.ins_state().p_nb_n.norm() + static_cast<double>(ins.zupt_count());
   if (w == Work::filter_dense) checksum += dense.eskf.state().p_nb_n.norm();
-  return cpu_seconds() - t0;
+  return bench::thread_cpu_seconds() - t0;
 }
 
 void BM_NavZuptInsFromCsv(benchmark::State& state) {
@@ -162,7 +135,7 @@ void BM_NavZuptInsFromCsv(benchmark::State& state) {
   state.counters["dense_P_samples_per_s"] = ns * it / dense;
   state.counters["filter_share_of_time"] = (filt - read) / filt;
   state.counters["speedup_vs_dense_P"] = dense / filt;
-  state.SetLabel(cpu_name() + "; " + simd_path() + "; CPU time of one thread; baselines: read+convert alone, "
+  state.SetLabel(bench::machine_label() + " (Eigen on the same ISA); CPU time of one thread; baselines: read+convert alone, "
                  "dense Phi P Phi'");
 }
 BENCHMARK(BM_NavZuptInsFromCsv)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
