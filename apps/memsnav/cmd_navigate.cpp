@@ -94,10 +94,14 @@ void print_text(const app::NavigateResult& r) {
   }
   if (r.fixes_used + r.fixes_withheld > 0)
     fmt::print("Position fixes: {} used, {} withheld in outages\n", r.fixes_used, r.fixes_withheld);
-  if (r.outage_report)
+  if (r.outage_report) {
+    // Times from the first sample (what a reader compares with the plot); the record's own clock beside.
+    const double t0 = static_cast<double>(r.first_t_ns) * 1e-9;
     for (const auto& o : r.outage_report->outages)
-      fmt::print("Outage {:.1f} .. {:.1f} s (record clock): horizontal error at its end {:.3f} m (fix sigma {:.3f} m)\n",
-                 o.outage.start_s, o.outage.end_s, o.horizontal_error_m, o.ref_sigma_h_m);
+      fmt::print("Outage {:.1f} .. {:.1f} s after the first sample (record clock {:.1f} s): horizontal error at its end "
+                 "{:.3f} m (fix sigma {:.3f} m)\n",
+                 o.outage.start_s - t0, o.outage.end_s - t0, o.outage.start_s, o.horizontal_error_m, o.ref_sigma_h_m);
+  }
   for (const auto& f : r.files) fmt::print("Wrote {}\n", f.string());
 }
 

@@ -247,6 +247,7 @@ void summarise(Run& r, NavigateResult& res) {
   const nav::NavState ns = r.navigator->state();
   res.samples = r.st.n;
   res.duration_s = static_cast<double>(r.st.t_last - r.st.t_first) * 1e-9;
+  res.first_t_ns = r.st.t_first;
   res.final_position_m = ns.p_nb_n;
   res.final_heading_deg = r.navigator->heading_deg();
   res.distance_travelled_m = r.st.distance_m;

@@ -84,6 +84,7 @@ struct NavigateResult {
   std::string source;
   std::size_t samples = 0;
   double duration_s = 0.0;                                     ///< last minus first sample time, s
+  std::int64_t first_t_ns = 0;                                 ///< time of the first sample (record clock), ns
   Eigen::Vector3d final_position_m = Eigen::Vector3d::Zero();  ///< n frame, m
   double final_heading_deg = 0.0;                              ///< clockwise positive, deg
   double distance_travelled_m = 0.0;                           ///< 3-D path length, m
