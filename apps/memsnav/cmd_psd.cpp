@@ -153,6 +153,7 @@ void run(const Opts& o) {
     j["rate_hz"] = r.rate_hz;
     j["rate_note"] = r.rate_note;
     j["samples"] = r.samples;
+    j["clipped_samples"] = r.clipped;
     j["segment_length"] = psd.segment_length;
     j["segments"] = psd.segments;
     j["resolution_hz"] = psd.resolution_hz();

@@ -307,7 +307,11 @@ AllanResult allan(const AllanRequest& q) {
     seg_rows += e - b;
     t_prev = block.t_ns[e - 1];
   };
+  std::vector<std::uint64_t> clipped(names.size(), 0);
   for (; more; more = stream.next_block(block, kBlock)) {
+    for (const std::uint32_t sat : block.saturated)
+      if (sat != 0)
+        for (std::size_t c = 0; c < names.size(); ++c) clipped[c] += (sat >> c) & 1U;
     std::size_t b = 0;
     if (use_time) {
       for (std::size_t g : block.gap_before) {
@@ -342,8 +346,14 @@ AllanResult allan(const AllanRequest& q) {
                                     "no difference spans a gap, the sums of the segments are combined",
                                     run.gaps.size(), gap_s, run.segments));
 
-  for (std::size_t c = 0; c < names.size(); ++c)
+  for (std::size_t c = 0; c < names.size(); ++c) {
     run.channels.push_back(channel_result(q, names[c], unit[c], est[c], segs[c], tau0, c == 0, run));
+    run.channels.back().clipped = clipped[c];
+    // A clipped count is not a measurement: say so beside the deviations it entered.
+    if (clipped[c] > 0)
+      run.notes.push_back(fmt::format("{}: {} of {} samples clipped (at an ADC rail or flagged saturated); they are in "
+                                      "the estimate", names[c], clipped[c], run.rows));
+  }
   return run;
 }
 

@@ -69,6 +69,10 @@ PsdResult psd(const PsdRequest& q) {
     r.filter_note = fmt::format("RC filter fc {:.3f} Hz as given", fc);
   }
   const io::Series s = io::read_series(q.file, so);
+  r.clipped = s.clipped;
+  if (s.clipped > 0)
+    r.notes.push_back(fmt::format("{} of {} samples clipped (at an ADC rail or flagged saturated); they are in the "
+                                  "spectrum", s.clipped, s.values.size()));
   const detail::Pieces pieces = detail::cut_at_gaps(s);
   r.file = s.file;
   r.channel = s.channel;

@@ -130,6 +130,7 @@ std::string allan_json(const AllanRun& run, const AllanChannelResult& ch) {
   j["rate_hz"] = run.rate_hz;
   j["rate_source"] = run.rate_source;
   j["n"] = ch.n;
+  j["clipped_samples"] = ch.clipped;
   std::vector<double> tau, dev, lo, hi, edf;
   std::vector<std::size_t> nt;
   std::vector<int> alpha;

@@ -78,6 +78,7 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
       t_last = block.t_ns.back();
     }
     s.values.insert(s.values.end(), block.values[0].begin(), block.values[0].end());
+    for (const std::uint32_t sat : block.saturated) s.clipped += sat & 1U;
     if (timed) {
       for (std::size_t i = 0; i < block.rows(); ++i) s.t_s.push_back(static_cast<double>(block.t_ns[i]) * 1e-9);
       s.t_line.insert(s.t_line.end(), block.line.begin(), block.line.end());

@@ -44,6 +44,7 @@ struct PsdResult {
   double rate_hz = 0.0;                      ///< Hz
   std::string rate_note;                     ///< how the rate was found
   std::size_t samples = 0;                   ///< samples in the spectrum (all segments)
+  std::size_t clipped = 0;                   ///< samples read at an ADC rail or flagged saturated
   std::vector<io::AllanGap> gaps;            ///< time steps that split the record
   std::vector<std::string> notes;            ///< for the user (gaps, pieces too short to use)
   std::string conversion;                    ///< how the channel was converted to SI (or why not)

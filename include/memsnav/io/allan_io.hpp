@@ -34,6 +34,7 @@ struct AllanChannelResult {
   std::vector<double> skipped_tau_s;  ///< requested taus without a single term (record too short)
   allan::NoiseFit fit;
   std::uint64_t n = 0;  ///< samples used
+  std::uint64_t clipped = 0;  ///< samples at an ADC rail or flagged saturated (included in the estimate)
 };
 
 struct AllanRun {

@@ -33,6 +33,7 @@ struct Series {
   std::string unit_suffix;         ///< unit_suffix(unit): "g", "dps", "counts", "V", ... ("" when none)
   Quantity quantity = Quantity::unknown;  ///< channel_quantity(channel, unit)
   std::vector<double> values;      ///< as in the file (unit of the suffix)
+  std::size_t clipped = 0;         ///< values at an ADC rail or flagged saturated (kept in values)
   std::vector<double> t_s;         ///< timestamps, s (empty when the file has none)
   std::vector<std::size_t> t_line; ///< file line of each timestamp (for gap messages)
   std::vector<std::size_t> gap_before;  ///< indices of samples preceded by a time gap (TimeAxisCheck)
