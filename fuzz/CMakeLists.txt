@@ -17,7 +17,7 @@ set(_io ${PROJECT_SOURCE_DIR}/src/io)
 add_library(memsnav_fuzz_parsers STATIC
   ${_core}/legacy/params.cpp ${_core}/legacy/pipeline.cpp ${_core}/profile.cpp ${_core}/sample.cpp
   ${_core}/sensor/adc.cpp ${_core}/sensor/analog.cpp ${_core}/source.cpp ${_core}/speccheck/speccheck.cpp
-  ${_core}/time_axis.cpp ${_core}/nav/geodesy.cpp
+  ${_core}/time_axis.cpp ${_core}/clipping.cpp ${_core}/nav/geodesy.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/error_model.cpp ${PROJECT_SOURCE_DIR}/src/sim/rng.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/testbed_sim.cpp ${PROJECT_SOURCE_DIR}/src/sim/trajectory.cpp
   ${_io}/atomic_file.cpp ${_io}/calib_readers.cpp ${_io}/calibration_file.cpp ${_io}/channels.cpp
