@@ -99,6 +99,7 @@ RtkPosEpoch parse_epoch(const std::vector<std::string_view>& t, const std::strin
   if (!(std::fabs(e.lon_deg) <= 180.0)) throw InputError(file, n, kCols[1], "longitude outside -180..180 deg");
   if (v[3] != std::floor(v[3]) || v[3] < 1 || v[3] > 6) throw InputError(file, n, "Q", "quality must be 1..6");
   e.q = static_cast<int>(v[3]);
+  if (v[4] != std::floor(v[4]) || v[4] < 0 || v[4] > 1000) throw InputError(file, n, "ns", "satellite count must be 0..1000");
   e.ns = static_cast<int>(v[4]);
   e.sd_neu_m = Eigen::Vector3d(v[5], v[6], v[7]);
   for (int i = 0; i < 3; ++i)

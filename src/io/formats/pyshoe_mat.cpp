@@ -5,6 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cstdint>
+#include <vector>
+#include <iterator>
+#include <fstream>
 #include <mutex>
 
 #include <matio.h>
@@ -47,10 +51,42 @@ struct Var {
   Var& operator=(const Var&) = delete;
 };
 
+// MATLAB v5 layout: a 128-byte header (endian mark "IM"/"MI" at 126), then data elements, each a tag
+// (uint32 type, uint32 byte count; a small element packs both into 4 bytes when the upper half of the
+// first word is non-zero) and its data, padded to 8 bytes unless compressed (type 15). libmatio trusts
+// the byte count and allocates it before reading: walk the top-level tags first and refuse a count the
+// file cannot hold.
+void check_v5_elements(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.size() < 128 || !((b[126] == 'I' && b[127] == 'M') || (b[126] == 'M' && b[127] == 'I'))) return;
+  const bool little = b[126] == 'I';
+  const auto u32 = [&](std::size_t at) {
+    const std::uint32_t x0 = b[at], x1 = b[at + 1], x2 = b[at + 2], x3 = b[at + 3];
+    return little ? (x0 | x1 << 8 | x2 << 16 | x3 << 24) : (x3 | x2 << 8 | x1 << 16 | x0 << 24);
+  };
+  std::size_t at = 128;
+  while (at + 8 <= b.size()) {
+    const std::uint32_t type = u32(at);
+    if ((type >> 16) != 0) {  // small data element: tag and up to 4 bytes of data in 8 bytes
+      at += 8;
+      continue;
+    }
+    const std::uint64_t nbytes = u32(at + 4);
+    const std::uint64_t padded = type == 15 ? nbytes : (nbytes + 7) / 8 * 8;
+    if (at + 8 + padded > b.size() + 7)
+      throw InputError(path, 0, "data element " + std::to_string(at), "data element at byte " + std::to_string(at) + " claims " + std::to_string(nbytes) +
+                                        " bytes, but the file has " + std::to_string(b.size() - at - 8) +
+                                        " after it (a truncated or corrupt .mat)");
+    at += 8 + padded;
+  }
+}
+
 // Variable names, each size claim checked against the file first: a corrupt header can claim gigabytes
 // that libmatio would allocate before noticing the data is not there. zlib-compressed data (MATLAB v7)
 // expands at most ~1030:1, so a claim beyond that of the file's size cannot be real.
 std::vector<std::string> variable_names(const std::string& path) {
+  check_v5_elements(path);
   MatFile f(path);
   std::vector<std::string> names;
   if (!f.m) return names;
