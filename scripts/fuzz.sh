@@ -4,12 +4,15 @@
 # Prints per target the executions run and the crashes found; fails on any crash, hang (-timeout), memory
 # blow-up (-rss_limit_mb) or sanitizer report. Findings are left in build/fuzz/artifacts/<target>/.
 # Usage: scripts/fuzz.sh [TARGET...]   (default: every target)
-#   env: FUZZ_SECONDS=20 (per target), FUZZ_MAX_LEN=8192 (bytes), JOBS=N (build),
+#   env: FUZZ_SECONDS=20 (per target), FUZZ_SEED=1, FUZZ_MAX_LEN=8192 (bytes), JOBS=N (build),
 #        MEMSNAV_SHARED_DATA_DIR (default ../shared/data; seeds from it are skipped when it is missing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 SECONDS_EACH=${FUZZ_SECONDS:-20}
+# Seeded: the same binary and corpus explore the same inputs in the same order (how far they get in the
+# time depends on the machine); FUZZ_SEED=0 lets libFuzzer pick one (a longer hunt).
+SEED=${FUZZ_SEED:-1}
 MAX_LEN=${FUZZ_MAX_LEN:-8192}
 JOBS=${JOBS:-$(nproc)}
 SHARED=${MEMSNAV_SHARED_DATA_DIR:-$ROOT/../shared/data}
@@ -110,7 +113,7 @@ for t in "${TARGETS[@]}"; do
   art=$BUILD/artifacts/$t; log=$BUILD/logs/$t.log
   rm -rf "$art" "$TMPDIR"; mkdir -p "$art" "$BUILD/logs" "$CORPUS/$t" "$TMPDIR"
   rc=0
-  "$BUILD/bin/fuzz_$t" "$CORPUS/$t" -max_total_time="$SECONDS_EACH" -max_len="$MAX_LEN" -timeout=10 \
+  "$BUILD/bin/fuzz_$t" "$CORPUS/$t" -seed="$SEED" -max_total_time="$SECONDS_EACH" -max_len="$MAX_LEN" -timeout=10 \
       -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/" >"$log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
