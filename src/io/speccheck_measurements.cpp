@@ -107,7 +107,9 @@ speccheck::ZeroGMeasurement zero_g_entry(const Ctx& c, const YAML::Node& e, cons
     c.fail(e, w, "mean_V must lie between min_V and max_V");
   const double n = number(c, e, w, "samples", false);
   if (!std::isnan(n)) {
-    if (n < 1.0 || n != std::floor(n)) c.fail(e["samples"], w + ".samples", "must be a positive integer");
+    // 1e12: far more than any recording, and exactly representable as size_t (a larger value would not be).
+    if (n < 1.0 || n != std::floor(n) || n > 1e12)
+      c.fail(e["samples"], w + ".samples", "must be a positive integer (at most 1e12)");
     z.samples = static_cast<std::size_t>(n);
   }
   z.source = text(c, e, w, "source", false);
