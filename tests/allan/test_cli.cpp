@@ -311,39 +311,31 @@ TEST(AllanCli, SkipRowsReadsALoggerFileWithATruncatedFirstLine) {
 }  // namespace
 
 namespace {
+// A 10-bit counts recording at 100 Hz, 512 +- 3 counts, with `rail` every `every` samples from `first`.
+void write_rail_csv(const fs::path& csv, int n, int every, int first, long rail, unsigned seed) {
+  std::ofstream f(csv);
+  std::mt19937_64 eng(seed);
+  std::normal_distribution<double> g(0.0, 3.0);
+  f << "# adc_bits: 10\nt_s,acc_x_counts\n";
+  for (int i = 0; i < n; ++i) f << 0.01 * i << ',' << (i % every == first ? rail : 512 + std::lround(g(eng))) << '\n';
+}
+
 // Samples at an ADC rail enter the deviations but are counted: "clipped_samples" in --json and a note.
 TEST(AllanCli, ClippedSamplesAreCountedAndNoted) {
   const fs::path d = tmpdir();
   const fs::path csv = d / "rail.csv";
-  {
-    std::ofstream f(csv);
-    std::mt19937_64 eng(9);
-    std::normal_distribution<double> g(0.0, 3.0);
-    f << "# adc_bits: 10\nt_s,acc_x_counts\n";
-    for (int i = 0; i < 4000; ++i) {
-      const long c = i % 500 == 7 ? 1023 : 512 + std::lround(g(eng));
-      f << 0.01 * i << ',' << c << '\n';
-    }
-  }
+  write_rail_csv(csv, 4000, 500, 7, 1023, 9);
   const auto o = run(csv.string() + " --channel acc_x_counts --json");
   ASSERT_EQ(o.rc, 0) << err_text();
   EXPECT_EQ(nlohmann::json::parse(o.out)["clipped_samples"].get<int>(), 8);
   EXPECT_NE(err_text().find("acc_x_counts: 8 of 4000 samples clipped"), std::string::npos) << err_text();
   fs::remove_all(d);
 }
-}  // namespace
 
-namespace {
 TEST(PsdCli, ClippedSamplesAreCountedAndNoted) {
   const fs::path d = tmpdir();
   const fs::path csv = d / "rail.csv";
-  {
-    std::ofstream f(csv);
-    std::mt19937_64 eng(11);
-    std::normal_distribution<double> g(0.0, 3.0);
-    f << "# adc_bits: 10\nt_s,acc_x_counts\n";
-    for (int i = 0; i < 4096; ++i) f << 0.01 * i << ',' << (i % 512 == 3 ? 0L : 512 + std::lround(g(eng))) << '\n';
-  }
+  write_rail_csv(csv, 4096, 512, 3, 0, 11);
   const auto p = memsnav::test::run_memsnav("psd " + csv.string() + " --channel acc_x_counts --json",
                                             memsnav::test::Streams::separate);
   ASSERT_EQ(p.rc, 0) << p.err;

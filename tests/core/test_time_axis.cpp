@@ -4,22 +4,14 @@
 #include <cmath>
 #include <limits>
 
+#include "expect_error.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
 
 using namespace memsnav;
 
 namespace {
-template <class F>
-InputError catch_input(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", 0, "", "");
-}
+using memsnav::test::catch_input;
 }  // namespace
 
 TEST(TimeColumns, OneListWithScales) {

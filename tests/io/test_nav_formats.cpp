@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "expect_error.hpp"
 #include "io_test_util.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/channel_map.hpp"
@@ -21,16 +22,7 @@ using memsnav::test::kShared;
 using memsnav::test::write_file;
 
 namespace {
-template <class F>
-InputError catch_input(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", 0, "", "");
-}
+using memsnav::test::catch_input;
 
 std::vector<std::string> split(const std::string& line, char d = ',') {
   std::vector<std::string> out;

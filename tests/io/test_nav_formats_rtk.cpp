@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "expect_error.hpp"
 #include "io_test_util.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
@@ -22,16 +23,7 @@ using memsnav::test::kShared;
 using memsnav::test::write_file;
 
 namespace {
-template <class F>
-InputError catch_input(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", 0, "", "");
-}
+using memsnav::test::catch_input;
 const std::filesystem::path kRtk = kShared / "rtk-imu-walk";
 
 std::size_t count_fields(const std::string& l) { return static_cast<std::size_t>(std::count(l.begin(), l.end(), ',')) + 1; }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <thread>
 
+#include "expect_error.hpp"
 #include "io_test_util.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
@@ -19,16 +20,7 @@ using memsnav::test::kSourceDir;
 using memsnav::test::write_file;
 
 namespace {
-template <class F>
-InputError catch_input(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", 0, "", "");
-}
+using memsnav::test::catch_input;
 std::size_t count_frames(Source& s) {
   Frame f;
   std::size_t n = 0;
