@@ -20,9 +20,13 @@ add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
 add_library(memsnav::io ALIAS memsnav_io)
 # MATLAB v5 files (PyShoe .mat, src/io/formats/pyshoe_mat.cpp): Debian's libmatio-dev, through pkg-config.
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# Device sources and controls (src/io/devices): Debian's libiio (IIO devices) and libgpiod v1 (buttons, LEDs).
+pkg_check_modules(LIBIIO REQUIRED IMPORTED_TARGET libiio)
+pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO Threads::Threads memsnav::warnings)
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO PkgConfig::LIBIIO PkgConfig::LIBGPIOD
+  Threads::Threads memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.
