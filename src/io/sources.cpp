@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/ads1x15.hpp"
 #include "memsnav/io/formats/csv.hpp"
 #include "memsnav/io/formats/imu_tk.hpp"
 #include "memsnav/io/formats/legacy.hpp"
@@ -120,6 +121,7 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
     return open_rtkimu(rest, o);
   });
   s.emplace("sim", open_sim_source);
+  s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
 }
 }  // namespace
 
