@@ -16,6 +16,7 @@
 #include "memsnav/io/formats/rtk.hpp"
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
+#include "memsnav/io/iio_source.hpp"
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/parse.hpp"
 
@@ -122,6 +123,7 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   });
   s.emplace("sim", open_sim_source);
   s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
+  s.emplace("iio", open_iio_source);  // Linux IIO devices (io/iio_source.hpp)
 }
 }  // namespace
 
