@@ -1,6 +1,8 @@
 // The control panels: spec parsing, the console panel on a pipe, the GPIO panel on a fake chip
 // (debounced buttons, LED outputs, 2 Hz blinking), and libgpiod's clear error for a missing chip.
 #include <gtest/gtest.h>
+#include <pty.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <map>
@@ -247,6 +249,33 @@ TEST(ConsolePanel, KeysFromAPipeBecomePressesAndLedChangesArePrinted) {
   EXPECT_EQ(out.str(),
             "LEDs: red on, blue off, yellow off\n"
             "LEDs: red off, blue blinking, yellow off\n");
+}
+
+TEST(ConsolePanel, TerminalIsRawWhileThePanelLivesAndRestoredAfter) {
+  int master = -1, slave = -1;
+  ASSERT_EQ(::openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
+  termios before{};
+  ASSERT_EQ(::tcgetattr(slave, &before), 0);
+  ASSERT_TRUE(before.c_lflag & ICANON);
+  std::ostringstream out;
+  {
+    auto p = make_console_panel(slave, out);
+    EXPECT_EQ(p->describe(), "console (keys s/x/r/q)");
+    termios raw{};
+    ASSERT_EQ(::tcgetattr(slave, &raw), 0);
+    EXPECT_FALSE(raw.c_lflag & ICANON);  // a key counts without Enter
+    EXPECT_FALSE(raw.c_lflag & ECHO);
+    EXPECT_TRUE(raw.c_lflag & ISIG);     // Ctrl-C still stops the recorder
+    ASSERT_EQ(::write(master, "r", 1), 1);  // one key, no newline
+    const auto k = p->poll(1s);
+    ASSERT_TRUE(k);
+    EXPECT_EQ(k->button, Button::recalibrate);
+  }
+  termios after{};
+  ASSERT_EQ(::tcgetattr(slave, &after), 0);
+  EXPECT_EQ(after.c_lflag, before.c_lflag);
+  ::close(slave);
+  ::close(master);
 }
 
 }  // namespace

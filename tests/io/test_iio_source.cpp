@@ -45,6 +45,7 @@ struct FakeIioTree {
     put(dev / "in_voltage_scale", "2.000000000");
     put(dev / "buffer/length", "0");
     put(dev / "buffer/enable", "0");
+    put(dev / "trigger/current_trigger", "");
     for (int i = 0; i < 3; ++i) {
       const std::string c = "in_voltage" + std::to_string(i);
       put(dev / "scan_elements" / (c + "_en"), "0");
@@ -130,7 +131,8 @@ TEST(IioSource, ReadsScansFromTheSysfsTreeWithTimestampsAndScale) {
 TEST(IioSource, ChannelSubsetChangesTheScanLayoutAndDefaultsToAll) {
   FakeIioTree t;
   t.append({1}, {{{-7}, kT0}, {{9}, kT0 + kP}});
-  auto src = open_source("iio:iio:device0,channels=voltage1,root=" + t.root());
+  auto src = open_source("iio:iio:device0,channels=voltage1,trigger=memsnav-hrt,root=" + t.root());
+  EXPECT_EQ(get(t.dev / "trigger/current_trigger"), "memsnav-hrt");
   EXPECT_EQ(get(t.dev / "scan_elements/in_voltage0_en"), "0");
   EXPECT_EQ(get(t.dev / "scan_elements/in_voltage1_en"), "1");
   EXPECT_EQ(get(t.dev / "sampling_frequency"), "1600");  // no rate=: left alone
@@ -196,6 +198,9 @@ TEST(IioSource, BadTreesAndSpecsNameWhatIsWrong) {
   const auto type = test::catch_input([&] { open_source("iio:ads1015,root=" + t.root()); });
   EXPECT_NE(type.file().find("in_voltage2_type"), std::string::npos);
   EXPECT_NE(std::string(type.what()).find("exceed the storage"), std::string::npos);
+  fs::remove_all(t.dev / "trigger");
+  put(t.dev / "scan_elements/in_voltage2_type", "le:s12/16>>4");
+  EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,trigger=x,root=" + t.root()); }).field(), "trigger");
   FakeIioTree nofreq;
   fs::remove(nofreq.dev / "sampling_frequency");
   EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,rate=50,root=" + nofreq.root()); }).field(), "rate");

@@ -2,11 +2,13 @@
 // Linux IIO devices (ADCs such as the ADS1015/ADS1115 or MCP3008 with their kernel drivers, IMUs with
 // IIO drivers) as a Source: buffered reads with the kernel timestamp channel.
 //
-// Spec: "iio:DEVICE[,channels=[NAME:]CH,...][,rate=HZ][,root=DIR][,uri=URI][,buffer=N]"
+// Spec: "iio:DEVICE[,channels=[NAME:]CH,...][,rate=HZ][,trigger=NAME][,root=DIR][,uri=URI][,buffer=N]"
 //   DEVICE    the IIO device id ("iio:device0"), its number ("0") or its name ("ads1015")
 //   channels  scan elements to read, libiio ids (voltage0, accel_x, ...; "in_" prefix accepted), each
 //             optionally renamed (acc_x:voltage0). Default: every input scan element but the timestamp.
 //   rate      sampling_frequency to set, Hz (default: leave the device's)
+//   trigger   IIO trigger to attach (trigger/current_trigger), e.g. an hrtimer trigger for ADCs such as
+//             the ADS1015/ADS1115 whose driver samples on a trigger (default: leave the device's)
 //   root      read a directory laid out like the kernel's instead of the system: ROOT/sys/bus/iio/
 //             devices/iio:deviceN/{name,sampling_frequency,buffer/,scan_elements/} and the data
 //             ROOT/dev/iio:deviceN (tests; on a board root=/ reads the kernel ABI without libiio)
@@ -43,6 +45,7 @@ struct IioSourceSpec {
   std::optional<double> rate_hz;
   std::string root;                        ///< "" = libiio
   std::string uri;                         ///< libiio context URI ("" = local)
+  std::string trigger;                     ///< trigger name to attach ("" = leave as is)
   std::size_t buffer = 0;                  ///< scans; 0 = automatic
 };
 /// Parse the part after "iio:". InputError(file = "iio:" + rest, field = the key) on a bad spec.

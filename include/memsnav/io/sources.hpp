@@ -9,6 +9,8 @@
 //   "xio:FILE"           the x-io NGIMU CSV ("Time (s),Gyroscope X (deg/s),..."), body FRD: formats/xio.hpp
 //   "rtkimu:FILE"        rtk-imu-walk IMU logs (raw with its .tag -> GPS time, or _sf): formats/rtk.hpp
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
+//   "iio:DEVICE[,k=v]"   a Linux IIO device through libiio, or a sysfs-laid-out tree (iio_source.hpp)
+//   "i2c:BUS:ADDR[,k=v]" an ADS1115/ADS1015 on /dev/i2c-BUS (ads1x15.hpp)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
 //                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv
 //   "SCHEME:REST"        any scheme added with register_source_scheme()

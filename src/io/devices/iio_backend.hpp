@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "memsnav/io/iio_source.hpp"
@@ -14,8 +15,10 @@ class IioBackend {
   virtual ~IioBackend() = default;
   virtual const IioDeviceDesc& desc() const = 0;
   /// Enable exactly these channels (indices into desc().channels, in scan-index order), set the
-  /// sampling frequency when given, size the kernel buffer (scans) and start it.
-  virtual void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz, std::size_t buffer) = 0;
+  /// sampling frequency when given, attach the trigger when named, size the kernel buffer (scans) and
+  /// start it.
+  virtual void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz,
+                     const std::string& trigger, std::size_t buffer) = 0;
   /// The device's sampling frequency, Hz, when it has one.
   virtual std::optional<double> sampling_frequency() const = 0;
   /// Wait at most `timeout` for scans; append each scan's raw values (the enabled channels in order)

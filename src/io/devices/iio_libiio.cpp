@@ -118,7 +118,8 @@ class LibiioBackend final : public IioBackend {
 
   const IioDeviceDesc& desc() const override { return desc_; }
 
-  void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz, std::size_t buffer) override {
+  void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz, const std::string& trigger,
+             std::size_t buffer) override {
     for (auto& c : chans_) ::iio_channel_disable(c.second);
     for (const std::size_t i : enabled) {
       ::iio_channel_enable(chans_[i].second);
@@ -129,6 +130,13 @@ class LibiioBackend final : public IioBackend {
         throw InputError(where_, 0, "rate", desc_.id + " has no sampling_frequency to set");
       if (const int r = ::iio_device_attr_write_double(dev_, "sampling_frequency", *rate_hz); r < 0)
         throw InputError(where_, 0, "rate", "cannot set sampling_frequency of " + desc_.id + ": " + iio_error(r));
+    }
+    if (!trigger.empty()) {
+      const iio_device* t = ::iio_context_find_device(ctx_.ctx, trigger.c_str());
+      if (!t || !::iio_device_is_trigger(t))
+        throw InputError(where_, 0, "trigger", "no IIO trigger '" + trigger + "' (create one, e.g. an hrtimer trigger)");
+      if (const int r = ::iio_device_set_trigger(dev_, t); r < 0)
+        throw InputError(where_, 0, "trigger", "cannot attach trigger '" + trigger + "': " + iio_error(r));
     }
     if (::iio_device_find_attr(dev_, "current_timestamp_clock")) {
       const ssize_t ignored = ::iio_device_attr_write(dev_, "current_timestamp_clock", "monotonic");

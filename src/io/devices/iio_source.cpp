@@ -95,7 +95,7 @@ class IioSource final : public Source {
     }
     const std::size_t buffer = spec.buffer > 0 ? spec.buffer
                                : std::max<std::size_t>(64, static_cast<std::size_t>(spec.rate_hz.value_or(128.0) / 2));
-    backend_->start(enabled, spec.rate_hz, buffer);
+    backend_->start(enabled, spec.rate_hz, spec.trigger, buffer);
     rate_hz_ = backend_->sampling_frequency().value_or(spec.rate_hz.value_or(0.0));
     info_.profile = options.testbed;
     info_.rate_hz = rate_hz_;
@@ -212,6 +212,9 @@ IioSourceSpec parse_iio_source_spec(const std::string& rest) {
     } else if (k == "root") {
       if (v.empty()) throw InputError(where, 0, k, "empty directory");
       s.root = v;
+    } else if (k == "trigger") {
+      if (v.empty()) throw InputError(where, 0, k, "empty trigger name");
+      s.trigger = v;
     } else if (k == "uri") {
       s.uri = v;
     } else if (k == "buffer") {
@@ -219,7 +222,7 @@ IioSourceSpec parse_iio_source_spec(const std::string& rest) {
       if (n < 2 || n > 1'000'000) throw InputError(where, 0, k, "must be 2..1000000 scans");
       s.buffer = static_cast<std::size_t>(n);
     } else {
-      throw InputError(where, 0, k, "unknown key (channels, rate, root, uri, buffer)");
+      throw InputError(where, 0, k, "unknown key (channels, rate, trigger, root, uri, buffer)");
     }
   }
   if (!s.root.empty() && !s.uri.empty()) throw InputError(where, 0, "uri", "give root= or uri=, not both");

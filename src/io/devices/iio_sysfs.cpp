@@ -114,7 +114,8 @@ class SysfsBackend final : public IioBackend {
 
   const IioDeviceDesc& desc() const override { return desc_; }
 
-  void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz, std::size_t buffer) override {
+  void start(const std::vector<std::size_t>& enabled, std::optional<double> rate_hz, const std::string& trigger,
+             std::size_t buffer) override {
     write(dir_ / "buffer/enable", "0", false);  // a buffer left running by a crashed reader
     for (std::size_t i = 0; i < desc_.channels.size(); ++i) {
       const bool on = std::find(enabled.begin(), enabled.end(), i) != enabled.end();
@@ -128,6 +129,11 @@ class SysfsBackend final : public IioBackend {
       std::ostringstream r;
       r << *rate_hz;
       write(dir_ / "sampling_frequency", r.str(), true);
+    }
+    if (!trigger.empty()) {
+      if (!fs::exists(dir_ / "trigger/current_trigger"))
+        throw InputError(where_, 0, "trigger", desc_.id + " takes no trigger (no trigger/current_trigger)");
+      write(dir_ / "trigger/current_trigger", trigger, true);
     }
     if (fs::exists(dir_ / "current_timestamp_clock")) write(dir_ / "current_timestamp_clock", "monotonic", false);
     write(dir_ / "buffer/length", std::to_string(buffer), true);
