@@ -193,6 +193,10 @@ TEST(GpioPanel, LedsFollowPatternAndBlinkAtTwoHertz) {
   s.writes.clear();
   EXPECT_FALSE(p->poll(1s));
   EXPECT_TRUE(s.writes.empty());
+  p->show(run::led_pattern(run::State::Communicating));
+  EXPECT_TRUE(s.outputs.at(5));
+  p.reset();  // the panel goes: LEDs off
+  EXPECT_FALSE(s.outputs.at(5));
 }
 
 TEST(GpioPanel, ChipVanishingIsAnInputError) {

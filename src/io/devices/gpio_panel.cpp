@@ -105,6 +105,19 @@ class GpioPanel final : public ControlPanel {
     describe_ += " debounce " + std::to_string(spec.debounce_ms) + " ms";
   }
 
+  // LEDs go dark when the program lets the lines go (a released output line keeps its last level).
+  ~GpioPanel() override {
+    for (const auto& o : led_line_) {
+      if (!o) continue;
+      try {
+        chip_->set(*o, false);
+      } catch (const std::exception&) {  // the chip vanished: nothing left to switch off
+      }
+    }
+  }
+  GpioPanel(const GpioPanel&) = delete;
+  GpioPanel& operator=(const GpioPanel&) = delete;
+
   std::optional<ButtonPress> poll(std::chrono::nanoseconds timeout) override {
     const std::int64_t deadline = now_() + timeout.count();
     for (;;) {
