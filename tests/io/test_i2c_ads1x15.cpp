@@ -199,6 +199,7 @@ TEST(I2cSpec, BadSpecsNameTheField) {
   EXPECT_EQ(test::catch_input([] { parse_i2c_source_spec("1:0x48,chip=mcp3008"); }).field(), "chip");
   EXPECT_EQ(test::catch_input([] { parse_i2c_source_spec("1:0x48,channels=a,b,c,d,e"); }).field(), "channels");
   EXPECT_EQ(test::catch_input([] { parse_i2c_source_spec("1:0x48,rate=-1"); }).field(), "rate");
+  EXPECT_EQ(test::catch_input([] { parse_i2c_source_spec("1:0x48,channels=a,a"); }).field(), "channels");
   EXPECT_EQ(test::catch_input([] { parse_i2c_source_spec("1:0x48,speed=1"); }).field(), "speed");
   const auto ok = parse_i2c_source_spec("/dev/i2c-3:0x4b,channels=a+b,rate=20");
   EXPECT_EQ(ok.bus, "/dev/i2c-3");

@@ -130,6 +130,8 @@ TEST(IioSource, BadTreesAndSpecsNameWhatIsWrong) {
   EXPECT_EQ(chan.field(), "channels");
   EXPECT_NE(std::string(chan.what()).find("it has: voltage0, voltage1, voltage2, timestamp"), std::string::npos);
   EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,gain=2,root=" + t.root()); }).field(), "gain");
+  EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,channels=a:voltage0,a:voltage1,root=" + t.root()); }).field(),
+            "channels");
   EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,rate=0,root=" + t.root()); }).field(), "rate");
   EXPECT_EQ(test::catch_input([&] { open_source("iio:ads1015,channels=timestamp,root=" + t.root()); }).field(),
             "channels");

@@ -1,6 +1,7 @@
 // The ADS1115 / ADS1015 over raw I2C (see include/memsnav/io/ads1x15.hpp).
 #include "memsnav/io/ads1x15.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -234,9 +235,14 @@ I2cSourceSpec parse_i2c_source_spec(const std::string& rest) {
     } else if (k == "channels") {
       s.channels = devices::split_list(v);
       if (s.channels.empty() || s.channels.size() > 4) throw InputError(where, 0, k, "1 to 4 names (AIN0..AIN3)");
-      for (const auto& c : s.channels)
+      for (std::size_t i = 0; i < s.channels.size(); ++i) {
+        const std::string& c = s.channels[i];
         if (c.empty() || c.find_first_of(" \t=:") != std::string::npos)
           throw InputError(where, 0, k, "bad channel name '" + c + "'");
+        if (std::find(s.channels.begin(), s.channels.begin() + static_cast<std::ptrdiff_t>(i), c) !=
+            s.channels.begin() + static_cast<std::ptrdiff_t>(i))
+          throw InputError(where, 0, k, "channel name '" + c + "' given twice");
+      }
     } else if (k == "rate") {
       s.rate_hz = parse_double(v, where, 0, k);
       if (!(s.rate_hz > 0.0 && s.rate_hz <= 10000.0)) throw InputError(where, 0, k, "must be in (0, 10000] Hz");

@@ -204,6 +204,8 @@ IioSourceSpec parse_iio_source_spec(const std::string& rest) {
         if (colon != std::string::npos) c = {item.substr(0, colon), item.substr(colon + 1)};
         if (c.name.rfind("in_", 0) == 0 && colon == std::string::npos) c.name = c.name.substr(3);
         if (c.name.empty() || c.channel.empty()) throw InputError(where, 0, k, "bad channel '" + item + "' ([NAME:]CHANNEL)");
+        for (const auto& o : s.channels)
+          if (o.name == c.name) throw InputError(where, 0, k, "channel name '" + c.name + "' given twice");
         s.channels.push_back(c);
       }
     } else if (k == "rate") {
