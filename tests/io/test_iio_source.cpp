@@ -151,6 +151,59 @@ TEST(IioSource, BadTreesAndSpecsNameWhatIsWrong) {
   EXPECT_NE(std::string(chardev.what()).find("no such character device"), std::string::npos);
 }
 
+// An MCP3008 behind the mcp320x driver: in_voltageN_raw and a shared scale, no buffer.
+struct FakeRawTree {
+  test::ScratchDir dir{"iio-raw"};
+  fs::path dev = dir.path() / "sys/bus/iio/devices/iio:device1";
+  FakeRawTree() {
+    put(dev / "name", "mcp3008");
+    put(dev / "in_voltage_scale", "3.222656250");  // 3.3 V / 1024 counts, mV
+    for (int i = 0; i < 8; ++i) put(dev / ("in_voltage" + std::to_string(i) + "_raw"), std::to_string(100 * i));
+  }
+  std::string root() const { return dir.path().string(); }
+};
+
+TEST(IioSource, RawModeReadsDevicesWithoutABufferPacedAtTheRate) {
+  FakeRawTree t;
+  auto src = open_source("iio:mcp3008,channels=acc_x:voltage1,gyro_z:voltage7,rate=200,root=" + t.root());
+  ASSERT_EQ(src->layout().size(), 2U);
+  EXPECT_EQ(src->layout().channels[0].name, "acc_x_mV");
+  Frame f;
+  ASSERT_EQ(src->poll(f, 1s), PollStatus::frame);
+  EXPECT_DOUBLE_EQ(f.value[0], 100 * 3.22265625);
+  EXPECT_DOUBLE_EQ(f.value[1], 700 * 3.22265625);
+  EXPECT_EQ(f.seq, 0U);
+  const std::int64_t t0 = f.t_ns;
+  put(t.dev / "in_voltage1_raw", "1023");
+  ASSERT_EQ(src->poll(f, 1s), PollStatus::frame);
+  EXPECT_DOUBLE_EQ(f.value[0], 1023 * 3.22265625);
+  EXPECT_EQ(f.seq, 1U);
+  EXPECT_NEAR(static_cast<double>(f.t_ns - t0), 5e6, 4e6);  // 200 Hz
+  EXPECT_EQ(src->poll(f, 0ns), PollStatus::timeout);
+  auto all = open_source("iio:1,rate=10,root=" + t.root());
+  EXPECT_EQ(all->layout().size(), 8U);  // every raw channel
+  put(t.dev / "in_voltage7_raw", "12x");
+  const auto bad = test::catch_input([&] { src->poll(f, 1s); });
+  EXPECT_NE(bad.file().find("in_voltage7_raw"), std::string::npos);
+  fs::remove_all(t.dev);
+  const auto gone = test::catch_input([&] { all->poll(f, 1s); });
+  EXPECT_NE(std::string(gone.what()).find("iio:device1 vanished"), std::string::npos);
+}
+
+TEST(IioSource, RawModeNeedsARateAndBufferModeNeedsScanElements) {
+  FakeRawTree t;
+  EXPECT_EQ(test::catch_input([&] { open_source("iio:mcp3008,root=" + t.root()); }).field(), "rate");
+  EXPECT_EQ(test::catch_input([&] { open_source("iio:mcp3008,mode=buffer,root=" + t.root()); }).field(), "mode");
+  EXPECT_EQ(test::catch_input([&] { open_source("iio:mcp3008,mode=fast,root=" + t.root()); }).field(), "mode");
+  FakeIioTree b;  // a buffered device can be read by raw values too
+  put(b.dev / "in_voltage2_raw", "-3");
+  auto src = open_source("iio:ads1015,mode=raw,channels=voltage2,rate=100,root=" + b.root());
+  Frame f;
+  ASSERT_EQ(src->poll(f, 1s), PollStatus::frame);
+  EXPECT_DOUBLE_EQ(f.value[0], -6.0);
+  EXPECT_EQ(get(b.dev / "buffer/enable"), "0");  // no buffer started
+}
+
 TEST(IioLibiio, LocalContextFailsCleanlyNamingTheDevice) {
   // This machine has no /sys/bus/iio (a container): libiio's local context cannot be made. On a
   // machine with IIO devices the same spec names the missing device instead; both are InputErrors.

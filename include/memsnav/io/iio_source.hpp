@@ -2,13 +2,16 @@
 // Linux IIO devices (ADCs such as the ADS1015/ADS1115 or MCP3008 with their kernel drivers, IMUs with
 // IIO drivers) as a Source: buffered reads with the kernel timestamp channel.
 //
-// Spec: "iio:DEVICE[,channels=[NAME:]CH,...][,rate=HZ][,trigger=NAME][,root=DIR][,uri=URI][,buffer=N]"
+// Spec: "iio:DEVICE[,channels=[NAME:]CH,...][,rate=HZ][,trigger=NAME][,mode=buffer|raw][,root=DIR][,uri=URI][,buffer=N]"
 //   DEVICE    the IIO device id ("iio:device0"), its number ("0") or its name ("ads1015")
 //   channels  scan elements to read, libiio ids (voltage0, accel_x, ...; "in_" prefix accepted), each
 //             optionally renamed (acc_x:voltage0). Default: every input scan element but the timestamp.
 //   rate      sampling_frequency to set, Hz (default: leave the device's)
 //   trigger   IIO trigger to attach (trigger/current_trigger), e.g. an hrtimer trigger for ADCs such as
 //             the ADS1015/ADS1115 whose driver samples on a trigger (default: leave the device's)
+//   mode      buffer (kernel buffer + timestamps) or raw (one in_*_raw read per channel per frame, paced
+//             by the steady clock at rate=; for drivers without a buffer such as the MCP3008's mcp320x).
+//             Default: buffer when the device has scan elements, else raw
 //   root      read a directory laid out like the kernel's instead of the system: ROOT/sys/bus/iio/
 //             devices/iio:deviceN/{name,sampling_frequency,buffer/,scan_elements/} and the data
 //             ROOT/dev/iio:deviceN (tests; on a board root=/ reads the kernel ABI without libiio)
@@ -46,6 +49,7 @@ struct IioSourceSpec {
   std::string root;                        ///< "" = libiio
   std::string uri;                         ///< libiio context URI ("" = local)
   std::string trigger;                     ///< trigger name to attach ("" = leave as is)
+  std::string mode;                        ///< "buffer", "raw" or "" (automatic)
   std::size_t buffer = 0;                  ///< scans; 0 = automatic
 };
 /// Parse the part after "iio:". InputError(file = "iio:" + rest, field = the key) on a bad spec.
@@ -58,11 +62,12 @@ struct IioChannelDesc {
   IioScanType type;
   std::optional<double> scale;    ///< (raw + offset) x scale in the ABI unit; nullopt: none
   double offset = 0.0;
+  bool buffered = true;           ///< a scan element; false: only in_<id>_raw (type and index unknown)
 };
 struct IioDeviceDesc {
   std::string id;    ///< "iio:device0"
   std::string name;  ///< driver's name ("ads1015")
-  std::vector<IioChannelDesc> channels;  ///< input scan elements, by scan index
+  std::vector<IioChannelDesc> channels;  ///< input scan elements by scan index, then raw-only channels
 };
 
 /// The device as a directory tree laid out like sysfs shows it (root = the filesystem root stand-in).

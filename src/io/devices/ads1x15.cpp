@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "device_spec.hpp"
+#include "slot_pacer.hpp"
 #include "memsnav/core/error.hpp"
 
 namespace memsnav::io {
@@ -57,15 +58,10 @@ std::string short_number(double v) {
   return s.str();
 }
 
-std::int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 class Ads1x15Source final : public Source {
  public:
   Ads1x15Source(std::unique_ptr<I2cBus> bus, const I2cSourceSpec& spec, const SourceOptions& options)
-      : bus_(std::move(bus)), spec_(spec) {
+      : bus_(std::move(bus)), spec_(spec), pacer_(spec.rate_hz) {
     where_ = "i2c:" + bus_->name() + ":" + hex_address(spec.address);
     pga_ = ads1x15::pga_code(spec.fsr_v, where_);
     choose_data_rate();
@@ -79,7 +75,6 @@ class Ads1x15Source final : public Source {
     info_.extra.emplace_back("adc", spec.model == Ads1x15Model::ads1115 ? "ads1115" : "ads1015");
     info_.extra.emplace_back("fsr_V", short_number(spec.fsr_v));
     info_.extra.emplace_back("data_rate_sps", std::to_string(static_cast<int>(data_rate_)));
-    period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / spec.rate_hz));
   }
 
   const Layout& layout() const override { return layout_; }
@@ -92,28 +87,10 @@ class Ads1x15Source final : public Source {
   }
 
   PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override {
-    const std::int64_t now = steady_ns();
-    if (!started_) {
-      started_ = true;
-      t0_ns_ = now;
-    }
-    std::int64_t due = t0_ns_ + static_cast<std::int64_t>(slot_) * period_ns_;
-    if (due > now) {
-      if (due - now > timeout.count()) {
-        std::this_thread::sleep_for(timeout);
-        ++stats_.timeouts;
-        return PollStatus::timeout;
-      }
-      std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
-    } else if (now - due >= period_ns_) {
-      // Late by whole periods (a slow bus, a busy CPU): those slots are lost; say so in the stats.
-      const auto missed = static_cast<std::uint64_t>((now - due) / period_ns_);
-      slot_ += missed;
-      stats_.dropped_frames += missed;
-      ++stats_.sequence_gaps;
-    }
+    if (!pacer_.wait(timeout, stats_)) return PollStatus::timeout;
     acquire(out);
-    out.seq = slot_++;
+    out.seq = pacer_.slot();
+    pacer_.advance();
     ++stats_.frames;
     return PollStatus::frame;
   }
@@ -153,7 +130,7 @@ class Ads1x15Source final : public Source {
   // One frame: a single-shot conversion per channel.
   void acquire(Frame& out) {
     out = Frame{};
-    out.t_ns = steady_ns();
+    out.t_ns = devices::steady_now_ns();
     const int full = ads1x15::max_count(spec_.model);
     const double volts_per_count = spec_.fsr_v / (full + 1.0);
     try {
@@ -197,10 +174,7 @@ class Ads1x15Source final : public Source {
   double data_rate_ = 0.0;
   Layout layout_;
   RecordingInfo info_;
-  std::int64_t period_ns_ = 0;
-  bool started_ = false;
-  std::int64_t t0_ns_ = 0;
-  std::uint64_t slot_ = 0;
+  devices::SlotPacer pacer_;
 };
 
 }  // namespace

@@ -24,6 +24,9 @@ class IioBackend {
   /// Wait at most `timeout` for scans; append each scan's raw values (the enabled channels in order)
   /// to `values`. False on timeout. Throws InputError when the device vanished or failed.
   virtual bool read(std::chrono::nanoseconds timeout, std::vector<std::int64_t>& values) = 0;
+  /// One raw value of a channel (index into desc().channels) from its in_<id>_raw attribute, without a
+  /// buffer. Throws InputError when the device vanished or the read failed.
+  virtual std::int64_t read_raw(std::size_t channel) = 0;
 };
 
 std::unique_ptr<IioBackend> make_iio_sysfs_backend(const std::string& root, const std::string& device);

@@ -62,10 +62,20 @@ std::vector<std::pair<IioChannelDesc, iio_channel*>> scan_channels(iio_device* d
   std::vector<std::pair<IioChannelDesc, iio_channel*>> out;
   for (unsigned i = 0; i < ::iio_device_get_channels_count(dev); ++i) {
     iio_channel* ch = ::iio_device_get_channel(dev, i);
-    if (::iio_channel_is_output(ch) || !::iio_channel_is_scan_element(ch)) continue;
-    const iio_data_format* f = ::iio_channel_get_data_format(ch);
+    if (::iio_channel_is_output(ch)) continue;
     IioChannelDesc c;
     c.id = ::iio_channel_get_id(ch);
+    if (!::iio_channel_is_scan_element(ch)) {  // a raw value only (no buffer for it)
+      if (!::iio_channel_find_attr(ch, "raw")) continue;
+      c.index = -1;
+      c.buffered = false;
+      double v = 0.0;
+      if (::iio_channel_find_attr(ch, "scale") && ::iio_channel_attr_read_double(ch, "scale", &v) == 0) c.scale = v;
+      if (::iio_channel_find_attr(ch, "offset") && ::iio_channel_attr_read_double(ch, "offset", &v) == 0) c.offset = v;
+      out.emplace_back(c, ch);
+      continue;
+    }
+    const iio_data_format* f = ::iio_channel_get_data_format(ch);
     c.index = ::iio_channel_get_index(ch);
     c.type.big_endian = f->is_be;
     c.type.is_signed = f->is_signed;
@@ -78,7 +88,11 @@ std::vector<std::pair<IioChannelDesc, iio_channel*>> scan_channels(iio_device* d
     if (::iio_channel_find_attr(ch, "offset") && ::iio_channel_attr_read_double(ch, "offset", &off) == 0) c.offset = off;
     out.emplace_back(c, ch);
   }
-  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first.index < b.first.index; });
+  // Scan elements by scan index, then the raw-only channels by id.
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    if (a.first.buffered != b.first.buffered) return a.first.buffered;
+    return a.first.buffered ? a.first.index < b.first.index : a.first.id < b.first.id;
+  });
   return out;
 }
 
@@ -190,6 +204,12 @@ class LibiioBackend final : public IioBackend {
     return true;
   }
 
+  std::int64_t read_raw(std::size_t channel) override {
+    long long v = 0;
+    if (const int r = ::iio_channel_attr_read_longlong(chans_.at(channel).second, "raw", &v); r < 0) fail(-r);
+    return v;
+  }
+
  private:
   bool fail(int e) const {
     if (e == ENODEV) throw InputError(where_, 0, "", desc_.id + " vanished (device removed or driver unbound)");
@@ -222,6 +242,7 @@ std::int64_t libiio_convert(const std::string& uri, const std::string& device, c
   iio_device* dev = devices::find(ctx.ctx, device);
   for (const auto& [desc, ch] : devices::scan_channels(dev)) {
     if (desc.id != channel) continue;
+    if (!desc.buffered) throw InputError("iio:" + device, 0, "channels", channel + " is not a scan element");
     if (storage.size() < desc.type.storage_bits / 8) throw std::invalid_argument("libiio_convert: storage too short");
     std::uint8_t host[8]{};
     ::iio_channel_convert(ch, host, storage.data());

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -189,7 +190,6 @@ class SysfsBackend final : public IioBackend {
     std::error_code ec;
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(dir / "scan_elements", ec)) files.push_back(e.path());
-    if (ec) throw InputError((dir / "scan_elements").string(), 0, "", d.id + " has no buffer (no scan_elements)");
     for (const auto& f : files) {
       const std::string fn = f.filename().string();
       if (fn.rfind("in_", 0) != 0 || fn.size() < 7 || fn.substr(fn.size() - 3) != "_en") continue;
@@ -205,16 +205,57 @@ class SysfsBackend final : public IioBackend {
         throw InputError((se / ("in_" + c.id + "_type")).string(), 1, "", e.what());
       }
       c.index = static_cast<long>(*index);
-      const std::string type = iio_channel_type(c.id);
-      c.scale = read_number(dir / ("in_" + c.id + "_scale"), c.id + " scale");
-      if (!c.scale) c.scale = read_number(dir / ("in_" + type + "_scale"), c.id + " scale");
-      auto off = read_number(dir / ("in_" + c.id + "_offset"), c.id + " offset");
-      if (!off) off = read_number(dir / ("in_" + type + "_offset"), c.id + " offset");
-      c.offset = off.value_or(0.0);
+      scale_and_offset(dir, c);
       d.channels.push_back(c);
     }
     std::sort(d.channels.begin(), d.channels.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+    // Channels with only a raw value (drivers without a buffer, or channels outside it), by name.
+    std::vector<std::string> raw_only;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string fn = e.path().filename().string();
+      if (fn.rfind("in_", 0) != 0 || fn.size() < 8 || fn.substr(fn.size() - 4) != "_raw") continue;
+      const std::string id = fn.substr(3, fn.size() - 7);
+      if (std::none_of(d.channels.begin(), d.channels.end(), [&](const auto& c) { return c.id == id; }))
+        raw_only.push_back(id);
+    }
+    std::sort(raw_only.begin(), raw_only.end());
+    for (const auto& id : raw_only) {
+      IioChannelDesc c;
+      c.id = id;
+      c.index = -1;
+      c.buffered = false;
+      scale_and_offset(dir, c);
+      d.channels.push_back(c);
+    }
     return d;
+  }
+
+  // in_<id>_scale / _offset, else the type's shared in_<type>_scale / _offset.
+  static void scale_and_offset(const fs::path& dir, IioChannelDesc& c) {
+    const std::string type = iio_channel_type(c.id);
+    c.scale = read_number(dir / ("in_" + c.id + "_scale"), c.id + " scale");
+    if (!c.scale) c.scale = read_number(dir / ("in_" + type + "_scale"), c.id + " scale");
+    auto off = read_number(dir / ("in_" + c.id + "_offset"), c.id + " offset");
+    if (!off) off = read_number(dir / ("in_" + type + "_offset"), c.id + " offset");
+    c.offset = off.value_or(0.0);
+  }
+
+  std::int64_t read_raw(std::size_t channel) override {
+    const fs::path p = dir_ / ("in_" + desc_.channels.at(channel).id + "_raw");
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) fail(errno == ENOENT ? ENODEV : errno);
+    char buf[64];
+    const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+    const int e = errno;
+    ::close(fd);
+    if (n < 0) fail(e);
+    buf[n] = 0;
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(buf, &end, 10);
+    if (end == buf || errno != 0 || (*end != 0 && *end != '\n'))
+      throw InputError(p.string(), 1, "", "not an integer raw value: '" + std::string(buf, static_cast<std::size_t>(n)) + "'");
+    return v;
   }
 
   void write(const fs::path& p, const std::string& value, bool required) const {
