@@ -1,6 +1,7 @@
 #pragma once
 // Linux IIO devices (ADCs such as the ADS1015/ADS1115 or MCP3008 with their kernel drivers, IMUs with
-// IIO drivers) as a Source: buffered reads with the kernel timestamp channel.
+// IIO drivers) as a Source: buffered reads with the kernel timestamp channel, or raw reads paced by
+// the steady clock for drivers without a buffer.
 //
 // Spec: "iio:DEVICE[,channels=[NAME:]CH,...][,rate=HZ][,trigger=NAME][,mode=buffer|raw][,root=DIR][,uri=URI][,buffer=N]"
 //   DEVICE    the IIO device id ("iio:device0"), its number ("0") or its name ("ads1015")
