@@ -45,6 +45,7 @@ set(MEMSNAV_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data CACHE PATH "Fol
 include(memsnav_layout)
 add_subdirectory(src)
 add_subdirectory(apps/memsnav)
+add_subdirectory(tools)  # bin/memsnav-mcu-sim (serial source tests)
 if(MEMSNAV_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -4,10 +4,12 @@ set -euo pipefail
 # libmatio-dev: MATLAB v5 .mat files (PyShoe). dpkg-dev: dpkg-shlibdeps computes the .deb's Depends (CPack);
 # python3: scripts/check_structure.py; clang + libclang-rt-14-dev (libFuzzer and the sanitizer runtimes) +
 # xz-utils: scripts/fuzz.sh.
+# libserialport-dev: the serial: source; socat: the pty pair of its end-to-end tests (tests/io/test_serial*.cpp).
 PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy
-      clang libclang-rt-14-dev xz-utils)
+      clang libclang-rt-14-dev xz-utils
+      libserialport-dev socat)
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi

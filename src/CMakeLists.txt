@@ -20,6 +20,9 @@ add_library(memsnav_io STATIC ${MEMSNAV_IO_SOURCES})
 add_library(memsnav::io ALIAS memsnav_io)
 # MATLAB v5 files (PyShoe .mat, src/io/formats/pyshoe_mat.cpp): Debian's libmatio-dev, through pkg-config.
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# Serial ports (the "serial:" source, src/io/serial_port.cpp): Debian's libserialport-dev; dlsym for its pty shim.
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+target_link_libraries(memsnav_io PRIVATE PkgConfig::SERIALPORT ${CMAKE_DL_LIBS})
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO Threads::Threads memsnav::warnings)

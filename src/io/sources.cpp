@@ -13,6 +13,7 @@
 #include "memsnav/io/formats/legacy.hpp"
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/formats/rtk.hpp"
+#include "memsnav/io/formats/serial.hpp"
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/line_reader.hpp"
@@ -120,6 +121,7 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
     return open_rtkimu(rest, o);
   });
   s.emplace("sim", open_sim_source);
+  s.emplace("serial", open_serial_source);
 }
 }  // namespace
 
