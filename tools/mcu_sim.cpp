@@ -1,7 +1,9 @@
 // memsnav-mcu-sim: a simulated microcontroller (the report's Robostix role). It samples a memsnav source
 // (the simulator by default) on a regular timer and streams the serial line protocol v1
 // (docs/serial-protocol.md) onto a serial port, or onto a socat pseudo-terminal pair it creates itself,
-// with fault injection, so the serial source can be tested end to end without hardware.
+// with fault injection, so the serial source can be tested end to end without hardware. The source's
+// samples are taken in order and stamped by the simulated timer (--rate); the source's own clock (the
+// simulator's 0.165 s test-bed timing) is not used, so a moving scenario plays at rate x 0.165 speed.
 // A separate executable, not a memsnav subcommand: it plays the device, not the host tool, and is
 // not installed (it lives in the build tree next to bin/memsnav for the tests and for demos).
 //
@@ -184,8 +186,7 @@ class Streamer {
 int run(const Options& o) {
   memsnav::io::SourceOptions so;
   so.seed = o.seed;
-  so.rate_hz = o.rate_hz;
-  so.frames_hint = o.frames;
+  so.frames_hint = o.frames;  // the source keeps its own clock: the microcontroller's timer re-times its samples
   auto src = memsnav::io::open_source(o.source, so);
   const auto period_us = static_cast<std::uint32_t>(std::llround(1e6 / o.rate_hz));
   const DeviceHeader header = make_header(*src, o, period_us);

@@ -146,9 +146,9 @@ TEST(SerialProtocol, CorruptByteAtEveryPositionLosesOnlyThatFrame) {
   const Bytes clean = stream(5, 100, &starts);
   const std::size_t first = starts[2], last = starts[3];  // corrupt sample seq 102
   for (std::size_t pos = first; pos < last; ++pos) {
-    for (const std::uint8_t mask : {0x01, 0x80, 0xFF}) {
+    for (const int mask : {0x01, 0x80, 0xFF}) {
       Bytes b = clean;
-      b[pos] ^= mask;
+      b[pos] = static_cast<std::uint8_t>(b[pos] ^ mask);
       StreamDecoder d;
       const auto seqs = sample_seqs(decode_all(d, b, 7));
       EXPECT_EQ(seqs, (std::vector<std::uint64_t>{100, 101, 103, 104})) << "byte " << pos - first;
@@ -185,12 +185,16 @@ TEST(SerialProtocol, GarbageBeforeAndBetweenFramesIsSkipped) {
   const Bytes s = stream(3);
   b.insert(b.end(), s.begin(), s.end());
   b.insert(b.end(), garbage.begin(), garbage.begin() + 50);
+  // A false sync in the garbage may claim up to 255 bytes of payload: the decoder waits for them before
+  // its CRC fails (a live stream goes on), so the stream continues for more than a maximal frame.
   Bytes more;
-  encode_sample(sample(3, 30000), false, more);
+  for (std::uint32_t k = 3; k < 16; ++k) encode_sample(sample(k, k * 10000U), false, more);
   b.insert(b.end(), more.begin(), more.end());
   StreamDecoder d;
   const auto ms = decode_all(d, b, 13);
-  EXPECT_EQ(sample_seqs(ms), (std::vector<std::uint64_t>{0, 1, 2, 3}));
+  std::vector<std::uint64_t> want;
+  for (std::uint64_t k = 0; k < 16; ++k) want.push_back(k);
+  EXPECT_EQ(sample_seqs(ms), want);
   EXPECT_EQ(d.stats().bytes_skipped, 350U);
   EXPECT_EQ(d.stats().resyncs, 2U);
   EXPECT_EQ(d.stats().lost_frames, 0U);
@@ -222,7 +226,9 @@ TEST(SerialProtocol, ClockWrapKeepsTimeIncreasing) {
   std::int64_t last = -1;
   for (const auto& m : ms) {
     if (m.type != FrameType::sample) continue;
-    if (last >= 0) EXPECT_EQ(m.step.t_us - last, 10000);
+    if (last >= 0) {
+      EXPECT_EQ(m.step.t_us - last, 10000);
+    }
     last = m.step.t_us;
   }
   EXPECT_GT(last, std::int64_t{0xFFFFFFFF});

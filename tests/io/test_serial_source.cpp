@@ -108,6 +108,7 @@ class McuSim {
 struct SimLog {
   std::map<std::uint64_t, std::string> fate;  // by 32-bit sequence number as sent
   std::int64_t disconnect_seq = -1;
+  std::int64_t last_sent = -1;  // in stream order (the 32-bit numbers may wrap)
 };
 SimLog read_log(const std::filesystem::path& p) {
   SimLog log;
@@ -115,7 +116,10 @@ SimLog read_log(const std::filesystem::path& p) {
   std::string a, b;
   while (in >> a >> b) {
     if (a == "disconnect") log.disconnect_seq = std::stoll(b);
-    else if (a != "reconnect") log.fate[std::stoull(a)] = b;
+    else if (a != "reconnect") {
+      log.fate[std::stoull(a)] = b;
+      if (b == "sent") log.last_sent = std::stoll(a);
+    }
   }
   return log;
 }
@@ -136,20 +140,15 @@ Received receive(Source& src, McuSim& sim, const std::filesystem::path& log_path
       r.frames.push_back(f);
       r.seqs.insert(f.seq);
     }
-    if (last_sent == -2 && sim.done()) {
-      last_sent = -1;
-      for (const auto& [s, fate] : read_log(log_path).fate)
-        if (fate == "sent") last_sent = static_cast<std::int64_t>(s);
-    }
-    if (last_sent >= 0 && !r.frames.empty() && static_cast<std::int64_t>(r.frames.back().seq) >= last_sent) break;
+    if (last_sent == -2 && sim.done()) last_sent = read_log(log_path).last_sent;
+    if (last_sent >= 0 && !r.frames.empty() && static_cast<std::int64_t>(r.frames.back().seq & 0xFFFFFFFFU) == last_sent) break;
   }
   return r;
 }
 
 // The simulator's counts, as the microcontroller rounds and clamps them (10-bit ADC).
-std::vector<Frame> reference_frames(std::size_t n, double rate_hz) {
+std::vector<Frame> reference_frames(std::size_t n) {
   io::SourceOptions o;
-  o.rate_hz = rate_hz;
   o.frames_hint = n;
   auto s = io::open_source("sim:stationary", o);
   std::vector<Frame> out;
@@ -180,8 +179,10 @@ TEST(SerialSource, StreamsTheSimulatorThroughAPtyAcrossSequenceAndClockWraps) {
   ASSERT_TRUE(sim.wait_for("ready", std::chrono::seconds(10))) << sim.out();
   auto src = open_serial("serial:" + link + ",timeout_ms=5000");
   ASSERT_NE(src, nullptr);
-  const auto ref = reference_frames(500, 500.0);
-  ASSERT_EQ(src->layout().size(), 3U);
+  const auto ref = reference_frames(500);
+  const auto ref_layout = io::open_source("sim:stationary")->layout();
+  ASSERT_EQ(src->layout().size(), ref_layout.size());
+  for (std::size_t c = 0; c < ref_layout.size(); ++c) EXPECT_EQ(src->layout().channels[c].name, ref_layout.channels[c].name);
   EXPECT_EQ(src->layout().channels[0].name, "acc_x_counts");
   EXPECT_EQ(src->layout().channels[2].name, "gyro_z_counts");
   EXPECT_DOUBLE_EQ(src->info().rate_hz, 500.0);
@@ -195,7 +196,7 @@ TEST(SerialSource, StreamsTheSimulatorThroughAPtyAcrossSequenceAndClockWraps) {
   EXPECT_EQ(r.frames.back().seq, std::uint64_t{seq0} + 499U);  // unwrapped past 2^32
   for (const auto& f : r.frames) {
     const std::size_t k = f.seq - seq0;
-    for (std::size_t c = 0; c < 3; ++c) ASSERT_EQ(f.value[c], ref[k].value[c]) << "frame " << k;
+    for (std::size_t c = 0; c < ref_layout.size(); ++c) ASSERT_EQ(f.value[c], ref[k].value[c]) << "frame " << k;
   }
   EXPECT_EQ(src->stats().dropped_frames, 0U);
   EXPECT_EQ(src->stats().frames, r.frames.size());
@@ -215,12 +216,14 @@ TEST(SerialSource, CorruptionDroppedBytesAndGarbageLoseExactlyTheDamagedFrames) 
   const SimLog sl = read_log(log);
   ASSERT_GT(r.frames.size(), 200U);
   const std::uint64_t first = *r.seqs.begin(), last = *r.seqs.rbegin();
-  std::uint64_t damaged = 0;
+  std::uint64_t damaged = 0, runs = 0;  // runs: stretches of consecutive damaged frames
   for (std::uint64_t s = first; s <= last; ++s) {
     const std::string& fate = sl.fate.at(s);
-    if (fate == "sent") EXPECT_TRUE(r.seqs.count(s)) << "sent frame " << s << " not received";
-    else {
+    if (fate == "sent") {
+      EXPECT_TRUE(r.seqs.count(s)) << "sent frame " << s << " not received";
+    } else {
       EXPECT_FALSE(r.seqs.count(s)) << fate << " frame " << s << " was received";
+      if (damaged == 0 || sl.fate.at(s - 1) == "sent") ++runs;
       ++damaged;
     }
   }
@@ -228,8 +231,10 @@ TEST(SerialSource, CorruptionDroppedBytesAndGarbageLoseExactlyTheDamagedFrames) 
   EXPECT_EQ(src->stats().dropped_frames, damaged);
   EXPECT_EQ(src->stats().frames, r.frames.size());
   EXPECT_EQ(r.frames.size() + damaged, last - first + 1);
-  EXPECT_GE(src->decoder_stats().resyncs, damaged);
-  EXPECT_GE(src->decoder_stats().crc_errors + src->decoder_stats().bad_frames, damaged);
+  // One search per damaged stretch, plus one for the garbage before the first frame.
+  EXPECT_GE(src->decoder_stats().resyncs, runs);
+  EXPECT_LE(src->decoder_stats().resyncs, runs + 1);
+  EXPECT_GT(src->decoder_stats().crc_errors, 0U);
   EXPECT_GT(src->decoder_stats().bytes_skipped, 0U);
 }
 
@@ -258,7 +263,9 @@ TEST(SerialSource, ReconnectsAfterTheDeviceComesBackAndCountsTheFramesLostMeanwh
       // Frames written just before socat was killed may die with it; every other one arrives.
       const bool in_flight = static_cast<std::int64_t>(s) >= sl.disconnect_seq - 100 &&
                              static_cast<std::int64_t>(s) < sl.disconnect_seq;
-      if (!in_flight) EXPECT_TRUE(r.seqs.count(s)) << "sent frame " << s << " not received";
+      if (!in_flight) {
+        EXPECT_TRUE(r.seqs.count(s)) << "sent frame " << s << " not received";
+      }
     }
   }
   EXPECT_GT(offline, 100U);

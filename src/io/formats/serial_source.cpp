@@ -161,7 +161,8 @@ bool SerialSource::read_message(serial::Message& m, Clock::time_point deadline) 
       }
       continue;
     }
-    if (decoder_.stats().bytes > bytes_at_last_valid_ && now - last_valid_ > spec_.timeout) {
+    // Lost sync for good (after the header; before it the constructor says what it saw).
+    if (!layout_.channels.empty() && decoder_.stats().bytes > bytes_at_last_valid_ && now - last_valid_ > spec_.timeout) {
       const auto& d = decoder_.stats();
       throw InputError(where(), 0, "",
                        "no valid frame for " + std::to_string(spec_.timeout.count()) + " ms although " +
