@@ -185,8 +185,9 @@ SerialOpenError SerialPort::open(const std::string& path, int baud, std::string&
 
 long SerialPort::read_some(std::uint8_t* buf, std::size_t n, std::chrono::milliseconds timeout) {
   if (!impl_->port) return -1;
+  // libserialport takes a timeout of 0 as "wait forever": a zero timeout only reads what is there.
   const auto ms = static_cast<unsigned>(std::max<long long>(0, timeout.count()));
-  if (sp_wait(impl_->events, ms) != SP_OK) return -1;
+  if (ms > 0 && sp_wait(impl_->events, ms) != SP_OK) return -1;
   const int got = sp_nonblocking_read(impl_->port, buf, n);
   if (got < 0) return -1;
   if (got > 0) return got;
@@ -198,7 +199,7 @@ long SerialPort::read_some(std::uint8_t* buf, std::size_t n, std::chrono::millis
 
 long SerialPort::write_all(const std::uint8_t* buf, std::size_t n, std::chrono::milliseconds timeout) {
   if (!impl_->port) return -1;
-  const auto ms = static_cast<unsigned>(std::max<long long>(0, timeout.count()));
+  const auto ms = static_cast<unsigned>(std::max<long long>(1, timeout.count()));  // 0 would be forever
   const int w = sp_blocking_write(impl_->port, buf, n, ms);
   return w < 0 ? -1 : w;
 }

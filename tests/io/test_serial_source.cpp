@@ -254,25 +254,26 @@ TEST(SerialSource, ReconnectsAfterTheDeviceComesBackAndCountsTheFramesLostMeanwh
   EXPECT_GE(src->reconnects(), 1U);
   ASSERT_FALSE(r.seqs.empty());
   const std::uint64_t first = *r.seqs.begin(), last = *r.seqs.rbegin();
-  std::uint64_t offline = 0;
+  const auto disc = static_cast<std::uint64_t>(sl.disconnect_seq);
+  // Frames still in the pty buffers when socat is killed die with it (a real unplug loses them too):
+  // that loss is the tail of what was sent before the disconnect, never a hole in the middle.
+  std::uint64_t offline = 0, in_flight = 0, last_before = 0;
+  for (const auto s : r.seqs)
+    if (s < disc) last_before = s;
   for (const auto& [s, fate] : sl.fate) {
     if (fate == "offline") {
       ++offline;
       EXPECT_FALSE(r.seqs.count(s)) << "frame " << s << " made while disconnected was received";
-    } else if (fate == "sent" && s >= first && s <= last) {
-      // Frames written just before socat was killed may die with it; every other one arrives.
-      const bool in_flight = static_cast<std::int64_t>(s) >= sl.disconnect_seq - 100 &&
-                             static_cast<std::int64_t>(s) < sl.disconnect_seq;
-      if (!in_flight) {
-        EXPECT_TRUE(r.seqs.count(s)) << "sent frame " << s << " not received";
-      }
+    } else if (fate == "sent" && s >= first && !r.seqs.count(s)) {
+      EXPECT_LT(s, disc) << "frame " << s << " sent after the reconnect was not received";
+      EXPECT_GT(s, last_before) << "frame " << s << " is a hole before frame " << last_before;
+      ++in_flight;
     }
   }
   EXPECT_GT(offline, 100U);
-  EXPECT_GT(last, static_cast<std::uint64_t>(sl.disconnect_seq));  // frames after the reconnect arrived
+  EXPECT_GT(last, disc);  // frames after the reconnect arrived
+  EXPECT_EQ(src->stats().dropped_frames, offline + in_flight);
   EXPECT_EQ(src->stats().dropped_frames, last - first + 1 - r.frames.size());
-  EXPECT_GE(src->stats().dropped_frames, offline);
-  EXPECT_LE(src->stats().dropped_frames, offline + 100);
   EXPECT_GE(src->stats().sequence_gaps, 1U);
 }
 
