@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_run.hpp"
 #include "expect_error.hpp"
 #include "memsnav/io/formats/serial.hpp"
 #include "memsnav/io/sources.hpp"
@@ -306,6 +307,16 @@ TEST(SerialSource, PortThatDoesNotExistOrIsNotATerminal) {
   std::ofstream(plain) << "not a tty\n";
   e = test::catch_input([&] { io::open_source("serial:" + plain.string()); });
   EXPECT_NE(e.message().find("not a serial port"), std::string::npos) << e.what();
+}
+
+TEST(SerialSource, CliNamesTheMissingPortWithExit2) {
+  test::ScratchDir dir("serial-cli");
+  const std::string missing = (dir / "ttyUSB9").string();
+  const auto r = test::run_memsnav("process serial:" + missing + " --out " + (dir / "out").string(), test::Streams::merged);
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("serial:" + missing), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no such serial port"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "trajectory.csv"));
 }
 
 TEST(SerialSource, PermissionDeniedNamesTheFix) {
