@@ -402,3 +402,51 @@ TEST(SerialSource, SpecKeysAreChecked) {
   EXPECT_EQ(test::catch_input([] { io::parse_serial_spec("/dev/ttyACM0,timeout_ms=0"); }).field(), "timeout_ms");
   EXPECT_EQ(test::catch_input([] { io::parse_serial_spec(",baud=9600"); }).field(), "port");
 }
+
+TEST(SerialSource, StreamThatLosesSyncForGoodIsAClearError) {
+  test::ScratchDir dir("serial-lost-sync");
+  TestPty pty(dir);
+  ASSERT_FALSE(pty.link.empty());
+  serial::DeviceHeader h;
+  h.period_us = 10000;
+  h.channels = {"acc_x_counts"};
+  std::vector<std::uint8_t> hb;
+  serial::encode_header(h, hb);
+  serial::SampleRecord s;
+  s.n = 1;
+  s.counts[0] = 300;
+  serial::encode_sample(s, false, hb);
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {
+    // The same header and sample for 300 ms (bytes written before the slave is opened may be dropped;
+    // the repeated sample is a duplicate and delivered once), then only noise (the device was switched
+    // to another baud rate).
+    const auto noise_from = Clock::now() + std::chrono::milliseconds(300);
+    while (!stop && Clock::now() < noise_from) {
+      if (write(pty.master, hb.data(), hb.size()) < 0) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    std::uint8_t b[32];
+    std::uint32_t x = 7;
+    while (!stop) {
+      for (auto& v : b) v = static_cast<std::uint8_t>((x = x * 1664525U + 1013904223U) >> 24);
+      if (write(pty.master, b, sizeof b) < 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  Frame f;
+  std::size_t frames = 0;
+  bool opened = false;
+  const auto until = Clock::now() + std::chrono::seconds(8);
+  const InputError e = test::catch_input([&] {
+    auto src = open_serial("serial:" + pty.link + ",timeout_ms=400");
+    opened = src != nullptr;
+    while (src && Clock::now() < until)
+      if (src->poll(f, std::chrono::milliseconds(50)) == PollStatus::frame) ++frames;
+  });
+  stop = true;
+  writer.join();
+  EXPECT_TRUE(opened) << e.what();
+  EXPECT_EQ(frames, 1U);
+  EXPECT_NE(e.message().find("no valid frame for 400 ms"), std::string::npos) << e.what();
+}
