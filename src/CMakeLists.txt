@@ -23,6 +23,9 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # Device sources and controls (src/io/devices): Debian's libiio (IIO devices) and libgpiod v1 (buttons, LEDs).
 pkg_check_modules(LIBIIO REQUIRED IMPORTED_TARGET libiio)
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# Serial ports (the "serial:" source, src/io/serial_port.cpp): Debian's libserialport-dev; dlsym for its pty shim.
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+target_link_libraries(memsnav_io PRIVATE PkgConfig::SERIALPORT ${CMAKE_DL_LIBS})
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO PkgConfig::LIBIIO PkgConfig::LIBGPIOD

@@ -14,6 +14,7 @@
 #include "memsnav/io/formats/legacy.hpp"
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/formats/rtk.hpp"
+#include "memsnav/io/formats/serial.hpp"
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/iio_source.hpp"
@@ -124,6 +125,7 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("sim", open_sim_source);
   s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
   s.emplace("iio", open_iio_source);  // Linux IIO devices (io/iio_source.hpp)
+  s.emplace("serial", open_serial_source);
 }
 }  // namespace
 
