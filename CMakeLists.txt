@@ -36,6 +36,7 @@ find_package(LibLZMA REQUIRED)
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
 find_package(FastFloat REQUIRED)  # header-only number parser of the text readers (Debian libfast-float-dev)
+find_package(SQLite3 REQUIRED)    # the run store (src/io/run_store*.cpp; Debian libsqlite3-dev)
 
 # Tests and benchmarks read the source tree's data directly; the tool itself finds its data relative
 # to its executable (cmake/memsnav_install.cmake, include/memsnav/io/data_dir.hpp).

@@ -22,7 +22,7 @@ add_library(memsnav::io ALIAS memsnav_io)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO Threads::Threads memsnav::warnings)
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO SQLite::SQLite3 Threads::Threads memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.

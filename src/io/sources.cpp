@@ -17,6 +17,7 @@
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/parse.hpp"
+#include "memsnav/io/run_store.hpp"
 
 namespace memsnav::io {
 
@@ -75,9 +76,11 @@ bool has_mat_extension(const std::string& path) {
   return ext == ".mat" || ext == ".MAT";
 }
 
-// A bare file path: PyShoe .mat, x-io NGIMU or MPU6050 by content, else the csv reader.
+// A bare file path: PyShoe .mat, a run database (SQLite header), x-io NGIMU or MPU6050 by content,
+// else the csv reader.
 std::unique_ptr<Source> open_detected_file(const std::string& path, const SourceOptions& o) {
   if (has_mat_extension(path) && looks_like_pyshoe_mat(path)) return std::make_unique<PyShoeMatSource>(path, o);
+  if (looks_like_run_store(path)) return open_run_source(path, o);
   const auto cols = first_header(path);
   if (is_mpu6050_header(cols)) return open_mpu6050(path, o);
   if (is_xio_header(cols)) return open_xio(path, o);
@@ -118,6 +121,9 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("rtkimu", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     check_file(rest, "an rtk-imu-walk IMU log");
     return open_rtkimu(rest, o);
+  });
+  s.emplace("rundb", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    return open_run_source(rest, o);
   });
   s.emplace("sim", open_sim_source);
 }

@@ -22,6 +22,8 @@
 
 namespace memsnav::io {
 
+struct SourceOptions;
+
 /// Newest schema this build writes; opening reads every version from 1 up to it.
 inline constexpr int kRunStoreSchemaVersion = 1;
 
@@ -98,8 +100,14 @@ RunSummary verify_run(const std::filesystem::path& path);
 /// The events of a run, in time order. InputError for a file that is not a run.
 std::vector<RunEvent> read_run_events(const std::filesystem::path& path);
 
-/// Source over a run's samples ("rundb:FILE"): layout and info from the run's metadata.
+/// Source over a run's samples ("rundb:FILE"): layout and info from the run's metadata. InputError
+/// naming the file for anything that is not a readable run. No test-bed bits or profile check.
 std::unique_ptr<Source> open_run_source(const std::filesystem::path& path);
+/// The same with the reading options of open_source: the time-axis policy (options.time), the
+/// profile check (check_profile, testbed) and the ADC bits the run's "adc_bits" must agree with
+/// (table_adc_bits, else adc_bits; InputError naming the file and field "adc_bits" when not).
+/// Frames carry the stored seq and saturation bits; position().line is the 1-based sample number.
+std::unique_ptr<Source> open_run_source(const std::filesystem::path& path, const SourceOptions& options);
 
 /// True when the file starts with the SQLite header (used by open_source for bare paths).
 bool looks_like_run_store(const std::filesystem::path& path);

@@ -2,7 +2,8 @@
 // Where recorded frames go. `memsnav run` and `memsnav simulate` write through this interface, so a
 // new store (the crash-safe recording store of the acquisition work) is one more implementation.
 // Contract: open() once, write() frames in strictly increasing time, close() commits (the output
-// appears complete under its name, or not at all). Destruction without close() aborts: nothing is left.
+// appears complete under its name, or not at all). Destruction without close() aborts: nothing is left
+// (except in the run store, which keeps every committed sample and marks the run incomplete).
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -37,8 +38,8 @@ struct SinkOptions {
   std::optional<int> adc_bits;  ///< counts range 0 .. 2^bits - 1 (legacy folders need it: default 10)
 };
 
-/// A sink from a spec: "csv:FILE", "legacy:DIR", or a bare path (ending in .csv -> csv,
-/// else a legacy folder). The sink is not yet open(). InputError for an empty spec or unknown scheme.
+/// A sink from a spec: "csv:FILE", "legacy:DIR", "rundb:FILE" (io/run_store.hpp), or a bare path
+/// (ending in .csv -> csv, .db -> run store, else a legacy folder). The sink is not yet open(). InputError for an empty spec or unknown scheme.
 std::unique_ptr<RecordingSink> make_sink(const std::string& spec, const SinkOptions& options = {});
 
 }  // namespace memsnav::io

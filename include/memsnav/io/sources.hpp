@@ -9,8 +9,10 @@
 //   "xio:FILE"           the x-io NGIMU CSV ("Time (s),Gyroscope X (deg/s),..."), body FRD: formats/xio.hpp
 //   "rtkimu:FILE"        rtk-imu-walk IMU logs (raw with its .tag -> GPS time, or _sf): formats/rtk.hpp
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
+//   "rundb:FILE.db"      a run of the run store (SQLite; io/run_store.hpp, docs/run-store.md)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
-//                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv
+//                        the SQLite header -> rundb; a file with the MPU6050 header -> mpu6050, the
+//                        NGIMU header -> xio; any other file -> csv
 //   "SCHEME:REST"        any scheme added with register_source_scheme()
 // The built-in schemes are registered by register_builtin_sources() (called by open_source and
 // source_schemes on first use), so library users and unit tests need no static registrars.
