@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -84,6 +85,8 @@ class Stmt {
   }
   void bind(int i, std::int64_t v) { check(sqlite3_bind_int64(st_, i, v)); }
   void bind(int i, double v) { check(sqlite3_bind_double(st_, i, v)); }
+  /// The double's 8 bytes as a BLOB (see column_value).
+  void bind_bytes(int i, double v) { check(sqlite3_bind_blob(st_, i, &v, sizeof v, SQLITE_TRANSIENT)); }
   void bind(int i, const std::string& v) {
     check(sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
   }
@@ -103,6 +106,21 @@ class Stmt {
   const Db* db_;
   sqlite3_stmt* st_ = nullptr;
 };
+
+/// A channel value of a samples row: REAL or INTEGER, or the 8-byte BLOB of an IEEE double that SQLite
+/// would not keep exactly in a REAL column (-0.0, which it stores as the integer 0). False for anything
+/// else (a damaged row).
+inline bool column_value(sqlite3_stmt* st, int col, double& out) {
+  switch (sqlite3_column_type(st, col)) {
+    case SQLITE_FLOAT:
+    case SQLITE_INTEGER: out = sqlite3_column_double(st, col); return true;
+    case SQLITE_BLOB:
+      if (sqlite3_column_bytes(st, col) != static_cast<int>(sizeof(double))) return false;
+      std::memcpy(&out, sqlite3_column_blob(st, col), sizeof(double));
+      return true;
+    default: return false;
+  }
+}
 
 /// Schema v1 without the samples table (its channel columns depend on the layout: samples_sql()).
 inline constexpr const char* kSchemaV1 = R"sql(

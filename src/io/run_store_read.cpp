@@ -171,11 +171,9 @@ class RunSource : public Source {
     out.seq = static_cast<std::uint64_t>(sqlite3_column_int64(st, 1));
     out.saturated = static_cast<std::uint32_t>(sqlite3_column_int64(st, 2));
     for (std::size_t c = 0; c < layout_.size(); ++c) {
-      const int col = static_cast<int>(c) + 3;
-      const int type = sqlite3_column_type(st, col);
-      if (type != SQLITE_FLOAT && type != SQLITE_INTEGER)
+      double v = 0.0;
+      if (!runstore::column_value(st, static_cast<int>(c) + 3, v))
         throw InputError(path_, row_, layout_.channels[c].name, "stored value is not a number");
-      const double v = sqlite3_column_double(st, col);
       if (!std::isfinite(v)) throw InputError(path_, row_, layout_.channels[c].name, "stored value is not finite");
       out.value[c] = v;
     }
@@ -195,7 +193,7 @@ class RunSource : public Source {
     info_.file = path_;
     info_.time_source = "column t_ns of the run";
     std::optional<int> run_bits;
-    Stmt m(db_, "SELECT key, value FROM meta ORDER BY rowid");
+    Stmt m(db_, "SELECT key, value FROM meta ORDER BY key");
     while (m.step()) {
       const std::string key = m.text(0), value = m.text(1);
       if (key == "profile") {
@@ -264,8 +262,8 @@ std::string check_samples(const Db& db, const Schema& schema, RunSummary& s) {
     const std::int64_t t = q.int64(0);
     if (prev && t <= *prev && problem.empty()) problem = "sample times not increasing at t_ns " + std::to_string(t);
     for (std::size_t c = 0; c < schema.layout.size() && problem.empty(); ++c) {
-      const int type = q.type(static_cast<int>(c) + 3);
-      if ((type != SQLITE_FLOAT && type != SQLITE_INTEGER) || !std::isfinite(q.real(static_cast<int>(c) + 3)))
+      double v = 0.0;
+      if (!runstore::column_value(q.get(), static_cast<int>(c) + 3, v) || !std::isfinite(v))
         problem = "sample at t_ns " + std::to_string(t) + ": " + schema.layout.channels[c].name + " is not a finite number";
     }
     if (!prev) s.first_t_ns = t;
@@ -325,7 +323,7 @@ RunSummary verify_run(const std::filesystem::path& path) {
     s.schema_version = schema.version;
     if (!s.problem.empty()) return s;
     {
-      Stmt m(db, "SELECT key, value FROM meta ORDER BY rowid");
+      Stmt m(db, "SELECT key, value FROM meta ORDER BY key");
       while (m.step()) s.meta.emplace_back(m.text(0), m.text(1));
       Stmt e(db, "SELECT count(*) FROM events");
       if (e.step()) s.events = static_cast<std::uint64_t>(e.int64(0));

@@ -28,11 +28,11 @@ using runstore::DbError;
 using runstore::Stmt;
 
 namespace {
-// An integer-valued double (counts) bound as an integer takes 1-3 bytes in a REAL column instead of 8;
-// SQLite hands it back as the same double. Beyond 2^47 (and for -0.0) the double is bound as is.
-bool bind_as_integer(double v) {
-  return v == std::floor(v) && std::fabs(v) < 140737488355328.0 && !(v == 0.0 && std::signbit(v));
-}
+// An integer-valued double (counts) takes 1-3 bytes in a REAL column instead of 8 (SQLite stores it as an
+// integer and hands it back as the same double); binding it as an integer says so directly. -0.0 would
+// come back as +0.0 that way, so it goes in as its 8 bytes (column_value in run_store_db.hpp).
+bool bind_as_integer(double v) { return v == std::floor(v) && std::fabs(v) < 140737488355328.0 && !std::signbit(v); }
+bool negative_zero(double v) { return v == 0.0 && std::signbit(v); }
 
 std::string hint(int code) {
   switch (code & 0xff) {
@@ -137,8 +137,10 @@ void RunStoreWriter::Impl::create(const Layout& layout, const RecordingInfo& inf
   db.emplace(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   // journal_mode cannot change inside a transaction: first WAL, then the whole schema in one commit
   // (a crash while creating leaves a file without tables, which verify_run reports as not a run).
-  Stmt wal(*db, "PRAGMA journal_mode=WAL");
-  if (!wal.step() || wal.text(0) != "wal") throw DbError(SQLITE_ERROR, "cannot switch the database to WAL mode");
+  {
+    Stmt wal(*db, "PRAGMA journal_mode=WAL");
+    if (!wal.step() || wal.text(0) != "wal") throw DbError(SQLITE_ERROR, "cannot switch the database to WAL mode");
+  }
   db->exec("PRAGMA synchronous=FULL");
   db->exec("BEGIN IMMEDIATE");
   db->exec("PRAGMA application_id=" + std::to_string(runstore::kApplicationId) +
@@ -279,6 +281,7 @@ void RunStoreWriter::write(const Frame& f) {
       const double v = f.value[c];
       const int i = static_cast<int>(c) + 4;
       if (bind_as_integer(v)) s.bind(i, static_cast<std::int64_t>(v));
+      else if (negative_zero(v)) s.bind_bytes(i, v);
       else s.bind(i, v);
     }
     s.step();

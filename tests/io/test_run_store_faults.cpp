@@ -1,0 +1,241 @@
+// The run store under faults: a full disk or a removed card (an SQLite VFS shim, made the default VFS
+// for the test, that fails every write after a byte budget), and kill -9 of a writing child process at
+// seeded random moments. In both cases every sample reported committed must be readable afterwards.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io_test_util.hpp"
+#include "memsnav/io/run_store.hpp"
+#include "memsnav/io/sources.hpp"
+
+namespace memsnav::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = test::io_tmp_dir() / "runstore-faults" / name;
+  fs::create_directories(p.parent_path());
+  for (const char* s : {"", "-wal", "-shm", "-journal"}) fs::remove(p.string() + s);
+  return p;
+}
+
+Layout six_counts() {
+  Layout l;
+  for (const char* n : {"acc_x_counts", "acc_y_counts", "acc_z_counts", "gyro_x_counts", "gyro_y_counts", "gyro_z_counts"})
+    l.channels.push_back({n, Unit::counts});
+  return l;
+}
+
+Frame frame(std::uint64_t i) {
+  Frame f;
+  f.t_ns = static_cast<std::int64_t>(i) * 100'000;  // 10 kHz
+  f.seq = i;
+  for (std::size_t c = 0; c < 6; ++c) f.value[c] = static_cast<double>((i * 13 + c * 97) % 1024);
+  return f;
+}
+
+RecordingInfo info() {
+  RecordingInfo r;
+  r.profile = "testbed-2007";
+  r.rate_hz = 10000.0;
+  r.device = "test";
+  return r;
+}
+
+// Every frame i < n reads back exactly as written.
+void expect_prefix_readable(const fs::path& p, std::uint64_t n) {
+  auto src = open_source("rundb:" + p.string());
+  Frame f;
+  std::uint64_t i = 0;
+  while (src->next(f)) {
+    const Frame want = frame(i);
+    ASSERT_EQ(f.t_ns, want.t_ns) << i;
+    for (std::size_t c = 0; c < 6; ++c) ASSERT_EQ(f.value[c], want.value[c]) << i;
+    ++i;
+  }
+  EXPECT_GE(i, n);
+}
+
+// --- the failing VFS ------------------------------------------------------------------------------------
+
+struct ShimFile {
+  sqlite3_file base;
+  sqlite3_file* real;  // the default VFS's file, allocated right after this struct
+};
+
+std::atomic<std::int64_t> g_budget{0};  // bytes that may still be written
+std::atomic<int> g_fail_code{SQLITE_FULL};
+sqlite3_vfs* g_real = nullptr;
+
+ShimFile* shim(sqlite3_file* f) { return reinterpret_cast<ShimFile*>(f); }
+sqlite3_file* real(sqlite3_file* f) { return shim(f)->real; }
+
+int x_close(sqlite3_file* f) { return real(f)->pMethods->xClose(real(f)); }
+int x_read(sqlite3_file* f, void* b, int n, sqlite3_int64 o) { return real(f)->pMethods->xRead(real(f), b, n, o); }
+int x_write(sqlite3_file* f, const void* b, int n, sqlite3_int64 o) {
+  if (g_budget.fetch_sub(n) < n) return g_fail_code.load();
+  return real(f)->pMethods->xWrite(real(f), b, n, o);
+}
+int x_truncate(sqlite3_file* f, sqlite3_int64 s) { return real(f)->pMethods->xTruncate(real(f), s); }
+int x_sync(sqlite3_file* f, int fl) { return real(f)->pMethods->xSync(real(f), fl); }
+int x_size(sqlite3_file* f, sqlite3_int64* s) { return real(f)->pMethods->xFileSize(real(f), s); }
+int x_lock(sqlite3_file* f, int l) { return real(f)->pMethods->xLock(real(f), l); }
+int x_unlock(sqlite3_file* f, int l) { return real(f)->pMethods->xUnlock(real(f), l); }
+int x_reserved(sqlite3_file* f, int* r) { return real(f)->pMethods->xCheckReservedLock(real(f), r); }
+int x_control(sqlite3_file* f, int op, void* a) { return real(f)->pMethods->xFileControl(real(f), op, a); }
+int x_sector(sqlite3_file* f) { return real(f)->pMethods->xSectorSize(real(f)); }
+int x_device(sqlite3_file* f) { return real(f)->pMethods->xDeviceCharacteristics(real(f)); }
+int x_shm_map(sqlite3_file* f, int p, int s, int e, void volatile** m) { return real(f)->pMethods->xShmMap(real(f), p, s, e, m); }
+int x_shm_lock(sqlite3_file* f, int o, int n, int fl) { return real(f)->pMethods->xShmLock(real(f), o, n, fl); }
+void x_shm_barrier(sqlite3_file* f) { real(f)->pMethods->xShmBarrier(real(f)); }
+int x_shm_unmap(sqlite3_file* f, int d) { return real(f)->pMethods->xShmUnmap(real(f), d); }
+
+const sqlite3_io_methods kShimMethods = {2,           x_close,    x_read,    x_write,      x_truncate,   x_sync,
+                                         x_size,      x_lock,     x_unlock,  x_reserved,   x_control,    x_sector,
+                                         x_device,    x_shm_map,  x_shm_lock, x_shm_barrier, x_shm_unmap, nullptr,
+                                         nullptr};
+
+int x_open(sqlite3_vfs*, sqlite3_filename name, sqlite3_file* f, int flags, int* out) {
+  auto* s = shim(f);
+  s->real = reinterpret_cast<sqlite3_file*>(s + 1);
+  const int rc = g_real->xOpen(g_real, name, s->real, flags, out);
+  f->pMethods = rc == SQLITE_OK && s->real->pMethods ? &kShimMethods : nullptr;
+  return rc;
+}
+
+sqlite3_vfs g_shim_vfs;
+
+// Installs the shim as the default VFS for the life of the object.
+struct FailingDisk {
+  FailingDisk(std::int64_t budget, int code) {
+    g_real = sqlite3_vfs_find(nullptr);
+    g_shim_vfs = *g_real;
+    g_shim_vfs.zName = "memsnav-failing-disk";
+    g_shim_vfs.szOsFile = static_cast<int>(sizeof(ShimFile)) + g_real->szOsFile;
+    g_shim_vfs.xOpen = x_open;
+    g_shim_vfs.pNext = nullptr;
+    g_budget = budget;
+    g_fail_code = code;
+    sqlite3_vfs_register(&g_shim_vfs, 1);
+  }
+  ~FailingDisk() {
+    sqlite3_vfs_unregister(&g_shim_vfs);
+    sqlite3_vfs_register(g_real, 1);
+  }
+  void heal() { g_budget = std::int64_t{1} << 60; }
+};
+
+void full_disk_case(int code, const std::string& hint) {
+  const auto p = fresh("full-" + std::to_string(code) + ".db");
+  std::uint64_t reported = 0;
+  std::string error;
+  std::uint64_t written = 0;
+  {
+    FailingDisk disk(600'000, code);
+    RunStoreOptions o;
+    o.on_commit = [&](std::uint64_t n) { reported = n; };
+    RunStoreWriter w(p, o);
+    w.open(six_counts(), info());
+    try {
+      for (std::uint64_t i = 0; i < 1'000'000; ++i, ++written) w.write(frame(i));
+    } catch (const std::runtime_error& e) {
+      error = e.what();
+    }
+    EXPECT_THROW(w.write(frame(written + 1)), std::runtime_error);  // the writer stays failed
+    disk.heal();
+  }
+  ASSERT_FALSE(error.empty()) << "no write failure";
+  EXPECT_NE(error.find(p.string()), std::string::npos) << error;
+  EXPECT_NE(error.find(hint), std::string::npos) << error;
+  EXPECT_GT(reported, 1000U);   // some transactions went through before the disk filled
+  EXPECT_LT(reported, written);  // and the one in flight was lost, not more
+  const auto s = verify_run(p);
+  ASSERT_TRUE(s.ok) << s.problem;
+  EXPECT_FALSE(s.complete);
+  EXPECT_EQ(s.samples, reported);
+  expect_prefix_readable(p, reported);
+}
+
+TEST(RunStoreFaults, FullDiskGivesClearErrorAndKeepsCommittedSamples) { full_disk_case(SQLITE_FULL, "disk is full"); }
+
+TEST(RunStoreFaults, RemovedCardGivesClearErrorAndKeepsCommittedSamples) {
+  full_disk_case(SQLITE_IOERR_WRITE, "card");
+}
+
+// --- kill -9 -------------------------------------------------------------------------------------------
+
+// Child: writes frames forever, printing "open" then each committed total to the pipe.
+[[noreturn]] void child_writer(const fs::path& p, int fd) {
+  auto say = [fd](const std::string& s) {
+    const std::string line = s + "\n";
+    if (::write(fd, line.data(), line.size()) < 0) _exit(3);
+  };
+  try {
+    RunStoreOptions o;
+    o.on_commit = [&](std::uint64_t n) { say(std::to_string(n)); };
+    RunStoreWriter w(p, o);
+    w.open(six_counts(), info());
+    say("open");
+    for (std::uint64_t i = 0;; ++i) w.write(frame(i));
+  } catch (...) {
+    _exit(4);
+  }
+}
+
+TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
+  std::mt19937_64 rng(20261218);
+  std::uniform_int_distribution<int> delay_ms(1, 250);
+  for (int trial = 0; trial < 6; ++trial) {
+    const auto p = fresh("kill-" + std::to_string(trial) + ".db");
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(fds[0]);
+      child_writer(p, fds[1]);
+    }
+    ::close(fds[1]);
+    std::string got;
+    char buf[4096];
+    while (got.find("open\n") == std::string::npos) {  // the run exists before the clock starts
+      const ssize_t n = ::read(fds[0], buf, sizeof buf);
+      ASSERT_GT(n, 0) << "child died before opening the run";
+      got.append(buf, static_cast<std::size_t>(n));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status)) << "child exited with " << WEXITSTATUS(status);
+    for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+    ::close(fds[0]);
+    std::uint64_t reported = 0;
+    std::size_t pos = got.find("open\n") + 5;
+    for (std::size_t nl; (nl = got.find('\n', pos)) != std::string::npos; pos = nl + 1)
+      reported = std::stoull(got.substr(pos, nl - pos));
+    const auto s = verify_run(p);
+    ASSERT_TRUE(s.ok) << "trial " << trial << ": " << s.problem;
+    EXPECT_FALSE(s.complete);
+    EXPECT_GE(s.samples, reported) << "trial " << trial;
+    expect_prefix_readable(p, reported);
+  }
+}
+
+}  // namespace
+}  // namespace memsnav::io
