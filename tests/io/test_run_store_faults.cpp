@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -200,6 +201,7 @@ TEST(RunStoreFaults, RemovedCardGivesClearErrorAndKeepsCommittedSamples) {
 TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
   std::mt19937_64 rng(20261218);
   std::uniform_int_distribution<int> delay_ms(1, 250);
+  std::uint64_t max_reported = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const auto p = fresh("kill-" + std::to_string(trial) + ".db");
     int fds[2];
@@ -233,8 +235,12 @@ TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
     ASSERT_TRUE(s.ok) << "trial " << trial << ": " << s.problem;
     EXPECT_FALSE(s.complete);
     EXPECT_GE(s.samples, reported) << "trial " << trial;
+    // At most the transaction committed just before the kill, not yet reported, is beyond it.
+    EXPECT_LE(s.samples - reported, 1001U) << "trial " << trial;
     expect_prefix_readable(p, reported);
+    max_reported = std::max(max_reported, reported);
   }
+  EXPECT_GT(max_reported, 0U);  // the kills fell while commits were going on
 }
 
 }  // namespace
