@@ -3,6 +3,7 @@
 // seeded random moments. In both cases every sample reported committed must be readable afterwards.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -176,6 +177,56 @@ TEST(RunStoreFaults, FullDiskGivesClearErrorAndKeepsCommittedSamples) { full_dis
 
 TEST(RunStoreFaults, RemovedCardGivesClearErrorAndKeepsCommittedSamples) {
   full_disk_case(SQLITE_IOERR_WRITE, "card");
+}
+
+// The real unix VFS against a real write error: a child whose file size limit (RLIMIT_FSIZE, SIGXFSZ
+// ignored) makes write(2) fail with EFBIG once the run reaches 400 kB, as a full card would.
+TEST(RunStoreFaults, FileSizeLimitInAChildGivesClearErrorAndKeepsCommittedSamples) {
+  const auto p = fresh("fsize.db");
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    ::signal(SIGXFSZ, SIG_IGN);
+    const rlimit lim{400'000, 400'000};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    std::uint64_t reported = 0;
+    std::string msg = "no error";
+    try {
+      RunStoreOptions o;
+      o.on_commit = [&](std::uint64_t n) { reported = n; };
+      RunStoreWriter w(p, o);
+      w.open(six_counts(), info());
+      for (std::uint64_t i = 0; i < 1'000'000; ++i) w.write(frame(i));
+    } catch (const std::runtime_error& e) {
+      msg = e.what();
+    }
+    const std::string out = std::to_string(reported) + "\n" + msg;
+    if (::write(fds[1], out.data(), out.size()) < 0) _exit(3);
+    _exit(0);
+  }
+  ::close(fds[1]);
+  std::string got;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const auto nl = got.find('\n');
+  ASSERT_NE(nl, std::string::npos) << got;
+  const std::uint64_t reported = std::stoull(got.substr(0, nl));
+  const std::string msg = got.substr(nl + 1);
+  EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("SQLite"), std::string::npos) << msg;
+  EXPECT_GT(reported, 1000U) << msg;
+  const auto s = verify_run(p);
+  ASSERT_TRUE(s.ok) << s.problem;
+  EXPECT_FALSE(s.complete);
+  EXPECT_EQ(s.samples, reported);
+  expect_prefix_readable(p, reported);
 }
 
 // --- kill -9 -------------------------------------------------------------------------------------------
