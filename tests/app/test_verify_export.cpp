@@ -95,7 +95,7 @@ TEST(VerifyCli, DamagedOrForeignFilesExitTwo) {
   EXPECT_NE(r.out.find("no such run file"), std::string::npos) << r.out;
 }
 
-TEST(ExportCli, CsvRoundTripsAndLegacyMatchesTheCsvPipeline) {
+TEST(ExportCli, CsvRoundTripsExactlyAndLegacyHoldsTheSameCounts) {
   const auto run = sample_run("a.db");
   const fs::path csv = tmp() / "exported.csv";
   fs::remove(csv);
@@ -111,7 +111,12 @@ TEST(ExportCli, CsvRoundTripsAndLegacyMatchesTheCsvPipeline) {
   fs::remove_all(legacy);
   r = run_memsnav("export " + run.string() + " --format legacy --out " + legacy.string(), {});
   ASSERT_EQ(r.rc, 0) << r.out;
-  for (const char* f : {"timing.txt", "accelx.txt", "accely.txt", "gyro.txt"}) EXPECT_TRUE(fs::exists(legacy / f)) << f;
+  const auto l = frames_of("legacy:" + legacy.string());
+  ASSERT_EQ(l.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_NEAR(static_cast<double>(l[i].t_ns), static_cast<double>(a[i].t_ns), 1e6) << i;  // timing.txt's digits
+    for (std::size_t c = 0; c < 3; ++c) ASSERT_EQ(l[i].value[c], a[i].value[c]) << i;
+  }
 }
 
 TEST(ExportCli, LegacyNeedsTheCountsChannelsAndBadRequestsNameOptions) {
@@ -149,10 +154,6 @@ TEST(ExportCli, LegacyNeedsTheCountsChannelsAndBadRequestsNameOptions) {
 
 TEST(RunDbEverywhere, ProcessAndAllanGiveTheSameAnswersAsTheRecording) {
   const auto run = sample_run("a.db");
-  auto strip = [](std::string s) {
-    const auto p = s.find("\"file\"");  // allan names its input; everything else must agree
-    return p == std::string::npos ? s : s.substr(0, p);
-  };
   const auto p1 = run_memsnav("process " + kSample.string() + " --out " + (tmp() / "p1").string() + " --json",
                               {test::Streams::stdout_only});
   const auto p2 = run_memsnav("process " + run.string() + " --out " + (tmp() / "p2").string() + " --json",
@@ -167,10 +168,11 @@ TEST(RunDbEverywhere, ProcessAndAllanGiveTheSameAnswersAsTheRecording) {
   const auto a2 = run_memsnav("allan " + run.string() + " --channel gyro_z_counts --json", {test::Streams::stdout_only});
   ASSERT_EQ(a1.rc, 0) << a1.out;
   ASSERT_EQ(a2.rc, 0) << a2.out;
-  const auto j1 = nlohmann::json::parse(a1.out), j2 = nlohmann::json::parse(a2.out);
-  EXPECT_EQ(j1["taus_s"].dump(), j2["taus_s"].dump());
-  EXPECT_EQ(j1.dump().size() > 0, true);
-  EXPECT_EQ(strip(j1.dump()), strip(j2.dump()));
+  auto j1 = nlohmann::json::parse(a1.out), j2 = nlohmann::json::parse(a2.out);
+  ASSERT_TRUE(j1.contains("adev"));
+  j1.erase("file");  // allan names its input; everything else must agree
+  j2.erase("file");
+  EXPECT_EQ(j1, j2);
 }
 
 }  // namespace
