@@ -38,6 +38,9 @@ class Db {
       throw DbError(rc, msg);
     }
     sqlite3_extended_result_codes(db_, 1);
+    // A reader (verify during a recording) may meet the writer's checkpoint or a WAL recovery: wait for
+    // it rather than fail at once.
+    sqlite3_busy_timeout(db_, 5000);
   }
   ~Db() { sqlite3_close_v2(db_); }
   Db(Db&& o) noexcept : db_(o.db_) { o.db_ = nullptr; }
