@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -253,7 +254,10 @@ TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
   std::mt19937_64 rng(20261218);
   std::uniform_int_distribution<int> delay_ms(1, 250);
   std::uint64_t max_reported = 0;
-  for (int trial = 0; trial < 6; ++trial) {
+  // Six trials here (< 3 s); MEMSNAV_RUN_STORE_KILL_TRIALS=N runs more (a longer local soak).
+  const char* env = std::getenv("MEMSNAV_RUN_STORE_KILL_TRIALS");
+  const int trials = env ? std::max(1, std::atoi(env)) : 6;
+  for (int trial = 0; trial < trials; ++trial) {
     const auto p = fresh("kill-" + std::to_string(trial) + ".db");
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
