@@ -226,6 +226,7 @@ RunStoreWriter::~RunStoreWriter() {
 void RunStoreWriter::open(const Layout& layout, const RecordingInfo& info) {
   auto& m = *impl_;
   if (m.state != Impl::State::created) throw std::logic_error("RunStoreWriter: open twice");
+  if (m.path.empty()) throw InputError("<run>", 0, "", "empty run file name");
   if (layout.channels.empty()) throw std::invalid_argument("RunStoreWriter: no channels");
   if (layout.channels.size() > kMaxChannels) throw std::invalid_argument("RunStoreWriter: too many channels");
   for (std::size_t c = 0; c < layout.channels.size(); ++c) {

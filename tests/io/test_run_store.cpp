@@ -226,6 +226,8 @@ TEST(RunStore, RefusesExistingFileAndBadFrames) {
   EXPECT_THROW(v.write(f), std::invalid_argument);
   v.close();
   EXPECT_EQ(verify_run(q).samples, 1U);
+  auto nameless = make_sink("rundb:");
+  expect_input_error([&] { nameless->open(six_counts(), info()); }, "empty run file name");
 }
 
 TEST(RunStore, MakeSinkWritesRuns) {
