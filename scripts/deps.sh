@@ -12,6 +12,7 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libiio-dev    # iio:DEVICE sources through libiio 0.24 (src/io/devices/iio_libiio.cpp)
       libgpiod-dev  # gpio:CHIP:... buttons and LEDs through libgpiod v1.6 (src/io/devices/gpiod_chip.cpp)
       libserialport-dev socat  # serial:PORT source (libserialport) and its pty-pair tests (socat)
+      libsqlite3-dev  # the run store: one run = one SQLite database (src/io/run_store*.cpp)
       )
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

@@ -29,7 +29,7 @@ target_link_libraries(memsnav_io PRIVATE PkgConfig::SERIALPORT ${CMAKE_DL_LIBS})
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO PkgConfig::LIBIIO PkgConfig::LIBGPIOD
-  Threads::Threads memsnav::warnings)
+  SQLite::SQLite3 Threads::Threads memsnav::warnings)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.

@@ -12,8 +12,10 @@
 //   "iio:DEVICE[,k=v]"   a Linux IIO device through libiio, or a sysfs-laid-out tree (iio_source.hpp)
 //   "i2c:BUS:ADDR[,k=v]" an ADS1115/ADS1015 on /dev/i2c-BUS (ads1x15.hpp)
 //   "serial:PORT[,k=v]"  a microcontroller streaming the serial line protocol (formats/serial.hpp)
+//   "rundb:FILE.db"      a run of the run store (SQLite; io/run_store.hpp, docs/run-store.md)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
-//                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv
+//                        the SQLite header -> rundb; a file with the MPU6050 header -> mpu6050, the
+//                        NGIMU header -> xio; any other file -> csv
 //   "SCHEME:REST"        any scheme added with register_source_scheme()
 // The built-in schemes are registered by register_builtin_sources() (called by open_source and
 // source_schemes on first use), so library users and unit tests need no static registrars.
