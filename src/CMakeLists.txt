@@ -23,6 +23,12 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO Threads::Threads memsnav::warnings)
+# Incident telemetry (src/io/mqtt.cpp, incident_store.cpp, users.cpp): Debian's libmosquitto-dev,
+# libsqlite3-dev and libssl-dev (PBKDF2 password hashes, TLS).
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(memsnav_io PRIVATE PkgConfig::MOSQUITTO SQLite::SQLite3 OpenSSL::Crypto)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.
