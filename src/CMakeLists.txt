@@ -42,3 +42,17 @@ add_library(memsnav_app STATIC ${MEMSNAV_APP_SOURCES})
 add_library(memsnav::app ALIAS memsnav_app)
 target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE fmt::fmt memsnav::warnings)
 target_compile_definitions(memsnav_app PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
+
+# `memsnav serve` (src/app/serve*.cpp): Debian's cpp-httplib (built as libcpp-httplib.so with OpenSSL,
+# zlib and brotli; pkg-config sets the matching CPPHTTPLIB_* defines), and the web page (web/) embedded
+# as a generated source.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(MEMSNAV_WEB_FILES ${PROJECT_SOURCE_DIR}/web/index.html ${PROJECT_SOURCE_DIR}/web/app.js ${PROJECT_SOURCE_DIR}/web/style.css)
+set(MEMSNAV_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
+add_custom_command(OUTPUT ${MEMSNAV_WEB_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${MEMSNAV_WEB_CPP} -DWEB_DIR=${PROJECT_SOURCE_DIR}/web
+          -DHEADER=${CMAKE_CURRENT_SOURCE_DIR}/app/web_assets.hpp -P ${PROJECT_SOURCE_DIR}/cmake/embed_web.cmake
+  DEPENDS ${MEMSNAV_WEB_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_web.cmake
+  COMMENT "Embedding web/ into the binary")
+target_sources(memsnav_app PRIVATE ${MEMSNAV_WEB_CPP})
+target_link_libraries(memsnav_app PRIVATE PkgConfig::HTTPLIB Threads::Threads)

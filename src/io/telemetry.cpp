@@ -310,6 +310,16 @@ Decoded<StatusMessage> decode_status(std::string_view payload, std::string_view 
   });
 }
 
+std::optional<UnitAlarm> unit_alarm(const EventMessage& m) {
+  if (m.kind != "alarm" || !m.detail.is_object()) return std::nullopt;
+  const auto name = m.detail.find("alarm");
+  if (name == m.detail.end() || !name->is_string() || !valid_name(name->get<std::string>())) return std::nullopt;
+  UnitAlarm a{name->get<std::string>(), true};
+  const auto act = m.detail.find("active");
+  if (act != m.detail.end() && act->is_boolean()) a.active = act->get<bool>();
+  return a;
+}
+
 Incoming decode(std::string_view topic_text, std::string_view payload, std::string_view incident) {
   Incoming in;
   const auto t = parse_topic(topic_text);

@@ -138,6 +138,14 @@ struct Incoming {
 /// Topic check (layout and incident) then the channel's decoder.
 Incoming decode(std::string_view topic, std::string_view payload, std::string_view incident);
 
+/// An "alarm" event's alarm name and whether it is raised (detail "active", default true); nullopt for
+/// other kinds or an alarm event without a valid "alarm" name.
+struct UnitAlarm {
+  std::string name;
+  bool active = true;
+};
+std::optional<UnitAlarm> unit_alarm(const EventMessage& m);
+
 /// The known event kinds (encode refuses others; decode accepts any valid name for forward
 /// compatibility and the server shows it as is).
 bool known_event_kind(std::string_view kind);

@@ -1,0 +1,61 @@
+#pragma once
+// `memsnav serve`: the incident-command server. Subscribes to one incident's telemetry on an MQTT broker
+// (docs/telemetry.md), stores every accepted message in the incident store (io/incident_store.hpp),
+// raises alarms (app/incident_alarms.hpp) and serves the web page and a JSON API over HTTP(S):
+//   GET  /                      the page (embedded at build time from web/; no login needed, no data in it)
+//   POST /login                 {"user","password"} (JSON or form) -> session cookie; 401 otherwise
+//   POST /logout
+//   GET  /api/units             every unit: status, last contact, latest state, active alarms   (login)
+//   GET  /api/units/NAME/track  the unit's states in seq order (?after=SEQ&limit=N)              (login)
+//   GET  /api/alarms            every alarm raised and cleared                                   (login)
+//   GET  /api/stats             accepted / duplicate / refused messages by reason                (login)
+//   GET  /api/events            server-sent events: state, event, status, alarm                  (login)
+// Every /api request without a valid session gets 401 and no data.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "memsnav/app/incident_alarms.hpp"
+
+namespace memsnav::app {
+
+struct ServeRequest {
+  std::string broker;                       ///< "mqtt://HOST:PORT" or "mqtts://HOST:PORT"
+  std::string incident;                     ///< incident name (telemetry::valid_name)
+  std::filesystem::path db;                 ///< incident store (created when absent)
+  std::string http_host = "127.0.0.1";      ///< address to listen on
+  int http_port = 8080;                     ///< port (0 = any free port, reported through on_ready)
+  std::filesystem::path users;              ///< users file (io/users.hpp); required
+  std::string mqtt_username = "command-post";
+  std::string mqtt_password;
+  std::optional<std::filesystem::path> mqtt_ca_file;  ///< CA of an mqtts:// broker
+  std::optional<std::filesystem::path> tls_cert, tls_key;  ///< HTTPS (both or neither)
+  AlarmLimits limits;
+  double commit_interval_s = 0.1;           ///< store transaction length, s
+  double session_hours = 12.0;              ///< login lifetime, h
+  /// Polled a few times per second; serve returns when it yields true (SIGINT/SIGTERM in the CLI).
+  std::function<bool()> should_stop;
+  /// Server wall clock, ns since 1970 UTC (empty: the system clock; tests inject one).
+  std::function<std::int64_t()> wall_clock_ns;
+  /// Called once the HTTP port is bound and the broker client started (port: the actual port).
+  std::function<void(int http_port)> on_ready;
+};
+
+struct ServeResult {
+  std::uint64_t accepted = 0;     ///< messages stored
+  std::uint64_t duplicates = 0;   ///< (unit, seq) already stored
+  std::uint64_t rejected = 0;     ///< refused, by reason in `reasons`
+  std::map<std::string, std::uint64_t> reasons;
+  std::uint64_t alarms_raised = 0;
+};
+
+/// Runs the server until should_stop(). RequestError for a bad request field (broker URL, incident name,
+/// TLS pair, missing users file), InputError for a bad users file or store; std::runtime_error when the
+/// HTTP port cannot be bound.
+ServeResult serve(const ServeRequest& request);
+
+}  // namespace memsnav::app

@@ -1,0 +1,276 @@
+// `memsnav serve`: ingest loop (include/memsnav/app/serve.hpp). MQTT messages are queued by the client's
+// network thread and handled here in batches of commit_interval_s: decode, store (one transaction per
+// batch), alarms, live frames for the page.
+#include "memsnav/app/serve.hpp"
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "memsnav/app/request.hpp"
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/mqtt.hpp"
+#include "serve_core.hpp"
+
+namespace memsnav::app {
+namespace tel = io::telemetry;
+using detail::ServeCore;
+
+namespace detail {
+
+void EventHub::push(const std::string& event, const std::string& data_json) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::uint64_t id = next_++;
+    ring_.emplace_back(id, "id: " + std::to_string(id) + "\nevent: " + event + "\ndata: " + data_json + "\n\n");
+    while (ring_.size() > 4096) ring_.pop_front();
+  }
+  cv_.notify_all();
+}
+
+std::vector<std::string> EventHub::wait(std::uint64_t& after, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_for(lock, timeout, [&] { return closed_ || next_ - 1 > after; });
+  std::vector<std::string> out;
+  for (const auto& [id, frame] : ring_) {
+    if (id > after) {
+      out.push_back(frame);
+      after = id;
+    }
+  }
+  if (after < next_ - 1) after = next_ - 1;
+  return out;
+}
+
+std::uint64_t EventHub::newest() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return next_ - 1;
+}
+
+void EventHub::close() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    closed_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool EventHub::closed() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return closed_;
+}
+
+std::string Sessions::create(const std::string& user) {
+  std::string token = io::random_hex(32);
+  std::lock_guard<std::mutex> lock(mu_);
+  tokens_[token] = {user, std::chrono::steady_clock::now() + lifetime_};
+  return token;
+}
+
+bool Sessions::valid(const std::string& token) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = tokens_.find(token);
+  if (it == tokens_.end()) return false;
+  if (std::chrono::steady_clock::now() > it->second.second) {
+    tokens_.erase(it);
+    return false;
+  }
+  return true;
+}
+
+void Sessions::remove(const std::string& token) {
+  std::lock_guard<std::mutex> lock(mu_);
+  tokens_.erase(token);
+}
+
+}  // namespace detail
+
+namespace {
+
+struct RawMessage {
+  std::string topic, payload;
+  std::int64_t recv_ns = 0;
+};
+
+class Ingest {
+ public:
+  Ingest(ServeCore& core, std::function<std::int64_t()> clock) : core_(core), clock_(std::move(clock)), monitor_(core.request.limits) {
+    for (const auto& a : core_.store.alarms(true)) alarm_ids_[{a.unit, a.kind}] = a.id;
+    for (const auto& u : core_.store.units()) {
+      std::set<std::string> active;
+      for (const auto& [key, id] : alarm_ids_)
+        if (key.first == u.name) active.insert(key.second);
+      monitor_.seed(u.name, u.last_recv_ns, u.online, active);
+    }
+  }
+
+  void enqueue(const std::string& topic, const std::string& payload) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (queue_.size() >= kMaxQueued) {
+      ++core_.overflow;
+      return;
+    }
+    queue_.push_back({topic, payload, clock_()});
+  }
+
+  // One batch: everything queued, in one transaction, then the silence check.
+  void run_batch() {
+    std::vector<RawMessage> batch;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      batch.swap(queue_);
+    }
+    core_.store.begin();
+    for (const auto& m : batch) handle(m);
+    apply(monitor_.tick(clock_()));
+    core_.store.commit();
+  }
+
+ private:
+  static constexpr std::size_t kMaxQueued = 200'000;
+
+  void refuse(tel::Reject reason, const std::string& unit) {
+    core_.store.count_rejection(reason, unit);
+    std::lock_guard<std::mutex> lock(core_.counters_mu);
+    auto& c = core_.counters;
+    if (reason == tel::Reject::duplicate) ++c.duplicates;
+    else ++c.rejected;
+    ++c.reasons[std::string(tel::reject_name(reason))];
+  }
+
+  void accepted() {
+    std::lock_guard<std::mutex> lock(core_.counters_mu);
+    ++core_.counters.accepted;
+  }
+
+  void handle(const RawMessage& raw) {
+    const auto in = tel::decode(raw.topic, raw.payload, core_.request.incident);
+    if (in.reason != tel::Reject::none) {
+      refuse(in.reason, in.unit_hint);
+      return;
+    }
+    if (in.state) {
+      const bool backfilled = raw.recv_ns - in.state->wall_ns > 2'000'000'000;
+      if (core_.store.add_state(*in.state, raw.recv_ns, backfilled)) {
+        accepted();
+        core_.hub.push("state", detail::state_json({*in.state, raw.recv_ns, backfilled}));
+      } else {
+        refuse(tel::Reject::duplicate, in.unit_hint);
+      }
+      apply(monitor_.on_state(*in.state, raw.recv_ns));
+    } else if (in.event) {
+      if (core_.store.add_event(*in.event, raw.recv_ns)) {
+        accepted();
+        nlohmann::json j = {{"unit", in.event->unit}, {"seq", in.event->seq}, {"t_ns", in.event->t_ns},
+                            {"recv_ns", raw.recv_ns}, {"kind", in.event->kind}, {"detail", in.event->detail}};
+        core_.hub.push("event", j.dump());
+      } else {
+        refuse(tel::Reject::duplicate, in.unit_hint);
+      }
+      apply(monitor_.on_event(*in.event, raw.recv_ns));
+    } else if (in.status) {
+      core_.store.set_status(*in.status, raw.recv_ns);
+      accepted();
+      nlohmann::json j = {{"unit", in.status->unit}, {"online", in.status->online}, {"reason", in.status->reason},
+                          {"recv_ns", raw.recv_ns}};
+      core_.hub.push("status", j.dump());
+      apply(monitor_.on_status(*in.status, raw.recv_ns));
+    }
+  }
+
+  void apply(const std::vector<AlarmChange>& changes) {
+    const std::int64_t now = clock_();
+    for (const auto& c : changes) {
+      const std::pair<std::string, std::string> key{c.unit, c.kind};
+      if (c.active) {
+        alarm_ids_[key] = core_.store.raise_alarm(c.unit, c.kind, now, c.detail);
+        std::lock_guard<std::mutex> lock(core_.counters_mu);
+        ++core_.counters.alarms_raised;
+      } else if (const auto it = alarm_ids_.find(key); it != alarm_ids_.end()) {
+        core_.store.clear_alarm(it->second, now);
+        alarm_ids_.erase(it);
+      }
+      nlohmann::json j = {{"unit", c.unit}, {"kind", c.kind}, {"active", c.active}, {"detail", c.detail},
+                          {"at_ns", now}};
+      core_.hub.push("alarm", j.dump());
+    }
+  }
+
+  ServeCore& core_;
+  std::function<std::int64_t()> clock_;
+  AlarmMonitor monitor_;
+  std::map<std::pair<std::string, std::string>, std::int64_t> alarm_ids_;
+  std::mutex mu_;
+  std::vector<RawMessage> queue_;
+};
+
+void check_request(const ServeRequest& r) {
+  if (!tel::valid_name(r.incident)) throw RequestError("incident", "'" + r.incident + "' is not a valid incident name");
+  if (r.db.empty()) throw RequestError("db", "no incident store given");
+  if (r.http_port < 0 || r.http_port > 65535) throw RequestError("http_port", "not 0..65535");
+  if (r.tls_cert.has_value() != r.tls_key.has_value())
+    throw RequestError(r.tls_cert ? "tls_key" : "tls_cert", "give both the TLS certificate and its key");
+  if (r.users.empty()) throw RequestError("users", "a users file is required (no positions without a login)");
+  if (!(r.commit_interval_s > 0 && r.commit_interval_s <= 5)) throw RequestError("commit_interval_s", "not in (0, 5] s");
+  if (!(r.limits.motionless_s > 0) || !(r.limits.silence_s > 0) || !(r.limits.sigma_limit_m > 0))
+    throw RequestError("limits", "alarm limits must be positive");
+}
+
+std::int64_t system_wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+ServeResult serve(const ServeRequest& request) {
+  check_request(request);
+  io::BrokerUrl url;
+  try {
+    url = io::parse_broker_url(request.broker);
+  } catch (const InputError& e) {
+    throw RequestError("broker", e.message());
+  }
+  ServeCore core(request, io::UsersFile::load(request.users));
+  auto clock = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
+  Ingest ingest(core, clock);
+
+  io::MqttOptions mqtt;
+  mqtt.client_id = "memsnav-serve-" + request.incident;
+  mqtt.clean_session = false;  // the broker queues for the server while it is away
+  mqtt.username = request.mqtt_username;
+  mqtt.password = request.mqtt_password;
+  mqtt.ca_file = request.mqtt_ca_file;
+  io::MqttClient* client_ptr = nullptr;
+  io::MqttClient::Callbacks cb;
+  const std::string filter = tel::incident_filter(request.incident);
+  cb.on_connect = [&] {
+    core.broker_connected = true;
+    client_ptr->subscribe(filter, 1);
+  };
+  cb.on_disconnect = [&](int) { core.broker_connected = false; };
+  cb.on_connect_refused = [&](int rc) { core.broker_refused = rc; };
+  cb.on_message = [&](const std::string& t, const std::string& p) { ingest.enqueue(t, p); };
+  io::MqttClient client(url, mqtt, cb);
+  client_ptr = &client;
+
+  detail::HttpFrontEnd http(core);
+  const int port = http.start();
+  client.start();
+  if (request.on_ready) request.on_ready(port);
+
+  const auto period = std::chrono::duration<double>(request.commit_interval_s);
+  while (!(request.should_stop && request.should_stop())) {
+    std::this_thread::sleep_for(period);
+    ingest.run_batch();
+  }
+  client.stop();
+  ingest.run_batch();  // what arrived before the disconnect
+  core.hub.close();
+  http.stop();
+  std::lock_guard<std::mutex> lock(core.counters_mu);
+  return core.counters;
+}
+
+}  // namespace memsnav::app
