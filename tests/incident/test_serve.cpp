@@ -1,0 +1,311 @@
+// `memsnav serve` end to end: a real mosquitto (passwords + ACL), simulated units through UnitPublisher,
+// app::serve in-process on a free port, the HTTP API read over loopback; hostile input counted.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include "cli_run.hpp"
+#include "http_client.hpp"
+#include "memsnav/app/serve.hpp"
+#include "memsnav/io/incident_store.hpp"
+#include "memsnav/io/mqtt.hpp"
+#include "memsnav/io/users.hpp"
+#include "mosquitto_broker.hpp"
+#include "scratch.hpp"
+
+namespace io = memsnav::io;
+namespace tel = memsnav::io::telemetry;
+namespace app = memsnav::app;
+using memsnav::test::http_request;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::map<std::string, std::string> kUsers = {
+    {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
+
+template <class Pred>
+bool wait_for(Pred p, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!p()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
+}
+
+// app::serve on its own thread until destruction.
+class ServeRunner {
+ public:
+  ServeRunner(const std::string& broker, const std::filesystem::path& db, const std::filesystem::path& users,
+              app::AlarmLimits limits = {}) {
+    request_.broker = broker;
+    request_.incident = "fire7";
+    request_.db = db;
+    request_.users = users;
+    request_.http_port = 0;
+    request_.mqtt_password = "cp-secret";
+    request_.limits = limits;
+    request_.should_stop = [this] { return stop_.load(); };
+    std::promise<int> ready;
+    auto fut = ready.get_future();
+    request_.on_ready = [&ready](int port) { ready.set_value(port); };
+    thread_ = std::thread([this] { result_ = app::serve(request_); });
+    if (fut.wait_for(10s) != std::future_status::ready) throw std::runtime_error("serve did not start");
+    port_ = fut.get();
+  }
+  ~ServeRunner() { stop(); }
+  app::ServeResult stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    return result_;
+  }
+  int port() const { return port_; }
+
+ private:
+  app::ServeRequest request_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  app::ServeResult result_;
+  int port_ = 0;
+};
+
+std::string login_cookie(int port) {
+  const auto r = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
+  const std::string c = r.header("Set-Cookie");
+  return c.substr(0, c.find(';'));
+}
+
+json get_json(int port, const std::string& path, const std::string& cookie) {
+  const auto r = http_request(port, "GET", path, cookie);
+  if (r.status != 200) return json();
+  return json::parse(r.body, nullptr, false);
+}
+
+io::UnitPublisher make_unit(const std::string& url, const std::string& name) {
+  io::MqttOptions o;
+  o.password = kUsers.at(name);
+  io::UnitPublisher::Options opt;
+  opt.incident = "fire7";
+  opt.unit = name;
+  opt.navigator = "planar";
+  opt.rate_hz = 0.0;
+  return io::UnitPublisher(io::parse_broker_url(url), o, opt);
+}
+
+struct Incident {
+  memsnav::test::ScratchDir dir{"serve"};
+  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  std::filesystem::path users = dir / "users";
+  std::filesystem::path db = dir / "incident.db";
+  Incident() { std::ofstream(users) << "# test users\n" << io::password_line("chief", "hose-42", 1000) << "\n"; }
+};
+
+// A unit walking east then standing still for `still_s` of data time (published faster than real time).
+void walk_and_stand(io::UnitPublisher& p, double walk_s, double still_s, double dt = 0.1) {
+  const int walk = static_cast<int>(std::lround(walk_s / dt)), still = static_cast<int>(std::lround(still_s / dt));
+  for (int i = 0; i < walk + still; ++i) {
+    const double t = i * dt, t_walk = std::min(i, walk - 1) * dt;
+    io::UnitTelemetryState s;
+    s.t_ns = static_cast<std::int64_t>(std::lround(t * 1e9));
+    s.p_nb_n[1] = 1.2 * t_walk;  // n's y: the initial right
+    s.heading_deg = 90;
+    s.cov_xy_m2[0] = s.cov_xy_m2[2] = 0.01 + 0.002 * t_walk;
+    s.still = i >= walk;
+    p.on_state(s);
+  }
+}
+
+bool has_alarm(const json& units, const std::string& unit, const std::string& kind) {
+  for (const auto& u : units["units"])
+    if (u["name"] == unit)
+      for (const auto& a : u["alarms"])
+        if (a == kind) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(Serve, UnitsTracksAlarmsBehindLogin) {
+  Incident inc;
+  ServeRunner srv(inc.broker.url(), inc.db, inc.users);
+  const int port = srv.port();
+  // Anonymous requests get 401 and no data; the page itself (no data) is public.
+  const auto anon = http_request(port, "GET", "/api/units");
+  EXPECT_EQ(anon.status, 401);
+  EXPECT_EQ(anon.body.find("p_nb_n"), std::string::npos);
+  EXPECT_EQ(http_request(port, "GET", "/api/units/E1/track").status, 401);
+  EXPECT_EQ(http_request(port, "GET", "/api/events", "memsnav_session=forged").status, 401);
+  EXPECT_EQ(http_request(port, "POST", "/login", "", R"({"user":"chief","password":"wrong"})").status, 401);
+  const auto page = http_request(port, "GET", "/");
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("<svg id=\"plan\""), std::string::npos);
+  EXPECT_EQ(http_request(port, "GET", "/app.js").status, 200);
+  const std::string cookie = login_cookie(port);
+  ASSERT_FALSE(cookie.empty());
+
+  auto e1 = make_unit(inc.broker.url(), "E1");
+  auto e2 = make_unit(inc.broker.url(), "E2");
+  auto e3 = make_unit(inc.broker.url(), "E3");
+  ASSERT_TRUE(wait_for([&] { return e1.connected() && e2.connected() && e3.connected(); }, 5s));
+  e1.on_event(0, "start");
+  walk_and_stand(e1, 10.0, 0.0);               // walking: no alarm
+  walk_and_stand(e2, 3.0, 31.0);               // still 31 s of data time: motionless (NFPA 1982 PASS)
+  e3.on_event(0, "alarm", {{"alarm", "man_down"}, {"active", true}});
+  ASSERT_TRUE(e1.flush(5s) && e2.flush(5s) && e3.flush(5s));
+  const auto produced = e1.counters().produced;
+
+  json units;
+  ASSERT_TRUE(wait_for([&] {
+    units = get_json(port, "/api/units", cookie);
+    return units.is_object() && units["units"].size() == 3 && has_alarm(units, "E2", "motionless") &&
+           has_alarm(units, "E3", "man_down");
+  }, 8s)) << units.dump();
+  EXPECT_FALSE(has_alarm(units, "E1", "motionless"));
+  for (const auto& u : units["units"]) EXPECT_TRUE(u["online"].get<bool>()) << u["name"];
+  json track;
+  ASSERT_TRUE(wait_for([&] {
+    track = get_json(port, "/api/units/E1/track", cookie);
+    return track.is_object() && track["rows"].size() == produced - 1;  // every state (the start event is not one)
+  }, 5s)) << track.dump().substr(0, 300);
+  const auto& last = track["rows"].back();
+  EXPECT_NEAR(last[4].get<double>(), 1.2 * 9.9, 1e-9);  // y_m of the last state
+  EXPECT_EQ(http_request(port, "GET", "/api/units/E9/track", cookie).status, 404);
+
+  // A clean stop is "offline (stop)", not lost contact.
+  e1.stop();
+  ASSERT_TRUE(wait_for([&] {
+    units = get_json(port, "/api/units", cookie);
+    for (const auto& u : units["units"])
+      if (u["name"] == "E1") return !u["online"].get<bool>() && u["status_reason"] == "stop";
+    return false;
+  }, 5s));
+  EXPECT_FALSE(has_alarm(units, "E1", "lost_contact"));
+}
+
+TEST(Serve, HostileInputIsCountedAndHarmless) {
+  Incident inc;
+  ServeRunner srv(inc.broker.url(), inc.db, inc.users);
+  const int port = srv.port();
+  const std::string cookie = login_cookie(port);
+  auto e1 = make_unit(inc.broker.url(), "E1");
+  ASSERT_TRUE(wait_for([&] { return e1.connected(); }, 5s));
+  walk_and_stand(e1, 2.0, 0.0);
+  ASSERT_TRUE(e1.flush(5s));
+  const auto good = e1.counters().produced;
+
+  // E1's own login sending garbage on its own topics, and E2 writing under E1's name.
+  io::MqttOptions o1;
+  o1.username = "E1";
+  o1.password = kUsers.at("E1");
+  io::MqttClient raw(io::parse_broker_url(inc.broker.url()), o1, {});
+  io::MqttOptions o2 = o1;
+  o2.username = "E2";
+  o2.password = kUsers.at("E2");
+  io::MqttClient rogue(io::parse_broker_url(inc.broker.url()), o2, {});
+  raw.start();
+  rogue.start();
+  ASSERT_TRUE(wait_for([&] { return raw.connected() && rogue.connected(); }, 5s));
+  const std::string t = tel::topic("fire7", "E1", tel::Channel::state);
+  tel::StateMessage m;
+  m.unit = "E1";
+  m.seq = 1;  // already stored: a duplicate
+  const json valid = json::parse(tel::encode(m));
+  auto with = [&](const char* key, const json& v) {
+    json j = valid;
+    j[key] = v;
+    return j.dump();
+  };
+  raw.publish(t, "{this is not json", 1, false);
+  raw.publish(t, with("schema", 99), 1, false);
+  raw.publish(t, with("p_nb_n", json::array({1.0, nullptr, 0.0})), 1, false);
+  raw.publish(t, with("pad", std::string(10000, 'x')), 1, false);  // oversize
+  raw.publish(t, with("unit", "E2"), 1, false);                   // payload unit != topic unit
+  raw.publish(t, valid.dump(), 1, false);                           // duplicate seq 1
+  raw.publish("memsnav/v1/fire7/E1/gps", valid.dump(), 1, false);  // not a channel
+  m.seq = 500;
+  m.p_nb_n[0] = 1000;
+  rogue.publish(t, tel::encode(m), 1, false);                       // ACL: E2 may not write as E1
+
+  json stats;
+  ASSERT_TRUE(wait_for([&] {
+    stats = get_json(port, "/api/stats", cookie);
+    return stats.is_object() && stats["rejected"].get<int>() + stats["duplicates"].get<int>() >= 7;
+  }, 5s)) << stats.dump();
+  const auto& r = stats["rejections_total"];
+  EXPECT_EQ(r["malformed"], 1);
+  EXPECT_EQ(r["wrong_schema"], 1);
+  EXPECT_EQ(r["not_finite"], 1);
+  EXPECT_EQ(r["oversize"], 1);
+  EXPECT_EQ(r["unit_mismatch"], 1);
+  EXPECT_EQ(r["duplicate"], 1);
+  EXPECT_EQ(r["bad_topic"], 1);
+  std::this_thread::sleep_for(300ms);
+  const json track = get_json(port, "/api/units/E1/track", cookie);
+  EXPECT_EQ(track["rows"].size(), good);  // nothing of the above was stored
+  for (const auto& row : track["rows"]) EXPECT_LT(row[0].get<std::uint64_t>(), 500u);
+  EXPECT_NE(http_request(port, "GET", "/api/units/..%2F..%2Fetc/track", cookie).status, 200);
+}
+
+TEST(Serve, LostContactFromLastWillAndRestartKeepsHistory) {
+  Incident inc;
+  std::uint64_t stored = 0;
+  {
+    ServeRunner srv(inc.broker.url(), inc.db, inc.users);
+    const int port = srv.port();
+    const std::string cookie = login_cookie(port);
+    const pid_t child = ::fork();
+    if (child == 0) {  // a unit process that dies without a clean disconnect
+      auto e3 = make_unit(inc.broker.url(), "E3");
+      walk_and_stand(e3, 2.0, 0.0);
+      e3.flush(3s);
+      for (;;) std::this_thread::sleep_for(100ms);
+    }
+    json units;
+    ASSERT_TRUE(wait_for([&] {
+      units = get_json(port, "/api/units", cookie);
+      return units.is_object() && units["units"].size() == 1 && units["units"][0]["samples"] == 20;
+    }, 8s)) << units.dump();
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(wait_for([&] {
+      units = get_json(port, "/api/units", cookie);
+      return has_alarm(units, "E3", "lost_contact");
+    }, 6s)) << units.dump();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+    stored = units["units"][0]["samples"].get<std::uint64_t>();
+  }
+  // The server restarts on the same store: the whole history and the open alarm are there.
+  ServeRunner again(inc.broker.url(), inc.db, inc.users);
+  const std::string cookie = login_cookie(again.port());
+  const json units = get_json(again.port(), "/api/units", cookie);
+  ASSERT_EQ(units["units"].size(), 1u);
+  EXPECT_EQ(units["units"][0]["samples"].get<std::uint64_t>(), stored);
+  EXPECT_TRUE(has_alarm(units, "E3", "lost_contact"));
+  EXPECT_EQ(get_json(again.port(), "/api/units/E3/track", cookie)["rows"].size(), stored);
+}
+
+TEST(ServeCli, RefusesBadRequests) {
+  memsnav::test::ScratchDir dir("serve-cli");
+  const std::string db = (dir / "i.db").string();
+  auto r = memsnav::test::run_memsnav("serve --broker http://x:1 --db " + db + " --incident fire7 --users /nonexistent");
+  EXPECT_EQ(r.rc, 64) << r.out;
+  EXPECT_NE(r.out.find("--broker"), std::string::npos) << r.out;
+  r = memsnav::test::run_memsnav("serve --broker mqtt://127.0.0.1:1 --db " + db + " --incident 'a/b'");
+  EXPECT_EQ(r.rc, 64) << r.out;
+  r = memsnav::test::run_memsnav("serve --broker mqtt://127.0.0.1:1 --db " + db + " --incident fire7 --users /nonexistent");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  std::ofstream(dir / "pw") << "s3cret\n";
+  r = memsnav::test::run_memsnav("user-add " + (dir / "users").string() + " chief --iterations 1000",
+                                 {memsnav::test::Streams::merged, "", (dir / "pw").string()});
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_TRUE(io::UsersFile::load(dir / "users").check("chief", "s3cret"));
+  EXPECT_FALSE(io::UsersFile::load(dir / "users").check("chief", "s3cret "));
+}
