@@ -7,7 +7,11 @@ set -euo pipefail
 PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy
-      clang libclang-rt-14-dev xz-utils)
+      clang libclang-rt-14-dev xz-utils
+      # Incident telemetry and `memsnav serve` (docs/telemetry.md): the MQTT client library and the broker the
+      # tests start (+ mosquitto_passwd), SQLite for the incident store, cpp-httplib + OpenSSL for HTTP(S)
+      # and PBKDF2 password hashes.
+      mosquitto libmosquitto-dev libsqlite3-dev libcpp-httplib-dev libssl-dev)
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi
