@@ -11,7 +11,9 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       # Incident telemetry and `memsnav serve` (docs/telemetry.md): the MQTT client library and the broker the
       # tests start (+ mosquitto_passwd), SQLite for the incident store, cpp-httplib + OpenSSL for HTTP(S)
       # and PBKDF2 password hashes.
-      mosquitto libmosquitto-dev libsqlite3-dev libcpp-httplib-dev libssl-dev)
+      mosquitto libmosquitto-dev libsqlite3-dev libcpp-httplib-dev libssl-dev
+      # The web page's browser test (tests/incident/test_web_page.cpp, label long): headless Chromium via WebDriver.
+      chromium chromium-driver)
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi

@@ -3,7 +3,7 @@
 // forward at the entry point), screen right = n's y; heading clockwise from x (docs/conventions.md).
 'use strict';
 
-const PALETTE = ['#4e9af1', '#f58518', '#54a24b', '#e45756', '#b279a2', '#72b7b2', '#eeca3b', '#ff9da6', '#9d755d', '#bab0ac'];
+const PALETTE = ['#4e9af1', '#f58518', '#54a24b', '#e45756', '#b279a2', '#eeca3b', '#72b7b2', '#ff9da6'];  // distinct on dark
 const COLS = { seq: 0, t_ns: 1, recv_ns: 2, x: 3, y: 4, heading: 5, a: 6, b: 7, angle: 8, still: 9 };
 const units = new Map();      // name -> { info, rows: [], color }
 let activeAlarms = [];

@@ -8,6 +8,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <string>
 
 namespace memsnav::test {
@@ -52,6 +53,18 @@ inline HttpReply http_request(int port, const std::string& method, const std::st
     if (n <= 0) break;
     all.append(buf, static_cast<std::size_t>(n));
     if (all.size() >= max_bytes) break;
+    // A server that keeps the connection open despite "Connection: close" (chromedriver): stop at the
+    // end of a Content-Length body.
+    const auto he = all.find("\r\n\r\n");
+    if (he != std::string::npos) {
+      std::string head = all.substr(0, he);
+      for (auto& c : head) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const auto cl = head.find("content-length:");
+      if (cl != std::string::npos) {
+        const std::size_t len = std::stoul(head.substr(head.find_first_not_of(' ', cl + 15)));
+        if (all.size() >= he + 4 + len) break;
+      }
+    }
   }
   ::close(fd);
   const auto head_end = all.find("\r\n\r\n");
