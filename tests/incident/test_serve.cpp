@@ -309,3 +309,57 @@ TEST(ServeCli, RefusesBadRequests) {
   EXPECT_TRUE(io::UsersFile::load(dir / "users").check("chief", "s3cret"));
   EXPECT_FALSE(io::UsersFile::load(dir / "users").check("chief", "s3cret "));
 }
+
+TEST(Serve, TlsOnBrokerAndHttps) {
+  memsnav::test::ScratchDir dir("serve-tls");
+  memsnav::test::MosquittoBroker broker(dir.path(), kUsers, /*tls=*/true);
+  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
+  app::ServeRequest req;
+  req.broker = "mqtts://127.0.0.1:" + std::to_string(broker.tls_port());
+  req.mqtt_ca_file = broker.cert_file();
+  req.incident = "fire7";
+  req.db = dir / "incident.db";
+  req.users = dir / "users";
+  req.http_port = 0;
+  req.mqtt_password = "cp-secret";
+  req.tls_cert = broker.cert_file();
+  req.tls_key = broker.key_file();
+  std::atomic<bool> stop{false};
+  req.should_stop = [&] { return stop.load(); };
+  std::promise<int> ready;
+  req.on_ready = [&](int port) { ready.set_value(port); };
+  std::thread server([&] { app::serve(req); });
+  const int port = ready.get_future().get();
+
+  io::MqttOptions o;
+  o.password = kUsers.at("E1");
+  o.ca_file = broker.cert_file();
+  io::UnitPublisher e1(io::parse_broker_url(req.broker), o, {"fire7", "E1", "", 0.0, 100, 10.0, {}});
+  ASSERT_TRUE(wait_for([&] { return e1.connected(); }, 8s)) << broker.log();
+  walk_and_stand(e1, 1.0, 0.0);
+  EXPECT_TRUE(e1.flush(5s));
+
+  const std::string base = "curl -s --cacert '" + broker.cert_file().string() + "' https://127.0.0.1:" + std::to_string(port);
+  auto curl = [&](const std::string& args) {
+    std::string out;
+    FILE* p = ::popen((base + args + " 2>&1").c_str(), "r");
+    char buf[4096];
+    while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+    if (p) ::pclose(p);
+    return out;
+  };
+  EXPECT_NE(curl("/api/units -o /dev/null -w '%{http_code}'").find("401"), std::string::npos);
+  const std::string jar = (dir / "jar").string();
+  const std::string login = curl("/login -c '" + jar + "' -H 'Content-Type: application/json' -d '{\"user\":\"chief\",\"password\":\"hose-42\"}'");
+  EXPECT_NE(login.find("\"user\":\"chief\""), std::string::npos) << login;
+  std::string units;
+  EXPECT_TRUE(wait_for([&] {
+    units = curl("/api/units -b '" + jar + "'");
+    return units.find("\"samples\":10") != std::string::npos;
+  }, 5s)) << units;
+  // Plain HTTP on the HTTPS port is refused.
+  EXPECT_EQ(http_request(port, "GET", "/api/units", "", "", 1 << 20, 2000).status, 0);
+  e1.stop();
+  stop = true;
+  server.join();
+}

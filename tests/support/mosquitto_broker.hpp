@@ -58,8 +58,9 @@ inline std::string current_user() {
 class MosquittoBroker {
  public:
   /// users: login -> password. dir: where config, password file, ACL and log go.
-  MosquittoBroker(std::filesystem::path dir, std::map<std::string, std::string> users)
-      : dir_(std::move(dir)), port_(free_loopback_port()) {
+  /// tls: also a TLS listener (tls_port()) with a self-signed certificate for 127.0.0.1 (cert_file()).
+  MosquittoBroker(std::filesystem::path dir, std::map<std::string, std::string> users, bool tls = false)
+      : dir_(std::move(dir)), port_(free_loopback_port()), tls_port_(tls ? free_loopback_port() : 0) {
     const auto pw = dir_ / "passwd";
     bool first = true;
     for (const auto& [user, pass] : users) {
@@ -91,7 +92,7 @@ class MosquittoBroker {
       ::_exit(127);
     }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (!port_open(port_)) {
+    while (!port_open(port_) || (tls_port_ > 0 && !port_open(tls_port_))) {
       if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not start");
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -104,6 +105,9 @@ class MosquittoBroker {
     pid_ = -1;
   }
   int port() const { return port_; }
+  int tls_port() const { return tls_port_; }
+  std::filesystem::path cert_file() const { return dir_ / "cert.pem"; }
+  std::filesystem::path key_file() const { return dir_ / "key.pem"; }
   std::string url() const { return "mqtt://127.0.0.1:" + std::to_string(port_); }
   std::string log() const {
     std::ifstream f(dir_ / "mosquitto.log");
@@ -115,6 +119,7 @@ class MosquittoBroker {
  private:
   std::filesystem::path dir_;
   int port_;
+  int tls_port_;
   pid_t pid_ = -1;
 };
 
