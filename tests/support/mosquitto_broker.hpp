@@ -60,7 +60,8 @@ class MosquittoBroker {
   /// users: login -> password. dir: where config, password file, ACL and log go.
   /// tls: also a TLS listener (tls_port()) with a self-signed certificate for 127.0.0.1 (cert_file()).
   MosquittoBroker(std::filesystem::path dir, std::map<std::string, std::string> users, bool tls = false)
-      : dir_(std::move(dir)), port_(free_loopback_port()), tls_port_(tls ? free_loopback_port() : 0) {
+      : dir_(std::move(dir)), port_(free_loopback_port()), tls_port_(0) {
+    while (tls && (tls_port_ == 0 || tls_port_ == port_)) tls_port_ = free_loopback_port();
     const auto pw = dir_ / "passwd";
     bool first = true;
     for (const auto& [user, pass] : users) {
@@ -77,6 +78,15 @@ class MosquittoBroker {
         << "/\nautosave_interval 1\nmax_packet_size 65536\n"
         << "user " << current_user() << "\n"
         << "log_dest file " << (dir_ / "mosquitto.log").string() << "\nlog_type all\n";
+    if (tls) {
+      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=127.0.0.1 "
+                              "-addext subjectAltName=IP:127.0.0.1 -keyout '" + key_file().string() +
+                              "' -out '" + cert_file().string() + "' >/dev/null 2>&1";
+      if (std::system(cmd.c_str()) != 0) throw std::runtime_error("openssl req failed");
+      std::ofstream(dir_ / "mosquitto.conf", std::ios::app)
+          << "listener " << tls_port_ << " 127.0.0.1\ncafile " << cert_file().string() << "\ncertfile "
+          << cert_file().string() << "\nkeyfile " << key_file().string() << "\n";
+    }
     start();
   }
   ~MosquittoBroker() { kill(); }
@@ -93,7 +103,7 @@ class MosquittoBroker {
     }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (!port_open(port_) || (tls_port_ > 0 && !port_open(tls_port_))) {
-      if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not start");
+      if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not start: " + log());
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
