@@ -103,7 +103,10 @@ class MosquittoBroker {
     }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (!port_open(port_) || (tls_port_ > 0 && !port_open(tls_port_))) {
-      if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not start: " + log());
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill();  // a throwing constructor runs no destructor: never leave the broker behind
+        throw std::runtime_error("mosquitto did not start: " + log());
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
