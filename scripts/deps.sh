@@ -12,7 +12,12 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libiio-dev    # iio:DEVICE sources through libiio 0.24 (src/io/devices/iio_libiio.cpp)
       libgpiod-dev  # gpio:CHIP:... buttons and LEDs through libgpiod v1.6 (src/io/devices/gpiod_chip.cpp)
       libserialport-dev socat  # serial:PORT source (libserialport) and its pty-pair tests (socat)
-      libsqlite3-dev  # the run store: one run = one SQLite database (src/io/run_store*.cpp)
+      libsqlite3-dev  # the run store and the incident store (src/io/run_store*.cpp, incident_store.cpp)
+      # Incident telemetry and `memsnav serve` (docs/telemetry.md): the MQTT client library and the broker the
+      # tests start (+ mosquitto_passwd), cpp-httplib + OpenSSL for HTTP(S) and PBKDF2 password hashes.
+      mosquitto libmosquitto-dev libcpp-httplib-dev libssl-dev
+      # The web page's browser test (tests/incident/test_web_page.cpp, label long): headless Chromium via WebDriver.
+      chromium chromium-driver
       )
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

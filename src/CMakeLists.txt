@@ -30,6 +30,11 @@ target_link_libraries(memsnav_io PRIVATE PkgConfig::SERIALPORT ${CMAKE_DL_LIBS})
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO PkgConfig::LIBIIO PkgConfig::LIBGPIOD
   SQLite::SQLite3 Threads::Threads memsnav::warnings)
+# Incident telemetry (src/io/mqtt.cpp, incident_store.cpp, users.cpp): Debian's libmosquitto-dev and libssl-dev
+# (PBKDF2 password hashes, TLS). SQLite3 is found once in the top-level CMakeLists.txt (the run store).
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(memsnav_io PRIVATE PkgConfig::MOSQUITTO OpenSSL::Crypto)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.
@@ -43,3 +48,17 @@ add_library(memsnav_app STATIC ${MEMSNAV_APP_SOURCES})
 add_library(memsnav::app ALIAS memsnav_app)
 target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE fmt::fmt memsnav::warnings)
 target_compile_definitions(memsnav_app PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
+
+# `memsnav serve` (src/app/serve*.cpp): Debian's cpp-httplib (built as libcpp-httplib.so with OpenSSL,
+# zlib and brotli; pkg-config sets the matching CPPHTTPLIB_* defines), and the web page (web/) embedded
+# as a generated source.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(MEMSNAV_WEB_FILES ${PROJECT_SOURCE_DIR}/web/index.html ${PROJECT_SOURCE_DIR}/web/app.js ${PROJECT_SOURCE_DIR}/web/style.css)
+set(MEMSNAV_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
+add_custom_command(OUTPUT ${MEMSNAV_WEB_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${MEMSNAV_WEB_CPP} -DWEB_DIR=${PROJECT_SOURCE_DIR}/web
+          -DHEADER=${CMAKE_CURRENT_SOURCE_DIR}/app/web_assets.hpp -P ${PROJECT_SOURCE_DIR}/cmake/embed_web.cmake
+  DEPENDS ${MEMSNAV_WEB_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_web.cmake
+  COMMENT "Embedding web/ into the binary")
+target_sources(memsnav_app PRIVATE ${MEMSNAV_WEB_CPP})
+target_link_libraries(memsnav_app PRIVATE PkgConfig::HTTPLIB Threads::Threads)
