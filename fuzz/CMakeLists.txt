@@ -26,7 +26,13 @@ add_library(memsnav_fuzz_parsers STATIC
   ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp ${_io}/channel_map.cpp ${_io}/reference.cpp
   ${_io}/rtklib_pos.cpp
   ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp
-  ${_io}/formats/pyshoe_mat.cpp ${_io}/formats/rtk.cpp ${_io}/formats/xio.cpp)
+  ${_io}/formats/pyshoe_mat.cpp ${_io}/formats/rtk.cpp ${_io}/formats/xio.cpp
+  # the run store (rundb: and *.db in sources.cpp / sink.cpp), the device sources registered there, and the
+  # telemetry decoder of the incident server
+  ${_io}/run_store_read.cpp ${_io}/run_store_writer.cpp ${_io}/telemetry.cpp
+  ${_core}/serial_protocol.cpp ${_io}/serial_port.cpp ${_io}/formats/serial_source.cpp
+  ${_core}/devices/iio_scan.cpp ${_io}/devices/ads1x15.cpp ${_io}/devices/i2c_linux.cpp
+  ${_io}/devices/iio_source.cpp ${_io}/devices/iio_libiio.cpp ${_io}/devices/iio_sysfs.cpp)
 target_include_directories(memsnav_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(memsnav_fuzz_parsers PUBLIC cxx_std_20)
 target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}"
@@ -35,12 +41,14 @@ target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJE
   # block boundaries, and no input pays for zeroing a 2 MiB buffer (~60 times faster executions).
   MEMSNAV_LINE_READER_CHUNK=512)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # PyShoe .mat (as in src/CMakeLists.txt)
+pkg_check_modules(LIBIIO REQUIRED IMPORTED_TARGET libiio)
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 target_link_libraries(memsnav_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json memsnav::sanitize
   PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::FFTW3 PkgConfig::MATIO Boost::headers
-          Threads::Threads)
+          PkgConfig::LIBIIO PkgConfig::SERIALPORT SQLite::SQLite3 ${CMAKE_DL_LIBS} Threads::Threads)
 
 set(MEMSNAV_FUZZ_TARGETS csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml
-    spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos)
+    spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos run_store serial_stream telemetry)
 foreach(t ${MEMSNAV_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE MEMSNAV_FUZZ_TARGET=${t} MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

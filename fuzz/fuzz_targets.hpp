@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <memory>
@@ -30,6 +31,9 @@
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/reference.hpp"
 #include "memsnav/io/rtklib_pos.hpp"
+#include "memsnav/io/run_store.hpp"
+#include "memsnav/io/telemetry.hpp"
+#include "memsnav/core/serial_protocol.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/scenario_yaml.hpp"
@@ -269,6 +273,59 @@ inline Outcome rtklib_pos(std::string_view bytes) {
   });
 }
 
+/// A run of the run store (SQLite): io::verify_run never throws for a damaged file; when it says ok,
+/// the run is read through open_source like any recording.
+inline Outcome run_store(std::string_view bytes) {
+  return run([&] {
+    const auto dir = scratch_dir();
+    // A journal or WAL left by the previous input would be replayed into this one.
+    for (const char* suffix : {"-wal", "-shm", "-journal"})
+      std::filesystem::remove(dir / (std::string("input.db") + suffix));
+    const auto path = scratch_file(bytes, "input.db");
+    const auto summary = io::verify_run(path);
+    if (summary.ok) drain(*io::open_source("rundb:" + path.string()));
+  });
+}
+
+/// The serial line protocol's stream decoder (core/serial_protocol.hpp), fed in pieces whose sizes come
+/// from the input itself: it must never throw, whatever the bytes, and it counts every byte it is given.
+inline Outcome serial_stream(std::string_view bytes) {
+  return run([&] {
+    serial::StreamDecoder decoder;
+    serial::Message m;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+      const std::size_t n = std::min<std::size_t>(bytes.size() - at, 1 + p[at] % 31);
+      decoder.push(p + at, n);
+      at += n;
+      while (decoder.next(m)) {
+      }
+      if (at == bytes.size() / 2) decoder.reset_stream();
+    }
+    if (decoder.stats().bytes != bytes.size()) throw std::logic_error("serial decoder lost count of bytes");
+  });
+}
+
+/// MQTT telemetry (io/telemetry.hpp): "TOPIC\0PAYLOAD". Decoding never throws; whatever it accepts, the
+/// encoder must write again and the decoder accept again (a unit never sends what the server refuses).
+inline Outcome telemetry(std::string_view bytes) {
+  return run([&] {
+    namespace tm = io::telemetry;
+    const auto parts = split_parts(bytes, 2);
+    const std::string_view topic = parts.empty() ? std::string_view{} : parts[0];
+    const std::string_view payload = parts.size() > 1 ? parts[1] : std::string_view{};
+    const auto in = tm::decode(topic, payload, "inc1");
+    const auto again = [](bool ok, const char* what) {
+      if (!ok) throw std::logic_error(std::string("telemetry: an accepted ") + what + " does not round-trip");
+    };
+    if (in.state) again(static_cast<bool>(tm::decode_state(tm::encode(*in.state), in.state->unit)), "state");
+    if (in.status) again(static_cast<bool>(tm::decode_status(tm::encode(*in.status), in.status->unit)), "status");
+    if (in.event && tm::known_event_kind(in.event->kind))
+      again(static_cast<bool>(tm::decode_event(tm::encode(*in.event), in.event->unit)), "event");
+  });
+}
+
 /// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
 /// tests/io/fuzz_regressions/<name>/).
 inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
@@ -279,7 +336,8 @@ inline const std::map<std::string, std::function<Outcome(std::string_view)>>& ta
       {"scenario_yaml", scenario_yaml},   {"spec_measurements", spec_measurements},
       {"calibration", calibration},       {"pyshoe_mat", pyshoe_mat},
       {"xio", xio},                       {"rtkimu", rtkimu},
-      {"rtklib_pos", rtklib_pos}};
+      {"rtklib_pos", rtklib_pos},         {"run_store", run_store},
+      {"serial_stream", serial_stream},   {"telemetry", telemetry}};
   return t;
 }
 
