@@ -16,6 +16,7 @@
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/line_reader.hpp"
+#include "memsnav/io/paced_source.hpp"
 #include "memsnav/io/parse.hpp"
 
 namespace memsnav::io {
@@ -120,6 +121,10 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
     return open_rtkimu(rest, o);
   });
   s.emplace("sim", open_sim_source);
+  // Any recording, delivered at its own time stamps (io/paced_source.hpp).
+  s.emplace("replay", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    return std::make_unique<PacedSource>(open_source(rest, o));
+  });
 }
 }  // namespace
 

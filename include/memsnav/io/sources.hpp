@@ -9,6 +9,7 @@
 //   "xio:FILE"           the x-io NGIMU CSV ("Time (s),Gyroscope X (deg/s),..."), body FRD: formats/xio.hpp
 //   "rtkimu:FILE"        rtk-imu-walk IMU logs (raw with its .tag -> GPS time, or _sf): formats/rtk.hpp
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
+//   "replay:SPEC"        any of these, delivered in real time at its own time stamps (paced_source.hpp)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
 //                        the MPU6050 header -> mpu6050, the NGIMU header -> xio; any other file -> csv
 //   "SCHEME:REST"        any scheme added with register_source_scheme()
