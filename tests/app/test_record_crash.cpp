@@ -1,0 +1,232 @@
+// kill -9 crash test of `memsnav record` (issue 10 section 3): the recorder runs as a child process on
+// a simulated source, its `committed N` lines are read as they come, and it is SIGKILLed at a seeded
+// random moment. Afterwards the run must open, pass verify_run, hold at least the N samples last
+// reported committed (and exactly the simulator's frames for them), and be marked incomplete.
+// MEMSNAV_CRASH_TRIALS / MEMSNAV_CRASH_SEED change the number of trials and the seed
+// (scripts/soak-record.sh runs hundreds). Clean stops by SIGINT / SIGTERM are checked here too.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "memsnav/core/source.hpp"
+#include "memsnav/io/run_store.hpp"
+#include "memsnav/io/sources.hpp"
+#include "scratch.hpp"
+
+namespace fs = std::filesystem;
+using namespace memsnav;
+
+namespace {
+
+// The recording every trial makes: the simulator flat out at 2 kHz for far longer than a trial lasts.
+constexpr const char* kSource = "sim:stationary,duration_s=3600";
+constexpr const char* kRate = "2000";
+
+std::uint64_t env_or(const char* name, std::uint64_t fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::strtoull(v, nullptr, 10) : fallback;
+}
+
+// A child `memsnav record` whose stdout is read line by line.
+class Recorder {
+ public:
+  explicit Recorder(const std::vector<std::string>& args) {
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(fds[1], STDOUT_FILENO);
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      ::dup2(devnull, STDERR_FILENO);
+      ::close(fds[0]);
+      ::close(fds[1]);
+      std::vector<char*> argv;
+      std::string exe = MEMSNAV_EXE;
+      argv.push_back(exe.data());
+      std::vector<std::string> copy = args;
+      for (auto& a : copy) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(exe.c_str(), argv.data());
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    fd_ = fds[0];
+  }
+  ~Recorder() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+    if (fd_ >= 0) ::close(fd_);
+  }
+  // Reads whatever stdout has until `deadline`; false once stdout is closed.
+  bool read_until(std::chrono::steady_clock::time_point deadline) {
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return true;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      if (!read_some()) return false;
+    }
+  }
+  // Everything left on the pipe (after the child died), then end of file.
+  void drain() {
+    while (read_some()) {
+    }
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  int wait() {
+    int st = 0;
+    if (pid_ > 0) ::waitpid(pid_, &st, 0);
+    pid_ = -1;
+    return st;
+  }
+  std::optional<std::uint64_t> last_committed() const { return last_; }
+  std::uint64_t commit_lines() const { return lines_; }
+  const std::string& bad_line() const { return bad_; }
+
+ private:
+  bool read_some() {
+    char buf[4096];
+    const ssize_t n = ::read(fd_, buf, sizeof buf);
+    if (n <= 0) return false;
+    pending_.append(buf, static_cast<std::size_t>(n));
+    for (std::size_t nl; (nl = pending_.find('\n')) != std::string::npos;) {
+      const std::string line = pending_.substr(0, nl);
+      pending_.erase(0, nl + 1);
+      if (line.rfind("committed ", 0) != 0) continue;  // the summary after a clean stop
+      const std::uint64_t v = std::stoull(line.substr(10));
+      if (last_ && v < *last_) bad_ = "committed count went down: " + line;
+      last_ = v;
+      ++lines_;
+    }
+    return true;
+  }
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  std::string pending_;
+  std::optional<std::uint64_t> last_;
+  std::uint64_t lines_ = 0;
+  std::string bad_;
+};
+
+std::vector<std::string> record_args(const fs::path& db) {
+  return {"record", "--source", kSource, "--out", db.string(), "--fast", "--rate", kRate, "--method", "none"};
+}
+
+// The frames the recorder wrote must be the simulator's, in order, up to `n`.
+void expect_sim_frames(const fs::path& db, std::uint64_t n) {
+  io::SourceOptions so;
+  so.rate_hz = std::stod(kRate);
+  auto sim = io::open_source(kSource, so);
+  auto run = io::open_run_source(db);
+  Frame a, b;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    ASSERT_TRUE(sim->next(a));
+    ASSERT_TRUE(run->next(b)) << "run ends at sample " << i << " of " << n << " committed";
+    ASSERT_EQ(a.t_ns, b.t_ns) << i;
+    for (std::size_t c = 0; c < sim->layout().size(); ++c) ASSERT_EQ(a.value[c], b.value[c]) << i << " ch " << c;
+  }
+}
+
+}  // namespace
+
+TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
+  const std::uint64_t trials = env_or("MEMSNAV_CRASH_TRIALS", 20);
+  const std::uint64_t seed = env_or("MEMSNAV_CRASH_SEED", 1);
+  std::mt19937_64 rng(seed);
+  // Kill moments from just after the start (maybe before the first commit) to well into the run.
+  std::uniform_int_distribution<int> delay_ms(0, 400);
+  test::ScratchDir tmp("record-crash");
+  std::uint64_t with_commits = 0;
+  for (std::uint64_t trial = 0; trial < trials; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial) + " seed " + std::to_string(seed));
+    const fs::path db = tmp / ("run-" + std::to_string(trial) + ".db");
+    const int ms = delay_ms(rng);
+    std::optional<std::uint64_t> committed;
+    {
+      Recorder rec(record_args(db));
+      const auto t0 = std::chrono::steady_clock::now();
+      ASSERT_TRUE(rec.read_until(t0 + std::chrono::milliseconds(ms))) << "recorder ended by itself";
+      rec.signal(SIGKILL);
+      const int st = rec.wait();
+      rec.drain();  // lines printed before the kill still count as reported
+      ASSERT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL) << "status " << st;
+      EXPECT_EQ(rec.bad_line(), "");
+      committed = rec.last_committed();
+    }
+    if (!committed) {
+      // Killed before the first commit: nothing was promised, but a file that is there must be sound.
+      if (!fs::exists(db)) continue;
+    }
+    const io::RunSummary s = io::verify_run(db);
+    ASSERT_TRUE(s.ok) << s.problem;
+    EXPECT_FALSE(s.complete);
+    const std::uint64_t n = committed.value_or(0);
+    EXPECT_GE(s.samples, n);
+    if (n > 0) {
+      ++with_commits;
+      expect_sim_frames(db, n);
+    }
+  }
+  // The delays are long enough that most trials die mid-recording, not before it began.
+  EXPECT_GE(with_commits, trials / 2);
+}
+
+TEST(RecordCrash, SigintAndSigtermStopCleanlyAndCompleteTheRun) {
+  test::ScratchDir tmp("record-stop");
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
+    const fs::path db = tmp / ("run-" + std::to_string(sig) + ".db");
+    Recorder rec(record_args(db));
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!rec.last_committed() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5))
+      ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+    ASSERT_TRUE(rec.last_committed().has_value()) << "no commit within 5 s";
+    rec.signal(sig);
+    ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::seconds(10)) == false)
+        << "recorder did not exit within 10 s of the signal";
+    const int st = rec.wait();
+    ASSERT_TRUE(WIFEXITED(st)) << st;
+    EXPECT_EQ(WEXITSTATUS(st), 0);
+    const io::RunSummary s = io::verify_run(db);
+    ASSERT_TRUE(s.ok) << s.problem;
+    EXPECT_TRUE(s.complete);
+    EXPECT_EQ(s.samples, *rec.last_committed());  // the last line printed is the final commit
+    EXPECT_FALSE(s.timing_json.empty());
+    EXPECT_GE(s.events, 2U);  // start, stop
+  }
+}
+
+TEST(RecordCrash, SecondSigintAbortsButKeepsWhatWasCommitted) {
+  test::ScratchDir tmp("record-abort");
+  const fs::path db = tmp / "run.db";
+  // Paced (no --fast): the recorder is waiting for the simulator's clock when the signals come.
+  Recorder rec({"record", "--source", kSource, "--out", db.string(), "--rate", "200", "--method", "none"});
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!rec.last_committed() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5))
+    ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+  ASSERT_TRUE(rec.last_committed().has_value());
+  rec.signal(SIGINT);
+  rec.signal(SIGINT);
+  rec.read_until(std::chrono::steady_clock::now() + std::chrono::seconds(10));
+  const int st = rec.wait();
+  rec.drain();
+  ASSERT_TRUE(WIFEXITED(st)) << st;
+  const io::RunSummary s = io::verify_run(db);
+  ASSERT_TRUE(s.ok) << s.problem;
+  EXPECT_GE(s.samples, *rec.last_committed());
+  EXPECT_EQ(WEXITSTATUS(st), 130);
+  EXPECT_FALSE(s.complete);
+}
