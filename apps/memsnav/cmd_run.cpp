@@ -41,6 +41,7 @@ struct RunArgs {
   double threshold_mps2 = 0.0;
   std::size_t recalibrate_every = 0;
   std::string method = "legacy";
+  bool legacy_files = false;
 };
 
 std::string default_source() { return "csv:" + memsnav::io::data_path("data/sample-run.csv").string(); }
@@ -78,6 +79,7 @@ void run(const RunArgs& a) {
   q.start_delay_s = a.auto_start ? 0.0 : a.start_delay_s;
   q.recalibrate_every = a.recalibrate_every;
   q.seed = a.seed;
+  q.legacy_files = a.legacy_files;
 
   const bool tethered = a.mode == "tethered";
   const bool talk = tethered && !a.json;
@@ -124,7 +126,8 @@ const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
       "run",
       "The test-bed flow (report 5.3/5.4): Start, calibrate the gyro on N frames, then the accelerometers on the\n"
       "next N frames, gather M samples (or until Stop = Ctrl-C, or the end of the source), store everything in a\n"
-      "run folder (raw.csv, legacy timing/accelx/accely/gyro.txt, cal.txt, intermediate files, run.json), process,\n"
+      "run folder (run.db: the run store; run.json; --legacy-files: also raw.csv, legacy timing/accelx/accely/gyro.txt,\n"
+      "cal.txt and the intermediate files), process,\n"
       "print the final position in m and the heading in deg (clockwise positive). Replay sources start at once.\n"
       "A second Ctrl-C aborts and stores nothing. See docs/run.md.");
   cmd->add_option("--source", a->source,
@@ -151,6 +154,9 @@ const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--runs-dir", a->runs_dir, "Parent folder of runs/<UTC timestamp>/; default runs");
   cmd->add_option("--out", a->out, "Exact run folder instead of <runs-dir>/<UTC timestamp> (must not exist or be empty)");
+  cmd->add_flag("--legacy-files", a->legacy_files,
+                "Keep the report's layout next to run.db: raw.csv, timing/accelx/accely/gyro.txt, cal.txt, the\n"
+                "pipeline's intermediate files, segment-K/ (docs/run.md)");
   cmd->add_flag("--json", a->json, "Print the run manifest (run.json) on stdout instead of text");
   cmd->add_option("--seed", a->seed, "Seed passed to sources that draw random numbers (sim:...); default 1");
   cmd->add_flag("--auto-start", a->auto_start,

@@ -8,8 +8,10 @@
 #include <system_error>
 #include <vector>
 
+#include "memsnav/app/record.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
+#include "memsnav/core/timing_stats.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/clip_json.hpp"
 #include "memsnav/io/formats/csv.hpp"
@@ -17,6 +19,7 @@
 #include "memsnav/app/process.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/io/run_store.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/legacy/params.hpp"
 
@@ -113,8 +116,19 @@ const Layout& counts_layout() {
   return l;
 }
 
-// Writes the run folder through recording sinks: raw.csv (every frame after Start, the source's own
-// layout), the top-level legacy folder and one legacy folder per segment (gathered samples as counts).
+// The run's files other than run.db, run.json and trajectory.csv: kept only with legacy_files.
+void remove_legacy_files(const fs::path& dir) {
+  std::vector<fs::path> doomed;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != "run.db" && name != "trajectory.csv") doomed.push_back(e.path());
+  }
+  for (const auto& p : doomed) fs::remove_all(p);
+}
+
+// Writes the run folder through recording sinks: run.db (the run store: every frame after Start, the
+// state log, calibrations, result, timing), raw.csv (the same frames, the source's own layout), the
+// top-level legacy folder and one legacy folder per segment (gathered samples as counts).
 class Recorder : public run::RunObserver {
  public:
   Recorder(const fs::path& dir, const Source& src, const RunSessionOptions& o, const RunSessionHooks& h)
@@ -124,6 +138,13 @@ class Recorder : public run::RunObserver {
     if (info_.profile.empty()) info_.profile = o.testbed;
     raw_ = std::make_unique<io::CsvRecordingWriter>(dir / "raw.csv", o.config.params.adc_bits);
     raw_->open(src.layout(), info_);
+    db_ = std::make_unique<io::RunStoreWriter>(dir / "run.db");
+    db_->open(src.layout(), info_);
+    const std::vector<std::pair<std::string, std::string>> meta{
+        {"source_spec", o.source_spec}, {"testbed", o.testbed},     {"method", o.config.method},
+        {"record_mode", o.mode},        {"memsnav_version", o.version},
+        {"calibration_points", std::to_string(o.config.calibration_points)}};
+    for (const auto& [k, v] : meta) db_->set_meta(k, v);
     legacy_ = std::make_unique<io::LegacyFolderSink>(dir, o.config.params.adc_bits);
     legacy_->open(counts_layout(), info_);
   }
@@ -135,11 +156,17 @@ class Recorder : public run::RunObserver {
                         {"led", led_json(t.to)}, {"led_description", run::led_description(t.to)}};
     e["t_s"] = t.t_ns ? nlohmann::json(ns_to_seconds(*t.t_ns)) : nlohmann::json(nullptr);
     if (!t.reason.empty()) e["reason"] = t.reason;
+    db_->add_event(io::RunEvent{t.t_ns.value_or(0), "state", e.dump()});
     log_.push_back(std::move(e));
     if (hooks_.transition) hooks_.transition(t);
   }
-  void on_frame(const Frame& f, run::State) override { raw_->write(f); }
+  void on_frame(const Frame& f, run::State) override {
+    raw_->write(f);
+    db_->write(f);
+    timing_.add(f.t_ns, f.seq);
+  }
   void on_calibrated(const run::Calibration& c) override {
+    db_->add_event(io::RunEvent{c.accel_t1_ns, "calibration", bias_json(c.bias).dump()});
     if (calibrations_ == 0) legacy_->writer().set_bias(c.bias);
     ++calibrations_;
     // Segment folders are cheap and only kept when a recalibration happened.
@@ -163,6 +190,19 @@ class Recorder : public run::RunObserver {
     if (hooks_.progress && opt_.progress_every > 0 && (s.index + 1) % opt_.progress_every == 0) hooks_.progress(s);
   }
 
+  // The run store's end: result event and meta, timing statistics, close (marks the run complete).
+  nlohmann::json finish_db(const run::Position& pos, const std::string& method, const SourceStats& ss) {
+    nlohmann::json r = position_json(pos);
+    r["method"] = method;
+    db_->add_event(io::RunEvent{last_t(), "result", r.dump()});
+    db_->set_meta("result", r.dump());
+    const std::string timing = timing_json(timing_.summary(), ss);
+    db_->set_timing(timing);
+    db_->close();
+    return {{"file", "run.db"}, {"samples", db_->committed()}, {"timing", nlohmann::json::parse(timing)}};
+  }
+  std::int64_t last_t() const { return timing_.summary().last_t_ns; }
+
   io::RecordingSink& raw() { return *raw_; }
   io::RecordingSink& legacy_sink() { return *legacy_; }
   std::vector<std::unique_ptr<io::LegacyFolderSink>>& segment_sinks() { return segments_; }
@@ -176,6 +216,8 @@ class Recorder : public run::RunObserver {
   std::chrono::steady_clock::time_point t0_;
   RecordingInfo info_;
   std::unique_ptr<io::RecordingSink> raw_;
+  std::unique_ptr<io::RunStoreWriter> db_;
+  TimingStats timing_;
   std::unique_ptr<io::LegacyFolderSink> legacy_;
   std::vector<std::unique_ptr<io::LegacyFolderSink>> segments_;
   nlohmann::json log_ = nlohmann::json::array();
@@ -268,6 +310,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   rec.raw().close();
   rec.legacy_sink().close();
   const run::Position pos = flow.position();
+  const nlohmann::json run_db = rec.finish_db(pos, o.config.method, source.stats());
   const auto& segs = flow.segments();
   nlohmann::json legacy_json;
   // The stored folder, processed again by the same navigator, must reproduce the streaming result.
@@ -315,6 +358,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   if (rec.exact_counts() && !matches)
     throw std::runtime_error("internal: the stored legacy folder does not reproduce the streaming result");
   flow.processing_done();
+  if (!o.legacy_files) remove_legacy_files(folders.partial);  // checked above; run.db holds the frames
 
   nlohmann::json m;
   m["format"] = "memsnav-run";
@@ -365,6 +409,8 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   m["result"] = position_json(pos);
   m["legacy_processing"] = {{"method", o.config.method}, {"results", legacy_json}, {"matches_streaming", matches},
                             {"exact_counts", rec.exact_counts()}};
+  m["run_db"] = run_db;
+  m["legacy_files"] = o.legacy_files;
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(folders.partial)) files.push_back(e.path().filename().string());
   files.push_back("run.json");
@@ -409,6 +455,7 @@ RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks)
   o.start_delay_s = q.start_delay_s;
   o.recalibrate_every = q.recalibrate_every;
   o.seed = q.seed;
+  o.legacy_files = q.legacy_files;
   o.version = MEMSNAV_VERSION;
 
   io::SourceOptions so;

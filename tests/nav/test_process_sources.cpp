@@ -28,7 +28,7 @@ nlohmann::json process_json(const std::string& args) {
 
 TEST(ProcessSources, CsvRecordingMatchesThePipelineOnTheRunFolder) {
   const memsnav::test::ScratchDir d("nav-process-sources");
-  const auto run = run_memsnav("run --source '" + kSampleRun.string() + "' --out '" + (d / "run").string() + "'");
+  const auto run = run_memsnav("run --legacy-files --source '" + kSampleRun.string() + "' --out '" + (d / "run").string() + "'");
   ASSERT_EQ(run.rc, 0) << run.out;
   const auto folder = process_json("'" + (d / "run").string() + "' --out '" + (d / "pf").string() + "'");
   const auto csv = process_json("'" + kSampleRun.string() + "' --out '" + (d / "pc").string() + "'");

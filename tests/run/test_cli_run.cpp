@@ -65,7 +65,9 @@ TEST(CliRun, DefaultBundledRecordingPrintsFinalPosition) {
   for (const auto& e : fs::directory_iterator(d / "runs")) {
     ++folders;
     EXPECT_TRUE(fs::exists(e.path() / "run.json"));
-    EXPECT_TRUE(fs::exists(e.path() / "raw.csv"));
+    EXPECT_TRUE(fs::exists(e.path() / "run.db"));     // the run store by default
+    EXPECT_FALSE(fs::exists(e.path() / "raw.csv"));   // the report's files only with --legacy-files
+    EXPECT_FALSE(fs::exists(e.path() / "timing.txt"));
     EXPECT_NE(r.out.find(e.path().filename().string()), std::string::npos);  // "Run folder: ..."
   }
   EXPECT_EQ(folders, 1U);
@@ -100,7 +102,7 @@ TEST(CliRun, StandaloneStoresAndPrintsOnlyTheEnd) {
 
 TEST(CliRun, ReplaysItsOwnRawCsvAndLegacyFolder) {
   const auto d = work("replay");
-  const auto a = run("--mode standalone --out '" + (d / "a").string() + "'", d);
+  const auto a = run("--mode standalone --legacy-files --out '" + (d / "a").string() + "'", d);
   ASSERT_EQ(a.rc, 0) << a.err;
   const auto b = run("--mode standalone --source csv:'" + (d / "a" / "raw.csv").string() + "' --out '" +
                          (d / "b").string() + "'",

@@ -50,6 +50,7 @@ app::RunSessionOptions options(const fs::path& runs) {
   o.source_spec = "csv:" + bundled().string();
   o.testbed = "testbed-2007";
   o.version = "test";
+  o.legacy_files = true;  // these tests read the report's files; run.db is written either way
   return o;
 }
 
@@ -101,7 +102,7 @@ TEST(RunSession, BundledRunFolderHasEverythingAndReproduces) {
   const std::set<std::string> expected{"raw.csv",       "timing.txt",    "accelx.txt",    "accely.txt",
                                        "gyro.txt",      "cal.txt",       "accelxcal.txt", "accelycal.txt",
                                        "gyrocal.txt",   "positionx.txt", "positiony.txt", "positiong.txt",
-                                       "xposition.txt", "yposition.txt", "run.json"};
+                                       "xposition.txt", "yposition.txt", "run.json",      "run.db"};
   EXPECT_EQ(names_in(r.folder), expected);
   // 220 frames: 100 calibration + 120 gathered; progress every 10.
   EXPECT_EQ(r.position.samples, 120U);

@@ -1,14 +1,18 @@
 #pragma once
 // The `run` job: drives a run::RunFlow from a Source, stores everything in a run folder and processes
 // it (docs/run.md). Layout of a finished run folder:
+//   run.db                   the run store (io::RunStoreWriter): every frame used after Start, the state
+//                            log, calibrations, result and timing statistics; always written
+//   trajectory.csv           the track of a navigator other than legacy (app::process on the legacy files)
+//   run.json                 manifest (source, test bed, points, samples, state/LED log, calibrations,
+//                            result, run_db, memsnav version)
+// and with legacy_files (the report's layout, `--legacy-files`; always written and checked against
+// the streaming result, then removed without it):
 //   raw.csv                  every frame used after Start (calibration + gathering), CSV recording format
 //   timing.txt accelx.txt accely.txt gyro.txt   the gathered samples in the report's legacy layout
 //   cal.txt                  biases of the first calibration, V (report 5.2.1)
-//   accelxcal.txt ... yposition.txt   the pipeline's intermediate files (method legacy), or
-//   trajectory.csv           the track of any other navigator (app::process on the stored folder)
+//   accelxcal.txt ... yposition.txt   the pipeline's intermediate files (method legacy)
 //   segment-K/               only when Recalibrate happened: each segment as its own legacy folder
-//   run.json                 manifest (source, test bed, points, samples, state/LED log, calibrations,
-//                            result, memsnav version)
 // The folder is built under "<name>.partial" and renamed when everything succeeded; on any failure
 // the partial folder is removed and the error rethrown, so a folder without ".partial" is complete.
 #include <cstddef>
@@ -39,6 +43,7 @@ struct RunSessionOptions {
   double start_delay_s = 0.0;                ///< Start when data time reaches first frame + this, s (0 = at once)
   std::size_t recalibrate_every = 0;         ///< scripted Recalibrate every K gathered samples (0 = never)
   std::uint64_t seed = 1;                    ///< recorded in run.json (the source already used it)
+  bool legacy_files = false;                 ///< keep raw.csv and the report's text files next to run.db
   std::string version;                       ///< memsnav version string for run.json
 };
 
@@ -84,6 +89,7 @@ struct RunSessionRequest {
   double start_delay_s = 0.0;                ///< s
   std::size_t recalibrate_every = 0;         ///< scripted Recalibrate every K gathered samples (0 = never)
   std::uint64_t seed = 1;                    ///< for sources that draw random numbers
+  bool legacy_files = false;                 ///< keep raw.csv and the report's text files next to run.db
 };
 
 /// Load the test bed, open the source, run. Errors as execute_run.
