@@ -132,7 +132,7 @@ void print_summary(const memsnav::app::RecordResult& r) {
     fmt::print("No position: {}\n", r.navigation_note);
 }
 
-void record(const memsnav::app::RecordRequest& q) {
+void run_record(const memsnav::app::RecordRequest& q) {
   namespace app = memsnav::app;
   Console console(q.mode == "tethered");
   app::RecordHooks hooks;
@@ -193,7 +193,7 @@ const memsnav::cli::Registrar reg{"record", [](CLI::App& root) {
       ->check(memsnav::cli::at_least(0.0, "Hz"));
   cmd->callback([q, out] {
     q->out = *out;
-    record(*q);
+    run_record(*q);
   });
 }};
 

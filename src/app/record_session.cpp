@@ -125,10 +125,9 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
     }
   }
   const std::string method = o.navigation ? cfg.method : "none";
+  // The run store itself writes schema_version, software_version, profile, rate_hz, device and the layout.
   o.meta = {{"source_spec", q.source_spec},
-            {"device", source.info().device},
             {"testbed", tb.name.empty() ? q.testbed : tb.name},
-            {"memsnav_version", MEMSNAV_VERSION},
             {"channel_units", units_json(source.layout())},
             {"record_mode", q.mode},
             {"method", method},
@@ -165,8 +164,8 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
     throw;
   }
   store.set_timing(r.timing_json);
-  if (r.aborted) {
-    store.abort();
+  if (r.aborted || r.frames == 0) {
+    store.abort();  // committed data stays; the run is marked incomplete (a run without samples too)
     r.complete = false;
   } else {
     store.close();

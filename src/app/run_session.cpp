@@ -142,7 +142,7 @@ class Recorder : public run::RunObserver {
     db_->open(src.layout(), info_);
     const std::vector<std::pair<std::string, std::string>> meta{
         {"source_spec", o.source_spec}, {"testbed", o.testbed},     {"method", o.config.method},
-        {"record_mode", o.mode},        {"memsnav_version", o.version},
+        {"record_mode", o.mode},
         {"calibration_points", std::to_string(o.config.calibration_points)}};
     for (const auto& [k, v] : meta) db_->set_meta(k, v);
     legacy_ = std::make_unique<io::LegacyFolderSink>(dir, o.config.params.adc_bits);

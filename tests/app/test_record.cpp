@@ -133,7 +133,11 @@ TEST(Record, NavigatorAlongsideMatchesTheRunFlowOnTheBundledRecording) {
   // Events: start with the first frame, state changes, the calibration, positions, stop, result.
   ASSERT_FALSE(c.events.empty());
   EXPECT_EQ(c.count("start"), 1U);
-  EXPECT_EQ(c.first("start")->t_ns, sink.written().front().t_ns);
+  const io::RunEvent* start = c.first("start");
+  const io::RunEvent* result = c.first("result");
+  const io::RunEvent* stop_event = c.first("stop");
+  ASSERT_TRUE(start && result && stop_event);
+  EXPECT_EQ(start->t_ns, sink.written().front().t_ns);
   EXPECT_EQ(c.count("calibration"), 1U);
   EXPECT_EQ(c.count("stop"), 1U);
   EXPECT_EQ(c.count("result"), 1U);
@@ -141,10 +145,10 @@ TEST(Record, NavigatorAlongsideMatchesTheRunFlowOnTheBundledRecording) {
   const double span_s = static_cast<double>(sink.written().back().t_ns - sink.written().front().t_ns) * 1e-9;
   EXPECT_GE(c.count("position"), static_cast<std::size_t>(span_s / 3.0));  // about 1 per data second while gathering
   EXPECT_LE(c.count("position"), static_cast<std::size_t>(span_s) + 1);
-  const auto res = nlohmann::json::parse(c.first("result")->detail_json);
+  const auto res = nlohmann::json::parse(result->detail_json);
   EXPECT_EQ(res["x_m"].get<double>(), r.position->x_m);
   EXPECT_EQ(res["method"], "legacy");
-  const auto stop = nlohmann::json::parse(c.first("stop")->detail_json);
+  const auto stop = nlohmann::json::parse(stop_event->detail_json);
   EXPECT_EQ(stop["reason"], "end of source");
   for (std::size_t i = 1; i < c.events.size(); ++i) EXPECT_GE(c.events[i].t_ns, c.events[i - 1].t_ns) << i;
   // Metadata: the calibration and the result at the end.

@@ -77,7 +77,7 @@ TEST(RecordCli, SimulatorRunHoldsEveryCommittedSampleEventsMetaAndTiming) {
   EXPECT_EQ(meta_of("source_spec"), "sim:stationary");
   EXPECT_EQ(meta_of("pacing"), "fast");
   EXPECT_EQ(meta_of("record_mode"), "tethered");
-  EXPECT_FALSE(meta_of("memsnav_version").empty());
+  EXPECT_NE(meta_of("software_version").find("memsnav "), std::string::npos);  // written by the store
   EXPECT_EQ(nlohmann::json::parse(meta_of("channel_units"))["gyro_z_counts"], "counts");
   EXPECT_FALSE(meta_of("calibration").empty());
   ASSERT_FALSE(s.timing_json.empty());

@@ -18,11 +18,11 @@ namespace memsnav::test {
 
 class MemorySink : public io::RecordingSink {
  public:
-  void open(const Layout& layout, const RecordingInfo& info) override {
+  void open(const Layout& l, const RecordingInfo& i) override {
     if (opened) throw std::logic_error("opened twice");
     opened = true;
-    this->layout = layout;
-    this->info = info;
+    layout = l;
+    info = i;
   }
   void write(const Frame& f) override {
     if (!opened) throw std::logic_error("write before open");
