@@ -9,6 +9,8 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy
       clang libclang-rt-14-dev xz-utils
       libsqlite3-dev  # the run store: one run = one SQLite database (src/io/run_store*.cpp)
+      libiio-dev    # iio:DEVICE sources through libiio 0.24 (src/io/devices/iio_libiio.cpp)
+      libgpiod-dev  # gpio:CHIP:... buttons and LEDs through libgpiod v1.6 (src/io/devices/gpiod_chip.cpp)
       )
 missing=()
 for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/ads1x15.hpp"
 #include "memsnav/io/formats/csv.hpp"
 #include "memsnav/io/formats/imu_tk.hpp"
 #include "memsnav/io/formats/legacy.hpp"
@@ -15,6 +16,7 @@
 #include "memsnav/io/formats/rtk.hpp"
 #include "memsnav/io/formats/sim.hpp"
 #include "memsnav/io/formats/xio.hpp"
+#include "memsnav/io/iio_source.hpp"
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/paced_source.hpp"
 #include "memsnav/io/parse.hpp"
@@ -131,6 +133,8 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("replay", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     return std::make_unique<PacedSource>(open_source(rest, o));
   });
+  s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
+  s.emplace("iio", open_iio_source);  // Linux IIO devices (io/iio_source.hpp)
 }
 }  // namespace
 

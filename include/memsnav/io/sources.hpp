@@ -11,6 +11,8 @@
 //   "sim:SCENARIO[,k=v]" the digital twin (formats/sim.hpp)
 //   "rundb:FILE.db"      a run of the run store (SQLite; io/run_store.hpp, docs/run-store.md)
 //   "replay:SPEC"        any of these, delivered in real time at its own time stamps (paced_source.hpp)
+//   "iio:DEVICE[,k=v]"   a Linux IIO device through libiio, or a sysfs-laid-out tree (iio_source.hpp)
+//   "i2c:BUS:ADDR[,k=v]" an ADS1115/ADS1015 on /dev/i2c-BUS (ads1x15.hpp)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
 //                        the SQLite header -> rundb; a file with the MPU6050 header -> mpu6050, the
 //                        NGIMU header -> xio; any other file -> csv
