@@ -207,7 +207,7 @@ RecordResult execute_record(Source& source, io::RecordingSink& sink, const Recor
     return r;
   };
 
-  if (o.panel) {
+  if (o.panel && o.panel->has_buttons()) {  // a panel without buttons ("none"): Start is implicit
     const std::string why = wait_for_start(source, o, h, r);
     if (!why.empty()) return finish(why);
   }
@@ -225,7 +225,11 @@ RecordResult execute_record(Source& source, io::RecordingSink& sink, const Recor
     if (st == PollStatus::timeout) continue;
     if (st == PollStatus::end) return finish("end of source");
     if (o.duration_ns > 0 && rep.frames_ > 0 && f.t_ns - rep.first_t_ >= o.duration_ns) return finish("duration");
-    sink.write(f);
+    try {
+      sink.write(f);
+    } catch (const std::invalid_argument& e) {  // a frame the store cannot keep (not a count, not finite)
+      throw InputError(source.position().file, source.position_line(), "", e.what());
+    }
     timing.add(f.t_ns, f.seq);
     rep.frame_written(f.t_ns);
     if (rep.frames_ == 1) {

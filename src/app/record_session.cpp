@@ -41,13 +41,11 @@ void check_request(const RecordRequest& q) {
   if (q.max_in_flight_ns <= 0) throw RequestError("max_in_flight_ns", "must be > 0 ns");
 }
 
+// "none": no panel at all (Start at once, no LEDs). A bad spec, a missing chip or line, or permission
+// denied is make_control_panel's InputError naming the spec.
 std::unique_ptr<io::ControlPanel> open_panel(const std::string& spec) {
   if (spec.empty() || spec == "none") return nullptr;
-  try {
-    return io::make_control_panel(spec);
-  } catch (const InputError& e) {
-    throw RequestError("controls", e.what());
-  }
+  return io::make_control_panel(spec);
 }
 
 // The source, paced as asked: sim: in real time unless fast; replay: (already paced) flat out when fast.

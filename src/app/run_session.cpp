@@ -310,7 +310,6 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   rec.raw().close();
   rec.legacy_sink().close();
   const run::Position pos = flow.position();
-  const nlohmann::json run_db = rec.finish_db(pos, o.config.method, source.stats());
   const auto& segs = flow.segments();
   nlohmann::json legacy_json;
   // The stored folder, processed again by the same navigator, must reproduce the streaming result.
@@ -358,6 +357,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
   if (rec.exact_counts() && !matches)
     throw std::runtime_error("internal: the stored legacy folder does not reproduce the streaming result");
   flow.processing_done();
+  const nlohmann::json run_db = rec.finish_db(pos, o.config.method, source.stats());  // after the last transition
   if (!o.legacy_files) remove_legacy_files(folders.partial);  // checked above; run.db holds the frames
 
   nlohmann::json m;

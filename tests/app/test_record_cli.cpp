@@ -113,8 +113,11 @@ TEST(RecordCli, ReplayIsPacedAtTheRecordingsTimeStampsUnlessFast) {
   const double span = static_cast<double>(s.last_t_ns - s.first_t_ns) * 1e-9;
   EXPECT_GT(span, 1.3);
   EXPECT_GE(wall, span * 0.95);  // real time: not faster than the data
-  // One commit per 100 ms of data at most: at 0.165 s per frame every frame is its own transaction.
-  EXPECT_EQ(committed_lines(paced.out).size(), s.samples);
+  // A transaction closes once it spans 100 ms of data: at 0.165 s per frame, two frames each.
+  const auto c = committed_lines(paced.out);
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(c.back(), s.samples);
+  EXPECT_GE(c.size(), s.samples / 2);
 
   const auto fast = run_memsnav("record --fast --method none --source replay:'" + bundled() + "' --out '" +
                                 (d / "fast.db").string() + "'");

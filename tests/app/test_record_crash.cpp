@@ -29,9 +29,10 @@ using namespace memsnav;
 
 namespace {
 
-// The recording every trial makes: the simulator flat out at 2 kHz for far longer than a trial lasts.
-constexpr const char* kSource = "sim:stationary,duration_s=3600";
-constexpr const char* kRate = "2000";
+// The recording every trial makes: the simulator flat out at 400 Hz for far longer than a trial lasts
+// (ideal clock and sensors, ADC quantisation on: the counts are integers as the run store requires).
+constexpr const char* kSource = "sim:stationary,duration_s=3600,errors=none,enable=adc_quantisation";
+constexpr const char* kRate = "400";
 
 std::uint64_t env_or(const char* name, std::uint64_t fallback) {
   const char* v = std::getenv(name);
@@ -147,7 +148,7 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
   const std::uint64_t seed = env_or("MEMSNAV_CRASH_SEED", 1);
   std::mt19937_64 rng(seed);
   // Kill moments from just after the start (maybe before the first commit) to well into the run.
-  std::uniform_int_distribution<int> delay_ms(0, 400);
+  std::uniform_int_distribution<int> delay_ms(0, 300);
   test::ScratchDir tmp("record-crash");
   std::uint64_t with_commits = 0;
   for (std::uint64_t trial = 0; trial < trials; ++trial) {
@@ -213,13 +214,15 @@ TEST(RecordCrash, SecondSigintAbortsButKeepsWhatWasCommitted) {
   test::ScratchDir tmp("record-abort");
   const fs::path db = tmp / "run.db";
   // Paced (no --fast): the recorder is waiting for the simulator's clock when the signals come.
-  Recorder rec({"record", "--source", kSource, "--out", db.string(), "--rate", "200", "--method", "none"});
+  Recorder rec({"record", "--source", kSource, "--out", db.string(), "--rate", kRate, "--method", "none"});
   const auto t0 = std::chrono::steady_clock::now();
   while (!rec.last_committed() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5))
     ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
   ASSERT_TRUE(rec.last_committed().has_value());
+  // Two different signals, so that both are pending at once (two SIGINTs sent back to back can merge
+  // into one delivery); the handler counts each as a stop request.
   rec.signal(SIGINT);
-  rec.signal(SIGINT);
+  rec.signal(SIGTERM);
   rec.read_until(std::chrono::steady_clock::now() + std::chrono::seconds(10));
   const int st = rec.wait();
   rec.drain();

@@ -74,7 +74,7 @@ struct RecordOptions {
   std::string mode = "tethered";
   std::int64_t duration_ns = 0;                 ///< 0 = unlimited
   std::optional<run::RunConfig> navigation;     ///< nullopt: no navigator
-  io::ControlPanel* panel = nullptr;            ///< nullptr: Start at once
+  io::ControlPanel* panel = nullptr;            ///< nullptr or a panel without buttons: Start at once
   /// While waiting for Start, read and drop the source's frames (live and paced sources, so a device
   /// buffer does not overflow); false for --fast, where reading would consume the recording.
   bool drain_before_start = true;
@@ -112,7 +112,7 @@ std::string timing_json(const TimingSummary& timing, const SourceStats& source);
 
 /// The whole job: validate, open the source (paced unless fast), the panel and the run store, record,
 /// store timing, close. RequestError naming the field ("out" exists, "mode", "method", "duration_s",
-/// "controls", "source_spec"), InputError from the source. After a hard abort the result has
+/// "source_spec"), InputError from the source or the control panel spec. After a hard abort the result has
 /// aborted = true and complete = false (committed data stays readable).
 RecordResult record(const RecordRequest& request, const RecordHooks& hooks = {});
 
