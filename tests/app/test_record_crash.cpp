@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -147,18 +148,28 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
   const std::uint64_t trials = env_or("MEMSNAV_CRASH_TRIALS", 20);
   const std::uint64_t seed = env_or("MEMSNAV_CRASH_SEED", 1);
   std::mt19937_64 rng(seed);
-  // Kill moments from just after the start (maybe before the first commit) to well into the run.
-  std::uniform_int_distribution<int> delay_ms(0, 300);
+  // Every 5th trial dies 0-100 ms after the spawn (start-up, creating the run, the first commits); the
+  // others 0-250 ms after the first `committed` line, in the middle of the recording.
+  std::uniform_int_distribution<int> early_ms(0, 100), delay_ms(0, 250);
   test::ScratchDir tmp("record-crash");
-  std::uint64_t with_commits = 0;
+  std::uint64_t with_commits = 0, killed_while_creating = 0;
   for (std::uint64_t trial = 0; trial < trials; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial) + " seed " + std::to_string(seed));
     const fs::path db = tmp / ("run-" + std::to_string(trial) + ".db");
-    const int ms = delay_ms(rng);
+    const bool early = trial % 5 == 0;
+    const int ms = early ? early_ms(rng) : delay_ms(rng);
     std::optional<std::uint64_t> committed;
     {
       Recorder rec(record_args(db));
-      const auto t0 = std::chrono::steady_clock::now();
+      auto t0 = std::chrono::steady_clock::now();
+      if (!early) {
+        const auto limit = t0 + std::chrono::seconds(10);
+        while (!rec.last_committed() && std::chrono::steady_clock::now() < limit)
+          ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(5)))
+              << "recorder ended by itself";
+        ASSERT_TRUE(rec.last_committed().has_value()) << "no commit within 10 s";
+        t0 = std::chrono::steady_clock::now();
+      }
       ASSERT_TRUE(rec.read_until(t0 + std::chrono::milliseconds(ms))) << "recorder ended by itself";
       rec.signal(SIGKILL);
       const int st = rec.wait();
@@ -167,11 +178,18 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
       EXPECT_EQ(rec.bad_line(), "");
       committed = rec.last_committed();
     }
+    const io::RunSummary s = fs::exists(db) ? io::verify_run(db) : io::RunSummary{};
     if (!committed) {
-      // Killed before the first commit: nothing was promised, but a file that is there must be sound.
+      // Killed before the first `committed` line (the store reports `committed 0` once the empty run is
+      // created): nothing was promised. The file may be missing, or left by a kill inside the creating
+      // transaction (verify_run: not a run, no samples); anything else must be sound.
       if (!fs::exists(db)) continue;
+      if (!s.ok) {
+        EXPECT_EQ(s.samples, 0U) << s.problem;
+        ++killed_while_creating;
+        continue;
+      }
     }
-    const io::RunSummary s = io::verify_run(db);
     ASSERT_TRUE(s.ok) << s.problem;
     EXPECT_FALSE(s.complete);
     const std::uint64_t n = committed.value_or(0);
@@ -181,8 +199,11 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
       expect_sim_frames(db, n);
     }
   }
-  // The delays are long enough that most trials die mid-recording, not before it began.
+  // Most trials die mid-recording, not before it began.
   EXPECT_GE(with_commits, trials / 2);
+  std::printf("[ crash    ] %llu trials: %llu killed after a commit, %llu while creating the run\n",
+              static_cast<unsigned long long>(trials), static_cast<unsigned long long>(with_commits),
+              static_cast<unsigned long long>(killed_while_creating));
 }
 
 TEST(RecordCrash, SigintAndSigtermStopCleanlyAndCompleteTheRun) {
