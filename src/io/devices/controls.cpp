@@ -92,16 +92,17 @@ class ConsolePanel final : public ControlPanel {
     for (;;) {
       if (auto p = next_key()) return p;
       const std::int64_t left = deadline - steady_ns();
-      if (left <= 0) return std::nullopt;
       if (eof_) {  // nothing more can come: wait out the timeout so callers do not spin
-        std::this_thread::sleep_for(std::chrono::nanoseconds(left));
+        if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
         return std::nullopt;
       }
+      // A zero (or spent) timeout still reads the keys already typed: a recorder polls once per frame.
       pollfd p{fd_, POLLIN, 0};
-      const int ms = static_cast<int>((left + 999'999) / 1'000'000);
+      const int ms = left > 0 ? static_cast<int>((left + 999'999) / 1'000'000) : 0;
       const int r = ::poll(&p, 1, ms);
       if (r < 0 && errno != EINTR) throw InputError("<console>", 0, "", std::string("poll: ") + std::strerror(errno));
       if (r > 0) read_keys();
+      else if (left <= 0) return std::nullopt;
     }
   }
 
