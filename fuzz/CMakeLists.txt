@@ -29,7 +29,7 @@ add_library(memsnav_fuzz_parsers STATIC
   ${_io}/formats/pyshoe_mat.cpp ${_io}/formats/rtk.cpp ${_io}/formats/xio.cpp
   # the run store (rundb: and *.db in sources.cpp / sink.cpp), the device sources registered there, and the
   # telemetry decoder of the incident server
-  ${_io}/run_store_read.cpp ${_io}/run_store_writer.cpp ${_io}/telemetry.cpp
+  ${_io}/run_store_read.cpp ${_io}/run_store_writer.cpp ${_io}/telemetry.cpp ${_io}/paced_source.cpp
   ${_core}/serial_protocol.cpp ${_io}/serial_port.cpp ${_io}/formats/serial_source.cpp
   ${_core}/devices/iio_scan.cpp ${_io}/devices/ads1x15.cpp ${_io}/devices/i2c_linux.cpp
   ${_io}/devices/iio_source.cpp ${_io}/devices/iio_libiio.cpp ${_io}/devices/iio_sysfs.cpp)

@@ -19,6 +19,7 @@
 #include "memsnav/io/formats/xio.hpp"
 #include "memsnav/io/iio_source.hpp"
 #include "memsnav/io/line_reader.hpp"
+#include "memsnav/io/paced_source.hpp"
 #include "memsnav/io/parse.hpp"
 #include "memsnav/io/run_store.hpp"
 
@@ -129,6 +130,10 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
     return open_run_source(rest, o);
   });
   s.emplace("sim", open_sim_source);
+  // Any recording, delivered at its own time stamps (io/paced_source.hpp).
+  s.emplace("replay", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+    return std::make_unique<PacedSource>(open_source(rest, o));
+  });
   s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
   s.emplace("iio", open_iio_source);  // Linux IIO devices (io/iio_source.hpp)
   s.emplace("serial", open_serial_source);

@@ -13,6 +13,7 @@
 //   "i2c:BUS:ADDR[,k=v]" an ADS1115/ADS1015 on /dev/i2c-BUS (ads1x15.hpp)
 //   "serial:PORT[,k=v]"  a microcontroller streaming the serial line protocol (formats/serial.hpp)
 //   "rundb:FILE.db"      a run of the run store (SQLite; io/run_store.hpp, docs/run-store.md)
+//   "replay:SPEC"        any of these, delivered in real time at its own time stamps (paced_source.hpp)
 //   bare path            an existing folder -> legacy; a .mat holding imu and ts -> pyshoe; a file with
 //                        the SQLite header -> rundb; a file with the MPU6050 header -> mpu6050, the
 //                        NGIMU header -> xio; any other file -> csv
