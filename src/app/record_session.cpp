@@ -1,5 +1,6 @@
 // app::record: the request resolved into a source (paced unless fast), a control panel, a run store,
 // then the loop of record.cpp. docs/record.md.
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -16,6 +17,7 @@
 #include "memsnav/io/sources.hpp"
 #include "memsnav/legacy/params.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "record_publish.hpp"
 
 namespace memsnav::app {
 
@@ -148,6 +150,13 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
     store.set_meta(k, v);
     if (hooks.on_meta) hooks.on_meta(k, v);
   };
+  // Telemetry after the store in every hook: a sample is in the run before it is on the wire.
+  std::unique_ptr<io::UnitPublisher> publisher;
+  if (q.publish) {
+    publisher = detail::open_publisher(*q.publish, method);
+    detail::attach_publisher(h, *publisher);
+    store.set_meta("publish", q.publish->broker_url + " unit " + q.publish->unit + " incident " + q.publish->incident);
+  }
 
   RecordResult r;
   try {
@@ -159,6 +168,7 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
       store.abort();
     } catch (const std::exception&) {
     }
+    if (publisher) publisher->stop(std::chrono::milliseconds(500));
     throw;
   }
   store.set_timing(r.timing_json);
@@ -171,6 +181,7 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
   }
   r.committed = store.committed();
   if (!nav_note.empty()) r.navigation_note = nav_note;
+  if (publisher) r.published = detail::finish_publisher(*publisher, *q.publish);
   return r;
 }
 

@@ -28,6 +28,21 @@
 
 namespace memsnav::app {
 
+/// Telemetry of the recording unit to an incident's broker (docs/telemetry.md, `record --publish`):
+/// navigation state at rate_hz of data time and the run's start/stop/recalibrate events, QoS 1, with the
+/// last will "offline". Publishing never holds up recording: the run store keeps everything whatever the
+/// link does, and what the broker did not acknowledge is sent again after a reconnect (same seq).
+struct PublishRequest {
+  std::string broker_url;             ///< mqtt://HOST:PORT or mqtts://HOST:PORT
+  std::string unit;                   ///< unit name (topic level, broker login by default)
+  std::string incident;               ///< incident id (topic level)
+  std::string username;               ///< broker login ("" = the unit name)
+  std::optional<std::filesystem::path> password_file;  ///< broker password: the file's first line
+  std::optional<std::filesystem::path> ca_file;        ///< TLS trust anchor for mqtts://
+  double rate_hz = 2.0;               ///< state messages per second of data time, Hz (0 = every state)
+  double linger_s = 5.0;              ///< at the end, wait at most this long for acknowledgements, s
+};
+
 /// What `memsnav record` asks for; every field is named by RequestError when refused.
 struct RecordRequest {
   std::string source_spec;            ///< io::open_source spec (sim:, replay:FILE, serial:, iio:, i2c:, a file)
@@ -44,6 +59,7 @@ struct RecordRequest {
   double position_every_s = 1.0;      ///< data time between stored "position" events, s (0 = none)
   double state_every_s = 0.1;         ///< data time between hooks.on_state calls while recording, s
   std::int64_t max_in_flight_ns = 100'000'000;  ///< run store transaction bound, ns of data
+  std::optional<PublishRequest> publish;  ///< telemetry to an incident broker (nullopt: none)
 };
 
 /// The recorder's state as handed to hooks.on_state (the tethered display, a telemetry publisher).
@@ -99,6 +115,12 @@ struct RecordResult {
   std::optional<run::Position> position;  ///< final navigator position (processed at Stop)
   std::string navigation_note;            ///< why there is no position ("" when there is one)
   std::uint64_t events = 0;               ///< events stored
+  /// Telemetry counters at the end (request.publish given): messages produced, acknowledged by the
+  /// broker, still pending when the linger ran out, re-sent, dropped (backfill buffer full), reconnects.
+  struct Published {
+    std::uint64_t produced = 0, acknowledged = 0, pending = 0, resent = 0, dropped = 0, reconnects = 0;
+  };
+  std::optional<Published> published;
 };
 
 /// Record `source` into `sink` (opened here with the source's layout; not closed: the caller stores

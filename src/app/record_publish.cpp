@@ -1,0 +1,102 @@
+#include "record_publish.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+#include "memsnav/core/error.hpp"
+#include "memsnav/io/telemetry.hpp"
+
+namespace memsnav::app::detail {
+
+namespace {
+
+std::string first_line(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw RequestError("publish.password_file", "cannot read " + p.string());
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.empty()) throw RequestError("publish.password_file", p.string() + ": the first line (the password) is empty");
+  return line;
+}
+
+}  // namespace
+
+std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& q, const std::string& method) {
+  namespace tm = io::telemetry;
+  if (!tm::valid_name(q.unit))
+    throw RequestError("publish.unit", "'" + q.unit + "' is not a unit name (1-64 of A-Z a-z 0-9 _ . -)");
+  if (!tm::valid_name(q.incident))
+    throw RequestError("publish.incident", "'" + q.incident + "' is not an incident id (1-64 of A-Z a-z 0-9 _ . -)");
+  if (!std::isfinite(q.rate_hz) || q.rate_hz < 0.0) throw RequestError("publish.rate_hz", "must be >= 0 Hz");
+  if (!std::isfinite(q.linger_s) || q.linger_s < 0.0) throw RequestError("publish.linger_s", "must be >= 0 s");
+  io::BrokerUrl url;
+  try {
+    url = io::parse_broker_url(q.broker_url, "publish.broker_url");
+  } catch (const InputError& e) {
+    throw RequestError("publish.broker_url", e.message());
+  }
+  io::MqttOptions m;
+  m.username = q.username.empty() ? q.unit : q.username;
+  if (q.password_file) m.password = first_line(*q.password_file);
+  if (q.ca_file) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*q.ca_file, ec))
+      throw RequestError("publish.ca_file", q.ca_file->string() + " is not a readable file");
+    m.ca_file = *q.ca_file;
+  }
+  io::UnitPublisher::Options o;
+  o.incident = q.incident;
+  o.unit = q.unit;
+  o.navigator = method == "none" ? "" : method;
+  o.rate_hz = q.rate_hz;
+  return std::make_unique<io::UnitPublisher>(url, m, o);
+}
+
+void attach_publisher(RecordHooks& h, io::UnitPublisher& pub) {
+  auto prev_state = h.on_state;
+  h.on_state = [prev_state, &pub](const RecordState& s) {
+    if (prev_state) prev_state(s);
+    io::UnitTelemetryState t;  // before gathering (no position yet) the unit is at the entry point, n's origin
+    t.t_ns = s.t_ns;
+    if (s.position) {
+      t.p_nb_n[0] = s.position->x_m;
+      t.p_nb_n[1] = s.position->y_m;
+      t.heading_deg = s.position->heading_deg;
+    }
+    // The unit is known to be still while the run flow calibrates (report 5.2.1: the user holds it still).
+    t.still = s.state == run::State::CalibratingGyro || s.state == run::State::CalibratingAccelerometers;
+    pub.on_state(t);
+  };
+  auto prev_event = h.on_event;
+  h.on_event = [prev_event, &pub](const io::RunEvent& e) {
+    if (prev_event) prev_event(e);
+    if (!io::telemetry::known_event_kind(e.kind)) return;
+    auto detail = nlohmann::json::parse(e.detail_json, nullptr, false);
+    if (!detail.is_object()) detail = nlohmann::json::object();
+    try {
+      pub.on_event(e.t_ns, e.kind, detail);
+    } catch (const std::invalid_argument&) {
+      // a detail the telemetry encoder refuses (not finite): the event stays in the run store only
+    }
+  };
+}
+
+RecordResult::Published finish_publisher(io::UnitPublisher& pub, const PublishRequest& q) {
+  pub.stop(std::chrono::milliseconds(static_cast<long long>(std::llround(q.linger_s * 1000.0))));
+  const auto c = pub.counters();
+  RecordResult::Published r;
+  r.produced = c.produced;
+  r.acknowledged = c.acknowledged;
+  r.pending = c.pending;
+  r.resent = c.resent;
+  r.dropped = c.dropped;
+  r.reconnects = c.reconnects;
+  return r;
+}
+
+}  // namespace memsnav::app::detail
