@@ -81,7 +81,7 @@ unpack_packages() {
   local versions="" p v
   for p in "${UNPACK_PKGS[@]}"; do
     v=$(apt-cache policy "$p:arm64" | sed -n 's/^ *Candidate: //p')
-    [ -n "$v" ] && [ "$v" != "(none)" ] || { echo "cross-arm64: no arm64 candidate for $p" >&2; exit 1; }
+    if [ -z "$v" ] || [ "$v" = "(none)" ]; then echo "cross-arm64: no arm64 candidate for $p" >&2; exit 1; fi
     versions+="$p=$v "
   done
   if [ -f "$unpacked/.versions" ] && [ "$(cat "$unpacked/.versions")" = "$versions" ]; then
@@ -101,7 +101,7 @@ unpack_packages() {
   rm -rf "$unpacked.debs"
   # pkg-config files say prefix=/usr and name /usr paths in Libs/Cflags: point them at the unpacked tree.
   local pc
-  for pc in "$unpacked"/usr/lib/$triplet/pkgconfig/*.pc; do
+  for pc in "$unpacked/usr/lib/$triplet/pkgconfig"/*.pc; do
     sed -i -e "s#=/usr\\b#=$unpacked/usr#" -e "s# -\\([LI]\\)/usr/# -\\1$unpacked/usr/#g" "$pc"
   done
   echo "$versions" > "$unpacked/.versions"
@@ -173,7 +173,7 @@ package() {
   # dpkg-shlibdeps looks the arm64 libraries up for the host architecture it is told.
   (cd "$build" && DEB_HOST_ARCH=arm64 cpack -G DEB > "$build/cpack.log" 2>&1) \
     || { cat "$build/cpack.log"; echo "cross-arm64: cpack failed" >&2; exit 1; }
-  deb=$(ls "$build"/package/memsnav_*_arm64.deb 2>/dev/null | head -n1)
+  deb=$(find "$build/package" -maxdepth 1 -name 'memsnav_*_arm64.deb' 2>/dev/null | head -n1)
   [ -n "$deb" ] || { cat "$build/cpack.log"; echo "cross-arm64: no arm64 .deb in $build/package" >&2; exit 1; }
 }
 
