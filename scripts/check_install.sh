@@ -23,6 +23,12 @@ for f in bin/memsnav share/memsnav/profiles/adxl203.yaml share/memsnav/scenarios
          share/doc/memsnav/README.md share/doc/memsnav/run.md; do
   [ -e "$prefix/$f" ] || fail "not installed: $f"
 done
+# The recorder at boot (cmake/memsnav_board.cmake): everything under the prefix, its unit naming the
+# prefix's script, its settings in PREFIX/etc (only a /usr install, i.e. the .deb, uses /etc).
+[ -x "$prefix/libexec/memsnav/memsnav-record-boot" ] || fail "not installed: libexec/memsnav/memsnav-record-boot"
+[ -f "$prefix/etc/memsnav/record.env" ] || fail "not installed: etc/memsnav/record.env"
+grep -qx "ExecStart=$prefix/libexec/memsnav/memsnav-record-boot" "$prefix/lib/systemd/system/memsnav-record.service" ||
+  fail "lib/systemd/system/memsnav-record.service: missing, or ExecStart does not name the prefix's script"
 if [ -n "$src_dir" ] && grep -qaF "$src_dir" "$prefix/bin/memsnav"; then
   fail "the installed binary contains the source path $src_dir"
 fi
