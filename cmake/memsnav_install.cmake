@@ -27,9 +27,11 @@ characterization, calibration and dead-reckoning navigation, with the sensor pro
 a bundled sample recording and the 2007 report's tables.")
 set(CPACK_PACKAGE_CONTACT "${MEMSNAV_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-# Install into the package's root through DESTDIR with the real prefix /usr, so that files outside it
-# (/etc/memsnav, cmake/memsnav_board.cmake) land where they belong.
+# Install into the package's root through DESTDIR with the real prefix /usr (whatever
+# CMAKE_INSTALL_PREFIX the build was configured with), so that files outside it (/etc/memsnav,
+# cmake/memsnav_board.cmake) land where they belong.
 set(CPACK_SET_DESTDIR ON)
+set(CPACK_INSTALL_PREFIX ${CPACK_PACKAGING_INSTALL_PREFIX})
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${MEMSNAV_PACKAGE_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
