@@ -9,7 +9,13 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       libfftw3-dev liblzma-dev libfast-float-dev libboost-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3-numpy
       clang libclang-rt-14-dev xz-utils)
 missing=()
-for p in "${PKGS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+# The native (or architecture-independent) instance must be installed: with a second architecture
+# (scripts/cross-arm64.sh adds arm64) `dpkg -s NAME` is ambiguous for libraries installed for both.
+native=$(dpkg --print-architecture)
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${db:Status-Status} ${Architecture}\n' "$p" 2>/dev/null | grep -Eqx "installed ($native|all)" ||
+    missing+=("$p")
+done
 if [ ${#missing[@]} -eq 0 ]; then echo "deps: all ${#PKGS[@]} Debian packages present"; exit 0; fi
 SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 echo "deps: installing ${missing[*]}"
