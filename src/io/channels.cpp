@@ -145,10 +145,7 @@ bool ChannelStream::next_block(ChannelColumns& out, std::size_t max_rows) {
 ChannelData read_channels(const std::string& spec, const ChannelSelection& selection, const SourceOptions& options) {
   ChannelStream s(spec, selection, options);
   ChannelData d;
-  // Copy-constructed and swapped in, not copy-assigned: g++ 12 -O3 for aarch64 reports a false
-  // -Wnull-dereference inside std::vector's copy assignment here.
-  std::vector<SelectedChannel> selected(s.channels());
-  d.channels.swap(selected);
+  d.channels = s.channels();
   ChannelColumns block;
   d.data.values.resize(d.channels.size());
   while (s.next_block(block)) {
