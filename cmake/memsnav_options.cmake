@@ -6,6 +6,13 @@ target_compile_options(memsnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
   -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
   # g++ 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
   -Wno-restrict)
+# g++ 12 at -O3 for aarch64 reports false -Wnull-dereference positives inside std::string's destructor
+# inlined into std::vector copy assignment (e.g. `sel.channels = names;` into an empty vector; seen in
+# the arm64 cross build, scripts/cross-arm64.sh). The x86-64 build keeps the warning.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13
+   AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  target_compile_options(memsnav_warnings INTERFACE -Wno-null-dereference)
+endif()
 if(MEMSNAV_WARNINGS_AS_ERRORS)
   target_compile_options(memsnav_warnings INTERFACE -Werror)
 endif()
