@@ -220,13 +220,13 @@ struct UnitPublisher::Impl {
     ever_connected = true;
     client->publish(status_topic, telemetry::encode(telemetry::StatusMessage{options.unit, true, wall(), "connect"}),
                     1, true);
-    // Backfill: everything never handed to the library, in seq order. Messages the library already
-    // holds (with a mid) are retransmitted by libmosquitto itself after the CONNACK.
+    // Backfill: every unacknowledged message, in seq order, at once. Also those the library already
+    // held (with a mid): a clean-session reconnect need not retransmit them, and waiting for the
+    // resend timeout would leave the command post blind for resend_after_s. The server drops the
+    // duplicates (unit, seq).
     for (auto& [seq, e] : pending) {
-      if (!e.mid) {
-        send(seq, e);
-        ++counters.resent;
-      }
+      send(seq, e);
+      ++counters.resent;
     }
   }
 

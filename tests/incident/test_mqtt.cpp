@@ -194,6 +194,11 @@ TEST(UnitPublisher, BackfillsAfterBrokerOutageWithoutGaps) {
   int n = 0;
   for (; n < 50; ++n) pub.on_state(state_at(n * 0.1));
   ASSERT_TRUE(pub.flush(5s));
+  // Acknowledged by the broker is not yet delivered: a message the broker holds for the command post in
+  // memory when it is SIGKILLed is lost (mosquitto saves its state every autosave_interval, not per
+  // message). The outage starts once the command post has everything sent so far.
+  ASSERT_TRUE(wait_for([&] { return cp.seqs("E1").size() == 50; }, 10s)) << cp.seqs("E1").size();
+  std::this_thread::sleep_for(1200ms);  // and the broker has saved the session with nothing in flight
   broker.kill();
   ASSERT_TRUE(wait_for([&] { return !pub.connected(); }, 5s));
   for (; n < 120; ++n) pub.on_state(state_at(n * 0.1));  // produced during the outage
@@ -204,7 +209,14 @@ TEST(UnitPublisher, BackfillsAfterBrokerOutageWithoutGaps) {
     std::this_thread::sleep_for(5ms);
   }
   ASSERT_TRUE(pub.flush(10s)) << pub.counters().pending;
-  ASSERT_TRUE(wait_for([&] { return cp.seqs("E1").size() == 150; }, 10s)) << cp.seqs("E1").size();
+  // The command post reconnects with its own back-off (up to 4 s) before the broker hands it the queue.
+  ASSERT_TRUE(wait_for([&] { return cp.seqs("E1").size() == 150; }, 20s)) << [&] {
+    std::string missing;
+    const auto got = cp.seqs("E1");
+    for (std::uint64_t q = 1; q <= 150; ++q)
+      if (!got.count(q)) missing += " " + std::to_string(q);
+    return "missing:" + missing;
+  }();
   EXPECT_EQ(*cp.seqs("E1").rbegin(), 150u);
   EXPECT_GE(pub.counters().reconnects, 1u);
   EXPECT_GE(pub.counters().resent, 1u);

@@ -27,7 +27,7 @@ TEST(CliDevices, RunOnAnIioDeviceTree) {
   ASSERT_NE(h, std::string::npos);
   const double heading = std::stod(r.out.substr(h + 10));
   EXPECT_NEAR(std::abs(heading), 1.6, 0.2) << r.out;
-  EXPECT_TRUE(std::filesystem::exists(out.path() / "run" / "raw.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out.path() / "run" / "run.db"));  // the run store (docs/run.md)
   EXPECT_EQ(test::get(t.dev / "buffer/enable"), "0");  // the buffer is stopped at the end
 }
 
