@@ -13,9 +13,11 @@
 #include "memsnav/io/mqtt.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "wait_for.hpp"
 
 namespace io = memsnav::io;
 namespace tel = memsnav::io::telemetry;
+using memsnav::test::wait_for;
 using namespace std::chrono_literals;
 
 namespace {
@@ -60,16 +62,6 @@ struct Collector {
     return messages.size();
   }
 };
-
-template <class Pred>
-bool wait_for(Pred p, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!p()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
 
 io::UnitTelemetryState state_at(double t_s) {
   io::UnitTelemetryState s;

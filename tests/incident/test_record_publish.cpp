@@ -19,10 +19,12 @@
 #include "memsnav/io/mqtt.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "wait_for.hpp"
 
 namespace io = memsnav::io;
 using memsnav::test::run_memsnav;
 using nlohmann::json;
+using memsnav::test::wait_for;
 using namespace std::chrono_literals;
 
 namespace {
@@ -56,16 +58,6 @@ class Listener {
   std::vector<std::pair<std::string, std::string>> messages_;
   std::unique_ptr<io::MqttClient> client_;
 };
-
-template <class Pred>
-bool wait_for(Pred p, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!p()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(20ms);
-  }
-  return true;
-}
 
 }  // namespace
 

@@ -17,28 +17,20 @@
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "wait_for.hpp"
 
 namespace io = memsnav::io;
 namespace tel = memsnav::io::telemetry;
 namespace app = memsnav::app;
 using memsnav::test::http_request;
 using nlohmann::json;
+using memsnav::test::wait_for;
 using namespace std::chrono_literals;
 
 namespace {
 
 const std::map<std::string, std::string> kUsers = {
     {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
-
-template <class Pred>
-bool wait_for(Pred p, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!p()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(20ms);
-  }
-  return true;
-}
 
 // app::serve on its own thread until destruction.
 class ServeRunner {
