@@ -9,6 +9,7 @@
 #include <vector>
 #include <iterator>
 #include <fstream>
+#include <functional>
 #include <mutex>
 
 #include <matio.h>
@@ -55,15 +56,37 @@ struct Var {
 // (uint32 type, uint32 byte count; a small element packs both into 4 bytes when the upper half of the
 // first word is non-zero) and its data, padded to 8 bytes unless compressed (type 15). libmatio trusts
 // the byte count and allocates it before reading: walk the top-level tags first and refuse a count the
-// file cannot hold.
-void check_v5_elements(const std::string& path) {
+// file cannot hold. False when the file has no v5 header at all: libmatio would then read it as MATLAB
+// v4, whose variable headers it also trusts (a 1.8 GB allocation from a 1 kB file), so it is not opened.
+bool check_v5_elements(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (b.size() < 128 || !((b[126] == 'I' && b[127] == 'M') || (b[126] == 'M' && b[127] == 'I'))) return;
+  if (b.size() < 128 || !((b[126] == 'I' && b[127] == 'M') || (b[126] == 'M' && b[127] == 'I'))) return false;
   const bool little = b[126] == 'I';
   const auto u32 = [&](std::size_t at) {
     const std::uint32_t x0 = b[at], x1 = b[at + 1], x2 = b[at + 2], x3 = b[at + 3];
     return little ? (x0 | x1 << 8 | x2 << 16 | x3 << 24) : (x3 | x2 << 8 | x1 << 16 | x0 << 24);
+  };
+  // The sub-elements of a matrix (array flags, dims, name, data; nested matrices of cells and structs)
+  // must lie inside it: libmatio allocates a sub-element's byte count before reading it.
+  const std::function<void(std::uint64_t, std::uint64_t, int)> check_children = [&](std::uint64_t from,
+                                                                                     std::uint64_t end, int depth) {
+    std::uint64_t p = from;
+    while (p + 8 <= end) {
+      const std::uint32_t t = u32(static_cast<std::size_t>(p));
+      if ((t >> 16) != 0) {
+        p += 8;
+        continue;
+      }
+      const std::uint64_t n = u32(static_cast<std::size_t>(p + 4));
+      if (p + 8 + n > end)
+        throw InputError(path, 0, "data element " + std::to_string(p),
+                         "sub-element at byte " + std::to_string(p) + " claims " + std::to_string(n) +
+                             " bytes, but its matrix ends " + std::to_string(end - p - 8) +
+                             " bytes after it (a truncated or corrupt .mat)");
+      if (t == 14 && depth < 16) check_children(p + 8, p + 8 + n, depth + 1);
+      p += 8 + (n + 7) / 8 * 8;
+    }
   };
   std::size_t at = 128;
   while (at + 8 <= b.size()) {
@@ -78,15 +101,25 @@ void check_v5_elements(const std::string& path) {
       throw InputError(path, 0, "data element " + std::to_string(at), "data element at byte " + std::to_string(at) + " claims " + std::to_string(nbytes) +
                                         " bytes, but the file has " + std::to_string(b.size() - at - 8) +
                                         " after it (a truncated or corrupt .mat)");
+    if (type == 14) check_children(at + 8, std::min<std::uint64_t>(at + 8 + nbytes, b.size()), 0);
     at += 8 + padded;
   }
+  return true;
+}
+
+// An element count for a message: the product of a corrupt header's dims can exceed every integer type.
+std::string element_count_text(double elements) {
+  if (elements < 9.0e15) return std::to_string(static_cast<long long>(elements));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", elements);
+  return buf;
 }
 
 // Variable names, each size claim checked against the file first: a corrupt header can claim gigabytes
 // that libmatio would allocate before noticing the data is not there. zlib-compressed data (MATLAB v7)
 // expands at most ~1030:1, so a claim beyond that of the file's size cannot be real.
 std::vector<std::string> variable_names(const std::string& path) {
-  check_v5_elements(path);
+  if (!check_v5_elements(path)) return {};  // not v5/v7: no PyShoe variables (and libmatio never sees it)
   MatFile f(path);
   std::vector<std::string> names;
   if (!f.m) return names;
@@ -99,7 +132,7 @@ std::vector<std::string> variable_names(const std::string& path) {
     for (int i = 0; i < v->rank; ++i) elements *= static_cast<double>(v->dims[i]);
     if (!ec && elements * 8.0 > 1100.0 * file_bytes + 65536.0)
       throw InputError(path, 0, name.empty() ? "variable" : name,
-                       "claims " + std::to_string(static_cast<long long>(elements)) + " elements, more than a file of " +
+                       "claims " + element_count_text(elements) + " elements, more than a file of " +
                            std::to_string(static_cast<long long>(file_bytes)) + " bytes can hold (corrupt header)");
     if (!name.empty()) names.push_back(name);
   }
@@ -219,6 +252,9 @@ PyShoeTrial read_pyshoe_mat(const std::filesystem::path& path, bool with_imu) {
   PyShoeTrial t;
   t.file = path.string();
   const std::string& file = t.file;
+  if (!check_v5_elements(file))
+    throw InputError(file, 0, "", "not a MATLAB v5/v7 .mat file (no endian mark 'IM' or 'MI' at byte 126; "
+                                  "MATLAB v4 files are not read)");
   MatFile f(file);
   if (!f.m) throw InputError(file, 0, "", "not a MATLAB .mat file (libmatio cannot open it)");
   const auto present = variable_names(file);
