@@ -16,6 +16,7 @@ PKGS=(build-essential cmake ninja-build pkg-config ccache dpkg-dev python3
       # Incident telemetry and `memsnav serve` (docs/telemetry.md): the MQTT client library and the broker the
       # tests start (+ mosquitto_passwd), cpp-httplib + OpenSSL for HTTP(S) and PBKDF2 password hashes.
       mosquitto libmosquitto-dev libcpp-httplib-dev libssl-dev
+      openssl  # the self-signed certificate of the TLS tests (tests/support/mosquitto_broker.hpp: openssl req)
       # The web page's browser test (tests/incident/test_web_page.cpp, label long): headless Chromium via WebDriver.
       chromium chromium-driver
       )
