@@ -32,19 +32,8 @@ void expect_input_error(F&& f, const std::string& needle) {
   EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path p = io_tmp_dir() / "runstore" / name;
-  fs::create_directories(p.parent_path());
-  for (const char* s : {"", "-wal", "-shm", "-journal"}) fs::remove(p.string() + s);
-  return p;
-}
-
-Layout six_counts() {
-  Layout l;
-  for (const char* n : {"acc_x_counts", "acc_y_counts", "acc_z_counts", "gyro_x_counts", "gyro_y_counts", "gyro_z_counts"})
-    l.channels.push_back({n, Unit::counts});
-  return l;
-}
+fs::path fresh(const std::string& name) { return test::fresh_run_path("runstore", name); }
+using test::six_counts;
 
 Frame counts_frame(std::uint64_t i, std::int64_t dt_ns = 100'000) {
   Frame f;

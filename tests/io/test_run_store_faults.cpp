@@ -30,19 +30,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh(const std::string& name) {
-  const fs::path p = test::io_tmp_dir() / "runstore-faults" / name;
-  fs::create_directories(p.parent_path());
-  for (const char* s : {"", "-wal", "-shm", "-journal"}) fs::remove(p.string() + s);
-  return p;
-}
-
-Layout six_counts() {
-  Layout l;
-  for (const char* n : {"acc_x_counts", "acc_y_counts", "acc_z_counts", "gyro_x_counts", "gyro_y_counts", "gyro_z_counts"})
-    l.channels.push_back({n, Unit::counts});
-  return l;
-}
+fs::path fresh(const std::string& name) { return test::fresh_run_path("runstore-faults", name); }
+using test::six_counts;
 
 Frame frame(std::uint64_t i) {
   Frame f;
