@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "forked_child.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/mqtt.hpp"
 #include "mosquitto_broker.hpp"
@@ -148,15 +149,14 @@ TEST(UnitPublisher, LastWillAnnouncesADeadUnit) {
   memsnav::test::ScratchDir dir("mqtt-will");
   memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
   const auto url = io::parse_broker_url(broker.url());
-  Collector cp(url, "cp-test-3");
-  ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s));
-  // A unit process that dies without disconnecting: a forked child publishing, then SIGKILLed.
-  const pid_t child = ::fork();
-  if (child == 0) {
+  // A unit process that dies without disconnecting, forked before the collector's network thread exists.
+  memsnav::test::ForkedChild unit([&] {
     io::UnitPublisher pub(url, unit_login("E2"), {"fire7", "E2", "", 0.0, 100, 10.0, {}});
     for (int i = 0; i < 1000; ++i) std::this_thread::sleep_for(10ms);
-    ::_exit(0);
-  }
+  });
+  Collector cp(url, "cp-test-3");
+  ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s));
+  unit.go();
   auto status_of = [&](bool online) {
     std::lock_guard<std::mutex> lock(cp.mu);
     for (const auto& [t, p] : cp.messages) {
@@ -165,9 +165,8 @@ TEST(UnitPublisher, LastWillAnnouncesADeadUnit) {
     }
     return false;
   };
-  ASSERT_TRUE(wait_for([&] { return status_of(true); }, 5s));
-  ::kill(child, SIGKILL);
-  ::waitpid(child, nullptr, 0);
+  ASSERT_TRUE(wait_for([&] { return status_of(true); }, 10s));
+  unit.kill();
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(wait_for([&] { return status_of(false); }, 10s));  // 1.5 x keep-alive 5 s
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 9s);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli_run.hpp"
+#include "forked_child.hpp"
 #include "http_client.hpp"
 #include "memsnav/app/serve.hpp"
 #include "memsnav/io/incident_store.hpp"
@@ -49,7 +50,10 @@ class ServeRunner {
     auto fut = ready.get_future();
     request_.on_ready = [&ready](int port) { ready.set_value(port); };
     thread_ = std::thread([this] { result_ = app::serve(request_); });
-    if (fut.wait_for(10s) != std::future_status::ready) throw std::runtime_error("serve did not start");
+    if (fut.wait_for(10s) != std::future_status::ready) {
+      stop();  // a throwing constructor runs no destructor: a joinable thread left behind would terminate
+      throw std::runtime_error("serve did not start");
+    }
     port_ = fut.get();
   }
   ~ServeRunner() { stop(); }
@@ -249,23 +253,23 @@ TEST(Serve, LostContactFromLastWillAndRestartKeepsHistory) {
   Incident inc;
   std::uint64_t stored = 0;
   {
-    ServeRunner srv(inc.broker.url(), inc.db, inc.users);
-    const int port = srv.port();
-    const std::string cookie = login_cookie(port);
-    const pid_t child = ::fork();
-    if (child == 0) {  // a unit process that dies without a clean disconnect
+    // A unit process that dies without a clean disconnect, forked before the server's threads exist.
+    memsnav::test::ForkedChild e3_process([&] {
       auto e3 = make_unit(inc.broker.url(), "E3");
       walk_and_stand(e3, 2.0, 0.0);
       e3.flush(3s);
       for (;;) std::this_thread::sleep_for(100ms);
-    }
+    });
+    ServeRunner srv(inc.broker.url(), inc.db, inc.users);
+    const int port = srv.port();
+    const std::string cookie = login_cookie(port);
+    e3_process.go();
     json units;
     ASSERT_TRUE(wait_for([&] {
       units = get_json(port, "/api/units", cookie);
       return units.is_object() && units["units"].size() == 1 && units["units"][0]["samples"] == 20;
-    }, 8s)) << units.dump();
-    ::kill(child, SIGKILL);
-    ::waitpid(child, nullptr, 0);
+    }, 15s)) << units.dump();
+    e3_process.kill();
     const auto t0 = std::chrono::steady_clock::now();
     ASSERT_TRUE(wait_for([&] {
       units = get_json(port, "/api/units", cookie);
