@@ -15,6 +15,7 @@ option(MEMSNAV_BUILD_TESTS "Build the GoogleTest suite" ${MEMSNAV_TOP_LEVEL})
 option(MEMSNAV_BUILD_BENCH "Build the Google Benchmark target" ${MEMSNAV_TOP_LEVEL})
 option(MEMSNAV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(MEMSNAV_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+option(MEMSNAV_UNITY_BUILD "Compile the libraries and the CLI in batches of sources (cmake/memsnav_options.cmake)" ON)
 option(MEMSNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -28,6 +28,23 @@ if(MEMSNAV_SANITIZE)
   target_link_options(memsnav_sanitize INTERFACE -fsanitize=${_memsnav_san})
 endif()
 
+# memsnav_unity(<target> [BATCH n]): compile the target's sources in batches of n (default 8) per
+# translation unit. Every CLI command includes CLI11, every app job nlohmann/json and Eigen, all
+# header-only: compiled one file at a time, the same inline code is instantiated, instrumented and
+# optimised once per file (a file with one CLI11 parse costs 36 s under ASan+UBSan, 10 s without).
+# Batching compiles it once per batch: the CLI's 31 files went from 896 s of compiler time under the
+# sanitizers to 213 s. The price is one rule: names in a file's anonymous namespace must not repeat
+# another file's of the same target (a repeat is a duplicate helper anyway: share it).
+function(memsnav_unity target)
+  cmake_parse_arguments(U "" "BATCH" "" ${ARGN})
+  if(NOT U_BATCH)
+    set(U_BATCH 8)
+  endif()
+  if(MEMSNAV_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${U_BATCH})
+  endif()
+endfunction()
+
 # The memsnav that CLI tests run (MEMSNAV_EXE). In a cross build the tests run under
 # CMAKE_CROSSCOMPILING_EMULATOR (qemu-user), and so must every memsnav they start: a shell that
 # execs an arm64 binary on an amd64 machine fails without a binfmt handler, so the tests get a small

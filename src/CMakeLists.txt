@@ -7,6 +7,10 @@ target_compile_features(memsnav_core PUBLIC cxx_std_20)
 # FFTW, Boost.Math and threads are implementation details: no public core header includes them.
 target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen memsnav::sanitize
   PRIVATE PkgConfig::FFTW3 Boost::headers Threads::Threads memsnav::warnings)
+memsnav_unity(memsnav_core)
+# StreamingAllan::Impl holds file-local types: included into a batch, g++ sees a header and warns
+# (-Wsubobject-linkage); it is compiled on its own.
+set_source_files_properties(core/allan/streaming.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # memsnav::sim — seeded sensor simulator (truth trajectories, error models). No I/O.
 file(GLOB_RECURSE MEMSNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
@@ -48,6 +52,7 @@ add_library(memsnav_app STATIC ${MEMSNAV_APP_SOURCES})
 add_library(memsnav::app ALIAS memsnav_app)
 target_link_libraries(memsnav_app PUBLIC memsnav::io memsnav::sim memsnav::core PRIVATE fmt::fmt memsnav::warnings)
 target_compile_definitions(memsnav_app PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
+memsnav_unity(memsnav_app)
 
 # `memsnav serve` (src/app/serve*.cpp): Debian's cpp-httplib (built as libcpp-httplib.so with OpenSSL,
 # zlib and brotli; pkg-config sets the matching CPPHTTPLIB_* defines), and the web page (web/) embedded

@@ -13,6 +13,7 @@
 #include "memsnav/io/allan_io.hpp"
 #include "request_errors.hpp"
 
+namespace allan_command {
 namespace {
 
 struct AllanArgs {
@@ -157,3 +158,4 @@ const memsnav::cli::Registrar reg{"allan", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace allan_command

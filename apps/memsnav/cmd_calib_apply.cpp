@@ -10,6 +10,7 @@
 #include "memsnav/core/units.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_apply_command {
 namespace {
 
 const CalibSubcommand sub{40, [](CLI::App& calib) {
@@ -49,4 +50,5 @@ const CalibSubcommand sub{40, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_apply_command
 }  // namespace memsnav::cli::calib

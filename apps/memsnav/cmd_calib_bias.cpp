@@ -12,6 +12,7 @@
 #include "memsnav/core/units.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_bias_command {
 namespace {
 
 using nlohmann::json;
@@ -108,4 +109,5 @@ const CalibSubcommand old_name{11, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_bias_command
 }  // namespace memsnav::cli::calib

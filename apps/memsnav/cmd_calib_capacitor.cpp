@@ -8,6 +8,7 @@
 #include "memsnav/app/calib_design.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_capacitor_command {
 namespace {
 
 const CalibSubcommand sub{91, [](CLI::App& calib) {
@@ -35,4 +36,5 @@ const CalibSubcommand sub{91, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_capacitor_command
 }  // namespace memsnav::cli::calib

@@ -8,6 +8,7 @@
 #include "memsnav/app/calib_gyro_rate.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_gyro_rate_command {
 namespace {
 
 const CalibSubcommand sub{60, [](CLI::App& calib) {
@@ -44,4 +45,5 @@ const CalibSubcommand sub{60, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_gyro_rate_command
 }  // namespace memsnav::cli::calib

@@ -10,6 +10,7 @@
 #include "memsnav/core/units.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_multi_position_command {
 namespace {
 
 void print_model(const char* name, const memsnav::calib::TriadModel& m, const char* kunit) {
@@ -111,4 +112,5 @@ const CalibSubcommand sub{30, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_multi_position_command
 }  // namespace memsnav::cli::calib

@@ -7,6 +7,7 @@
 #include "memsnav/app/calib_design.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_nyquist_command {
 namespace {
 
 const CalibSubcommand sub{92, [](CLI::App& calib) {
@@ -42,4 +43,5 @@ const CalibSubcommand sub{92, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_nyquist_command
 }  // namespace memsnav::cli::calib

@@ -11,6 +11,7 @@
 #include "memsnav/core/units.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_rate_table_command {
 namespace {
 
 using nlohmann::json;
@@ -97,4 +98,5 @@ const CalibSubcommand sub{50, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_rate_table_command
 }  // namespace memsnav::cli::calib

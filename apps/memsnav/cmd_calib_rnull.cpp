@@ -7,6 +7,7 @@
 #include "memsnav/app/calib_design.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_rnull_command {
 namespace {
 
 const CalibSubcommand sub{90, [](CLI::App& calib) {
@@ -38,4 +39,5 @@ const CalibSubcommand sub{90, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_rnull_command
 }  // namespace memsnav::cli::calib

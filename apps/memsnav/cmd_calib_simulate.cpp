@@ -6,6 +6,7 @@
 #include "memsnav/app/calib_simulate.hpp"
 
 namespace memsnav::cli::calib {
+namespace calib_simulate_command {
 namespace {
 
 const CalibSubcommand sub{80, [](CLI::App& calib) {
@@ -28,4 +29,5 @@ const CalibSubcommand sub{80, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_simulate_command
 }  // namespace memsnav::cli::calib

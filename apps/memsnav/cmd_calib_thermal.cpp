@@ -15,6 +15,7 @@
 namespace fs = std::filesystem;
 
 namespace memsnav::cli::calib {
+namespace calib_thermal_command {
 namespace {
 
 using nlohmann::json;
@@ -177,4 +178,5 @@ const CalibSubcommand sub{70, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_thermal_command
 }  // namespace memsnav::cli::calib

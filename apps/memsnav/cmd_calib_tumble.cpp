@@ -16,6 +16,7 @@
 namespace fs = std::filesystem;
 
 namespace memsnav::cli::calib {
+namespace calib_tumble_command {
 namespace {
 
 using nlohmann::json;
@@ -250,4 +251,5 @@ const CalibSubcommand sub{20, [](CLI::App& calib) {
 }};
 
 }  // namespace
+}  // namespace calib_tumble_command
 }  // namespace memsnav::cli::calib

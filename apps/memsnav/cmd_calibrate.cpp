@@ -6,6 +6,7 @@
 
 #include "command.hpp"
 
+namespace calibrate_command {
 namespace {
 
 const std::map<std::string, std::string>& new_spellings() {
@@ -44,3 +45,4 @@ const memsnav::cli::Registrar reg{"calibrate", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace calibrate_command

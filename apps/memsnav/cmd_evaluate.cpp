@@ -15,6 +15,7 @@
 #include "nav_cli.hpp"
 #include "request_errors.hpp"
 
+namespace evaluate_command {
 namespace {
 
 namespace app = memsnav::app;
@@ -149,3 +150,4 @@ const memsnav::cli::Registrar reg{
     }};
 
 }  // namespace
+}  // namespace evaluate_command

@@ -16,6 +16,7 @@
 #include "memsnav/io/experiment_report.hpp"
 #include "request_errors.hpp"
 
+namespace experiment_command {
 namespace {
 
 struct Args {
@@ -115,3 +116,4 @@ const memsnav::cli::Registrar reg{"experiment", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace experiment_command

@@ -10,6 +10,7 @@
 #include "memsnav/app/run_store_jobs.hpp"
 #include "request_errors.hpp"
 
+namespace export_command {
 namespace {
 
 struct ExportArgs {
@@ -46,3 +47,4 @@ const memsnav::cli::Registrar reg{"export", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace export_command

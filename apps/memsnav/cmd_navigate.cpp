@@ -18,6 +18,7 @@
 #include "nav_cli.hpp"
 #include "request_errors.hpp"
 
+namespace navigate_command {
 namespace {
 
 namespace app = memsnav::app;
@@ -175,3 +176,4 @@ const memsnav::cli::Registrar reg{
     }};
 
 }  // namespace
+}  // namespace navigate_command

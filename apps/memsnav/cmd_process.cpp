@@ -21,6 +21,7 @@
 #include "memsnav/nav/navigator.hpp"
 #include "request_errors.hpp"
 
+namespace process_command {
 namespace {
 
 struct ProcessArgs {
@@ -151,3 +152,4 @@ const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace process_command

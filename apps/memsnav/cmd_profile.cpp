@@ -14,6 +14,7 @@
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/sensor/analog.hpp"
 
+namespace profile_command {
 namespace {
 using memsnav::sensor::AnalogSensorProfile;
 using memsnav::sensor::MinTypMax;
@@ -246,3 +247,4 @@ const memsnav::cli::Registrar reg{"profile", [](CLI::App& root) {
   });
 }};
 }  // namespace
+}  // namespace profile_command

@@ -19,6 +19,7 @@
 #include "option_parse.hpp"
 #include "request_errors.hpp"
 
+namespace psd_command {
 namespace {
 using namespace memsnav;
 
@@ -252,3 +253,4 @@ const cli::Registrar reg{"psd", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace psd_command

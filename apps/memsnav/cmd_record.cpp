@@ -20,6 +20,7 @@
 #include "option_parse.hpp"
 #include "request_errors.hpp"
 
+namespace record_command {
 namespace {
 
 volatile std::sig_atomic_t g_stops = 0;
@@ -226,3 +227,4 @@ const memsnav::cli::Registrar reg{"record", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace record_command

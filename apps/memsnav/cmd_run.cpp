@@ -18,6 +18,7 @@
 #include "memsnav/nav/navigator.hpp"
 #include "request_errors.hpp"
 
+namespace run_command {
 namespace {
 
 volatile std::sig_atomic_t g_interrupts = 0;
@@ -177,3 +178,4 @@ const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace run_command

@@ -15,6 +15,7 @@
 #include "memsnav/io/users.hpp"
 #include "request_errors.hpp"
 
+namespace serve_command {
 namespace {
 using namespace memsnav;
 
@@ -115,3 +116,4 @@ const memsnav::cli::Registrar reg_user{"user-add", [](CLI::App& root) {
   });
 }};
 }  // namespace
+}  // namespace serve_command

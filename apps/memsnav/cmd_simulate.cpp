@@ -24,6 +24,7 @@
 #include "memsnav/sim/testbed_sim.hpp"
 #include "sim_cli.hpp"
 
+namespace simulate_command {
 namespace {
 
 namespace fs = std::filesystem;
@@ -220,3 +221,4 @@ const memsnav::cli::Registrar reg{"simulate", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace simulate_command

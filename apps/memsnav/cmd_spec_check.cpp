@@ -18,6 +18,7 @@
 #include "option_parse.hpp"
 #include "request_errors.hpp"
 
+namespace spec_check_command {
 namespace {
 
 // The recordings as given on the command line ("[x=|y=]FILE", "DPS=FILE", "PIN=LOW,HIGH").
@@ -181,3 +182,4 @@ const memsnav::cli::Registrar reg{"spec-check", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace spec_check_command

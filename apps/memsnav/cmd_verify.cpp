@@ -10,6 +10,7 @@
 #include "memsnav/app/run_store_jobs.hpp"
 #include "request_errors.hpp"
 
+namespace verify_command {
 namespace {
 
 struct VerifyArgs {
@@ -76,3 +77,4 @@ const memsnav::cli::Registrar reg{"verify", [](CLI::App& root) {
 }};
 
 }  // namespace
+}  // namespace verify_command

@@ -6,6 +6,7 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/data_dir.hpp"
 
+namespace version_command {
 namespace {
 const memsnav::cli::Registrar reg{"info", [](CLI::App& root) {
   auto* cmd = root.add_subcommand("info", "Print version, build and data locations");
@@ -21,3 +22,4 @@ const memsnav::cli::Registrar reg{"info", [](CLI::App& root) {
   });
 }};
 }  // namespace
+}  // namespace version_command

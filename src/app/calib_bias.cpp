@@ -25,12 +25,6 @@ std::string resolve_format(const BiasRequest& q) {
   return is_mpu6050_file(q.file) ? "mpu6050" : "testbed";
 }
 
-Eigen::Vector3d vec3(const std::vector<double>& v, const char* field) {
-  if (v.size() == 1) return Eigen::Vector3d::Constant(v[0]);
-  if (v.size() == 3) return {v[0], v[1], v[2]};
-  throw RequestError(field, "give 1 or 3 values");
-}
-
 std::string save(io::CalibrationRecord cr, const BiasRequest& q) {
   if (q.store.empty()) return "";
   if (q.serial.empty()) throw RequestError("serial", "required when storing the result");
@@ -86,9 +80,9 @@ void imu_bias(const BiasRequest& q, BiasResult& r) {
   in.gyro_cols = q.gyro_cols;
   const io::ImuRecording rec = read_imu(in);
   const bool mpu = r.format == "mpu6050";
-  r.acc.K = !q.acc_scale.empty() ? vec3(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? *nav::to_si(Unit::g, 1.0) : 1.0);
+  r.acc.K = !q.acc_scale.empty() ? per_axis(q.acc_scale, "acc_scale") : Eigen::Vector3d::Constant(mpu ? *nav::to_si(Unit::g, 1.0) : 1.0);
   r.acc.b.setZero();
-  r.gyro.K = !q.gyro_scale.empty() ? vec3(q.gyro_scale, "gyro_scale")
+  r.gyro.K = !q.gyro_scale.empty() ? per_axis(q.gyro_scale, "gyro_scale")
              : mpu                 ? mpu6050_gyro_scale()
                                    : Eigen::Vector3d::Ones();
   if (rec.gyro.empty()) throw InputError(rec.name, 0, "", "recording has no gyro columns");

@@ -160,6 +160,12 @@ Eigen::Vector3d mpu6050_gyro_scale() {
   return {-k, k, k};
 }
 
+Eigen::Vector3d per_axis(const std::vector<double>& v, const char* field) {
+  if (v.size() == 1) return Eigen::Vector3d::Constant(v[0]);
+  if (v.size() == 3) return {v[0], v[1], v[2]};
+  throw RequestError(field, "give 1 or 3 values");
+}
+
 std::string axis_of(const std::string& channel) {
   const auto us = channel.rfind('_');
   return us == std::string::npos ? channel : channel.substr(0, us);

@@ -15,12 +15,6 @@ namespace fs = std::filesystem;
 namespace memsnav::app {
 namespace {
 
-Eigen::Vector3d vec3(const std::vector<double>& v, const char* field) {
-  if (v.size() == 1) return Eigen::Vector3d::Constant(v[0]);
-  if (v.size() == 3) return {v[0], v[1], v[2]};
-  throw RequestError(field, "give 1 or 3 values");
-}
-
 calib::MultiPositionOptions fit_options(const MultiPositionRequest& q, const std::string& fmt_name, const std::string& name) {
   calib::MultiPositionOptions o;
   o.gravity_mps2 = q.g;
@@ -33,17 +27,17 @@ calib::MultiPositionOptions fit_options(const MultiPositionRequest& q, const std
   o.min_poses = q.min_poses;
   if (!q.acc_init_bias.empty()) {
     o.acc_init_bias_set = true;
-    o.acc_init_bias = vec3(q.acc_init_bias, "acc_init_bias");
+    o.acc_init_bias = per_axis(q.acc_init_bias, "acc_init_bias");
   } else if (fmt_name == "imu_tk") {
     o.acc_init_bias_set = true;  // the publisher's example: 16-bit offset binary
     o.acc_init_bias = Eigen::Vector3d::Constant(32768.0);
   }
   if (!q.acc_init_scale.empty()) {
     o.acc_init_scale_set = true;
-    o.acc_init_scale = vec3(q.acc_init_scale, "acc_init_scale");
+    o.acc_init_scale = per_axis(q.acc_init_scale, "acc_init_scale");
   }
   if (!q.gyro_init_scale.empty())
-    o.gyro_init_scale = vec3(q.gyro_init_scale, "gyro_init_scale");
+    o.gyro_init_scale = per_axis(q.gyro_init_scale, "gyro_init_scale");
   else if (fmt_name == "imu_tk")
     o.gyro_init_scale = Eigen::Vector3d::Constant(1.0 / 6258.0);
   else if (fmt_name == "mpu6050")  // dps, X sign flipped (SOURCE.txt)

@@ -23,12 +23,6 @@ namespace {
 
 const char* kAxis[3] = {"x", "y", "z"};
 
-Eigen::Vector3d vec3(const std::vector<double>& v, const char* field) {
-  if (v.size() == 1) return Eigen::Vector3d::Constant(v[0]);
-  if (v.size() == 3) return {v[0], v[1], v[2]};
-  throw RequestError(field, "give 1 or 3 values");
-}
-
 TumbleReadingsResult from_readings(const TumbleRequest& q) {
   if (q.plus.size() != q.minus.size() || q.plus.empty() || q.plus.size() > 3)
     throw RequestError(q.plus.empty() ? "plus" : "minus", "need 1-3 axes with one +1 g and one -1 g reading each");
@@ -160,8 +154,8 @@ calib::TumbleOptions tumble_options(const TumbleRequest& q, int axes) {
   else throw RequestError("duplicates", "error | merge | longest | aligned");
   o.max_tilt_deg = q.max_tilt_deg;
   o.partial = q.partial;
-  if (!q.nominal_bias.empty()) o.nominal_bias = vec3(q.nominal_bias, "nominal_bias");
-  if (!q.nominal_scale_per_g.empty()) o.nominal_scale_per_g = vec3(q.nominal_scale_per_g, "nominal_scale_per_g");
+  if (!q.nominal_bias.empty()) o.nominal_bias = per_axis(q.nominal_bias, "nominal_bias");
+  if (!q.nominal_scale_per_g.empty()) o.nominal_scale_per_g = per_axis(q.nominal_scale_per_g, "nominal_scale_per_g");
   return o;
 }
 

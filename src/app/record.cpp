@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "memsnav/app/record.hpp"
+#include "run_json.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 
@@ -17,10 +18,6 @@ namespace {
 
 // How long one wait for the source or the panel may last before the stop flag is looked at again.
 constexpr std::chrono::milliseconds kPollTimeout{50};
-
-nlohmann::json position_json(const run::Position& p) {
-  return {{"x_m", p.x_m}, {"y_m", p.y_m}, {"heading_deg", p.heading_deg}, {"samples", p.samples}};
-}
 
 // Events, metadata, LEDs and state reports of one recording.
 class Reporter : public run::RunObserver {

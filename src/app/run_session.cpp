@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "memsnav/app/record.hpp"
+#include "run_json.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time.hpp"
 #include "memsnav/core/timing_stats.hpp"
@@ -58,10 +59,6 @@ nlohmann::json led_json(run::State s) {
 
 nlohmann::json bias_json(const legacy::Bias& b) {
   return {{"acc_x_bias_V", b.acc_x_V}, {"acc_y_bias_V", b.acc_y_V}, {"gyro_bias_V", b.gyro_V}};
-}
-
-nlohmann::json position_json(const run::Position& p) {
-  return {{"x_m", p.x_m}, {"y_m", p.y_m}, {"heading_deg", p.heading_deg}, {"samples", p.samples}};
 }
 
 // Removes the partial folder unless released (every failure path, including exceptions).

@@ -76,4 +76,8 @@ Eigen::Vector3d mpu6050_gyro_scale();
 /// "gyro_z_counts" -> "gyro_z": the channel without its unit suffix, as used in record parameter names.
 std::string axis_of(const std::string& channel);
 
+/// One value for all three axes ({v}) or one per axis ({x, y, z}), in the request's unit; any other
+/// count is a RequestError naming `field`.
+Eigen::Vector3d per_axis(const std::vector<double>& v, const char* field);
+
 }  // namespace memsnav::app
