@@ -118,6 +118,8 @@ class MosquittoBroker {
     pid_ = -1;
   }
   int port() const { return port_; }
+  /// The broker's process id (-1 while killed): for reading its /proc status.
+  pid_t pid() const { return pid_; }
   int tls_port() const { return tls_port_; }
   std::filesystem::path cert_file() const { return dir_ / "cert.pem"; }
   std::filesystem::path key_file() const { return dir_ / "key.pem"; }
