@@ -21,7 +21,6 @@
 #include <memory>
 #include <future>
 #include <mutex>
-#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -97,23 +96,28 @@ class SseReader {
   SseReader(const SseReader&) = delete;
   SseReader& operator=(const SseReader&) = delete;
 
+  /// Latencies in 0.1 ms bins up to 10 s (above: the last bin) and a seen flag per (unit, seq): memory
+  /// fixed before the load starts, so the process RSS measured during the load is the server's and the
+  /// clients', not the bench's bookkeeping.
+  static constexpr std::size_t kBins = 100'000;
+  static constexpr double kBinMs = 0.1;
   struct Seen {
-    std::vector<double> latency_ms;
-    std::set<std::pair<std::string, std::uint64_t>> keys;
-    std::uint64_t frames = 0;
+    std::vector<std::uint32_t> histogram = std::vector<std::uint32_t>(kBins, 0);
+    std::map<std::string, std::vector<char>> seen;  ///< unit -> flag per seq
+    std::uint64_t distinct = 0, repeated = 0, unexpected = 0;
+    double max_ms = 0;
   };
-  /// Copy of what a unit (prefix match) received so far.
-  std::size_t count(const std::string& prefix) {
+  /// Starts a phase: the units expected and their largest seq; returns what the last phase saw.
+  Seen expect(const std::vector<std::string>& units, std::uint64_t max_seq) {
+    Seen fresh;
+    for (const auto& u : units) fresh.seen[u].assign(max_seq + 1, 0);
     std::lock_guard<std::mutex> lock(mu_);
-    std::size_t n = 0;
-    for (const auto& k : seen_.keys) n += k.first.rfind(prefix, 0) == 0 ? 1 : 0;
-    return n;
+    std::swap(fresh, seen_);
+    return fresh;
   }
-  Seen take() {
+  std::uint64_t distinct() {
     std::lock_guard<std::mutex> lock(mu_);
-    Seen s = std::move(seen_);
-    seen_ = Seen{};
-    return s;
+    return seen_.distinct;
   }
   bool ok() const { return ok_; }
 
@@ -164,10 +168,23 @@ class SseReader {
       if (d == std::string::npos) continue;
       const json j = json::parse(frame.substr(d + 6), nullptr, false);
       if (!j.is_object()) continue;
+      const std::string unit = j.value("unit", std::string());
+      const auto seq = j.value("seq", std::uint64_t{0});
+      const double ms = static_cast<double>(now - j.value("wall_ns", std::int64_t{0})) * 1e-6;
       std::lock_guard<std::mutex> lock(mu_);
-      ++seen_.frames;
-      if (seen_.keys.insert({j["unit"].get<std::string>(), j["seq"].get<std::uint64_t>()}).second)
-        seen_.latency_ms.push_back(static_cast<double>(now - j["wall_ns"].get<std::int64_t>()) * 1e-6);
+      const auto it = seen_.seen.find(unit);
+      if (it == seen_.seen.end() || seq >= it->second.size()) {
+        ++seen_.unexpected;
+        continue;
+      }
+      if (it->second[seq] != 0) {
+        ++seen_.repeated;
+        continue;
+      }
+      it->second[seq] = 1;
+      ++seen_.distinct;
+      seen_.max_ms = std::max(seen_.max_ms, ms);
+      ++seen_.histogram[std::min(kBins - 1, static_cast<std::size_t>(std::max(0.0, ms) / kBinMs))];
     }
   }
 
@@ -261,19 +278,24 @@ struct Percentiles {
   std::size_t n = 0;
 };
 
-Percentiles percentiles(std::vector<double> v) {
+/// Nearest-rank percentiles of the histogram (upper edge of the bin), ms.
+Percentiles percentiles(const SseReader::Seen& seen) {
   Percentiles p;
-  p.n = v.size();
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) {  // nearest rank
-    const auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-    return v[std::min(v.size() - 1, r == 0 ? 0 : r - 1)];
+  p.n = seen.distinct;
+  p.max = seen.max_ms;
+  if (p.n == 0) return p;
+  const auto at = [&](double q) {
+    const auto rank = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(p.n))));
+    std::uint64_t cum = 0;
+    for (std::size_t b = 0; b < seen.histogram.size(); ++b) {
+      cum += seen.histogram[b];
+      if (cum >= rank) return std::min(p.max, static_cast<double>(b + 1) * SseReader::kBinMs);
+    }
+    return p.max;
   };
   p.p50 = at(0.50);
   p.p95 = at(0.95);
   p.p99 = at(0.99);
-  p.max = v.back();
   return p;
 }
 
@@ -347,11 +369,13 @@ int run(const Options& opt) {
   base.push_back(make_unit(broker.url(), "base"));
   if (!memsnav::test::wait_for([&] { return base[0]->connected(); }, 10s)) throw std::runtime_error("base unit did not connect");
   const long base_count = std::lround(opt.baseline_rate_hz * opt.baseline_duration_s);
+  sse.expect({"base"}, static_cast<std::uint64_t>(base_count));
   paced_publish(base, opt.baseline_rate_hz, base_count, [] {});
   base[0]->flush(10s);
-  memsnav::test::wait_for([&] { return sse.count("base") >= static_cast<std::size_t>(base_count); }, 10s);
-  const auto base_seen = sse.take();
-  const auto base_p = percentiles(base_seen.latency_ms);
+  memsnav::test::wait_for([&] { return sse.distinct() >= static_cast<std::uint64_t>(base_count); }, 10s);
+  const long count = std::lround(opt.rate_hz * opt.duration_s);
+  const auto base_seen = sse.expect(names, static_cast<std::uint64_t>(count));
+  const auto base_p = percentiles(base_seen);
 
   // Load: every unit connected first.
   std::vector<std::unique_ptr<io::UnitPublisher>> units;
@@ -364,13 +388,13 @@ int run(const Options& opt) {
   const long rss_start = proc_status_kb(0, "VmRSS"), broker_start = proc_status_kb(broker.pid(), "VmRSS");
   long rss_peak = rss_start, broker_peak = broker_start;
   std::vector<long> rss_trace;
+  rss_trace.reserve(static_cast<std::size_t>(opt.duration_s) + 16);
   const auto sample = [&] {
     const long r = proc_status_kb(0, "VmRSS"), b = proc_status_kb(broker.pid(), "VmRSS");
     rss_peak = std::max(rss_peak, r);
     broker_peak = std::max(broker_peak, b);
     rss_trace.push_back(r);
   };
-  const long count = std::lround(opt.rate_hz * opt.duration_s);
   const double cpu0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   const double late_ms = paced_publish(units, opt.rate_hz, count, sample);
@@ -386,13 +410,13 @@ int run(const Options& opt) {
     resent += c.resent;
     dropped += c.dropped;
   }
-  memsnav::test::wait_for([&] { return sse.count("U") >= produced; }, 30s);
+  memsnav::test::wait_for([&] { return sse.distinct() >= produced; }, 30s);
   sample();
-  const auto load_seen = sse.take();
-  const auto load_p = percentiles(load_seen.latency_ms);
+  const auto load_seen = sse.expect({}, 0);
+  const auto load_p = percentiles(load_seen);
   const json st = stats();
   const auto stored = st.value("stored_states", std::uint64_t{0});
-  const auto stored_load = stored - base_seen.keys.size();
+  const auto stored_load = stored - base_seen.distinct;
   const long rss_end = proc_status_kb(0, "VmRSS"), hwm = proc_status_kb(0, "VmHWM");
   const long broker_end = proc_status_kb(broker.pid(), "VmRSS");
 
@@ -403,12 +427,14 @@ int run(const Options& opt) {
               static_cast<unsigned long long>(acked), static_cast<unsigned long long>(resent),
               static_cast<unsigned long long>(dropped), all_acked ? "yes" : "no");
   std::printf("stored by the server %llu (+%zu baseline), duplicates %llu, overflow %llu\n",
-              static_cast<unsigned long long>(stored_load), base_seen.keys.size(),
+              static_cast<unsigned long long>(stored_load), static_cast<std::size_t>(base_seen.distinct),
               static_cast<unsigned long long>(st.value("duplicates", std::uint64_t{0})),
               static_cast<unsigned long long>(st.value("overflow", std::uint64_t{0})));
   const long long lost = static_cast<long long>(produced) - static_cast<long long>(stored_load);
-  const long long lost_page = static_cast<long long>(produced) - static_cast<long long>(load_seen.keys.size());
-  std::printf("lost (published - stored): %lld; missing on the page's stream: %lld\n", lost, lost_page);
+  const long long lost_page = static_cast<long long>(produced) - static_cast<long long>(load_seen.distinct);
+  std::printf("lost (published - stored): %lld; missing on the page's stream: %lld (repeated %llu, unexpected %llu)\n",
+              lost, lost_page, static_cast<unsigned long long>(load_seen.repeated),
+              static_cast<unsigned long long>(load_seen.unexpected));
   print_latency("baseline", base_p);
   print_latency("load", load_p);
   std::printf("load p99 / baseline p99 = %.2f (load p50 / baseline p50 = %.2f); goal p99 < 500 ms: %s\n",

@@ -18,6 +18,7 @@
 #include "memsnav/core/time.hpp"
 #include "memsnav/nav/navigator.hpp"
 #include "option_parse.hpp"
+#include "publish_cli.hpp"
 #include "request_errors.hpp"
 
 namespace {
@@ -130,11 +131,7 @@ void print_summary(const memsnav::app::RecordResult& r) {
                r.position->y_m, r.position->heading_deg, r.position->samples);
   else if (!r.navigation_note.empty())
     fmt::print("No position: {}\n", r.navigation_note);
-  if (r.published)
-    fmt::print("Published {} telemetry messages: {} acknowledged by the broker, {} not acknowledged, {} re-sent, "
-               "{} reconnects\n",
-               r.published->produced, r.published->acknowledged, r.published->pending, r.published->resent,
-               r.published->reconnects);
+  if (r.published) memsnav::cli::print_published(*r.published);
 }
 
 void run_record(const memsnav::app::RecordRequest& q) {
@@ -148,11 +145,9 @@ void run_record(const memsnav::app::RecordRequest& q) {
   StopSignals signals;
   app::RecordResult r;
   try {
-    r = memsnav::cli::run_request({{"source_spec", "--source"}, {"duration_s", "--duration"}, {"rate_hz", "--rate"},
-                                   {"publish.broker_url", "--publish"}, {"publish.unit", "--unit"},
-                                   {"publish.incident", "--incident"}, {"publish.password_file", "--mqtt-password-file"},
-                                   {"publish.ca_file", "--mqtt-ca"}, {"publish.rate_hz", "--publish-rate"}},
-                                  [&] { return app::record(q, hooks); });
+    memsnav::cli::OptionNames names{{"source_spec", "--source"}, {"duration_s", "--duration"}, {"rate_hz", "--rate"}};
+    memsnav::cli::PublishOptions::add_names(names);
+    r = memsnav::cli::run_request(names, [&] { return app::record(q, hooks); });
   } catch (...) {
     console.end_line();
     throw;
@@ -199,28 +194,10 @@ const memsnav::cli::Registrar reg{"record", [](CLI::App& root) {
   cmd->add_option("--seed", q->seed, "Seed for sources that draw random numbers (sim:); default 1");
   cmd->add_option("--rate", q->rate_hz, "Sample rate of generated sources, Hz; default: the test bed's (1 / 0.165 s)")
       ->check(memsnav::cli::at_least(0.0, "Hz"));
-  auto pub = std::make_shared<memsnav::app::PublishRequest>();
-  auto pw = std::make_shared<std::string>();
-  auto ca = std::make_shared<std::string>();
-  auto* publish = cmd->add_option("--publish", pub->broker_url,
-                                  "Publish telemetry to an incident broker, mqtt://HOST:PORT or mqtts://HOST:PORT (QoS 1,\n"
-                                  "last will; docs/telemetry.md); needs --unit and --incident");
-  cmd->add_option("--unit", pub->unit, "Unit name in the telemetry topics (and the broker login by default)")->needs(publish);
-  cmd->add_option("--incident", pub->incident, "Incident id in the telemetry topics")->needs(publish);
-  cmd->add_option("--mqtt-user", pub->username, "Broker login; default the unit name")->needs(publish);
-  cmd->add_option("--mqtt-password-file", *pw, "File whose first line is the broker password")->needs(publish);
-  cmd->add_option("--mqtt-ca", *ca, "CA certificate (PEM) that signed an mqtts:// broker's certificate")->needs(publish);
-  cmd->add_option("--publish-rate", pub->rate_hz, "State messages per second of data time, Hz; default 2 (0 = every state)")
-      ->check(memsnav::cli::at_least(0.0, "Hz"))
-      ->needs(publish);
-  publish->needs("--unit")->needs("--incident");
-  cmd->callback([q, out, pub, pw, ca] {
+  auto publish = std::make_shared<memsnav::cli::PublishOptions>(cmd);
+  cmd->callback([q, out, publish] {
     q->out = *out;
-    if (!pub->broker_url.empty()) {
-      if (!pw->empty()) pub->password_file = *pw;
-      if (!ca->empty()) pub->ca_file = *ca;
-      q->publish = *pub;
-    }
+    q->publish = publish->request();
     run_record(*q);
   });
 }};

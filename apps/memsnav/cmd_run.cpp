@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "command.hpp"
@@ -16,6 +17,7 @@
 #include "memsnav/core/time.hpp"
 #include "memsnav/io/data_dir.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "publish_cli.hpp"
 #include "request_errors.hpp"
 
 namespace {
@@ -42,6 +44,7 @@ struct RunArgs {
   std::size_t recalibrate_every = 0;
   std::string method = "legacy";
   bool legacy_files = false;
+  std::optional<memsnav::app::PublishRequest> publish;
 };
 
 std::string default_source() { return "csv:" + memsnav::io::data_path("data/sample-run.csv").string(); }
@@ -80,6 +83,7 @@ void run(const RunArgs& a) {
   q.recalibrate_every = a.recalibrate_every;
   q.seed = a.seed;
   q.legacy_files = a.legacy_files;
+  q.publish = a.publish;
 
   const bool tethered = a.mode == "tethered";
   const bool talk = tethered && !a.json;
@@ -100,10 +104,11 @@ void run(const RunArgs& a) {
   SigintScope sig;
   app::RunOutcome r;
   try {
-    r = memsnav::cli::run_request({{"method", "--method"}, {"out", "--out"}, {"mode", "--mode"},
+    memsnav::cli::OptionNames names{{"method", "--method"}, {"out", "--out"}, {"mode", "--mode"},
                                     {"start_delay_s", "--start-delay"}, {"threshold_mps2", "--threshold"},
-                                    {"source_spec", "--source"}, {"config.calibration_points", "--points"}},
-                                   [&] { return app::run_session(q, hooks); });
+                                    {"source_spec", "--source"}, {"config.calibration_points", "--points"}};
+    memsnav::cli::PublishOptions::add_names(names);
+    r = memsnav::cli::run_request(names, [&] { return app::run_session(q, hooks); });
   } catch (const app::RunAborted& e) {
     fmt::print(stderr, "memsnav run: {}\n", e.what());
     memsnav::cli::set_exit_code(130);
@@ -118,6 +123,7 @@ void run(const RunArgs& a) {
              a.method == "legacy" ? "" : ", method " + a.method);
   if (r.clipped.any()) fmt::print("Warning: {}\n", r.clipped.describe());
   fmt::print("Run folder: {}\n", r.folder.string());
+  if (r.published) memsnav::cli::print_published(*r.published);
 }
 
 const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
@@ -173,7 +179,11 @@ const memsnav::cli::Registrar reg{"run", [](CLI::App& root) {
                   "Press Recalibrate every K gathered samples (report 6.x: every 50 points); the unit must be still\n"
                   "then; default 0 = never")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([a] { run(*a); });
+  auto publish = std::make_shared<memsnav::cli::PublishOptions>(cmd);
+  cmd->callback([a, publish] {
+    a->publish = publish->request();
+    run(*a);
+  });
 }};
 
 }  // namespace

@@ -86,6 +86,27 @@ void attach_publisher(RecordHooks& h, io::UnitPublisher& pub) {
   };
 }
 
+void attach_publisher(RunSessionHooks& h, io::UnitPublisher& pub) {
+  RecordHooks rec;  // the one mapping of states and events onto telemetry
+  attach_publisher(rec, pub);
+  auto prev_state = h.state;
+  h.state = [prev_state, to_telemetry = rec.on_state](const RecordState& s) {
+    if (prev_state) prev_state(s);
+    to_telemetry(s);
+  };
+  auto prev_transition = h.transition;
+  h.transition = [prev_transition, to_telemetry = rec.on_event](const run::Transition& t) {
+    if (prev_transition) prev_transition(t);
+    nlohmann::json detail = {{"from", run::state_name(t.from)}, {"to", run::state_name(t.to)}, {"frames", t.frames}};
+    if (!t.reason.empty()) detail["reason"] = t.reason;
+    std::string kind;
+    if (t.event == run::Event::Start) kind = "start";
+    else if (t.event == run::Event::Recalibrate) kind = "recalibrate";
+    else if (t.to == run::State::Processing) kind = "stop";  // Stop, target reached, end of source
+    if (!kind.empty()) to_telemetry(io::RunEvent{t.t_ns.value_or(0), kind, detail.dump()});
+  };
+}
+
 RecordResult::Published finish_publisher(io::UnitPublisher& pub, const PublishRequest& q) {
   pub.stop(std::chrono::milliseconds(static_cast<long long>(std::llround(q.linger_s * 1000.0))));
   const auto c = pub.counters();

@@ -1,10 +1,11 @@
 #pragma once
-// `record --publish`: the unit's telemetry publisher attached to the recorder's hooks (private to the
-// app layer; docs/telemetry.md).
+// `record --publish` and `run --publish`: the unit's telemetry publisher attached to the job's hooks
+// (private to the app layer; docs/telemetry.md).
 #include <memory>
 #include <string>
 
 #include "memsnav/app/record.hpp"
+#include "memsnav/app/run_session.hpp"
 #include "memsnav/io/mqtt.hpp"
 
 namespace memsnav::app::detail {
@@ -18,6 +19,11 @@ std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& request,
 /// flow calibrates) and the events start / stop / recalibrate; the run's own events ("state",
 /// "position") are not telemetry events and stay local.
 void attach_publisher(RecordHooks& hooks, io::UnitPublisher& publisher);
+
+/// The same for `run`: its states (hooks.state, the RecordState of record) go out through the mapping
+/// above; the flow's Start, Recalibrate and end of gathering (Stop, target reached, end of source)
+/// become the telemetry events start / recalibrate / stop. Chained after the hooks already set.
+void attach_publisher(RunSessionHooks& hooks, io::UnitPublisher& publisher);
 
 /// Publishes the final offline status, waits up to request.linger_s for acknowledgements, disconnects,
 /// and returns the counters.

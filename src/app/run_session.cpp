@@ -22,6 +22,7 @@
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/legacy/params.hpp"
+#include "record_publish.hpp"
 
 namespace memsnav::app {
 
@@ -160,10 +161,14 @@ class Recorder : public run::RunObserver {
     log_.push_back(std::move(e));
     if (hooks_.transition) hooks_.transition(t);
   }
-  void on_frame(const Frame& f, run::State) override {
+  void on_frame(const Frame& f, run::State phase) override {
     raw_->write(f);
     db_->write(f);
     timing_.add(f.t_ns, f.seq);
+    if (!first_t_) first_t_ = f.t_ns;
+    ++frames_;
+    // While gathering, on_sample follows with the position.
+    if (hooks_.state && phase != run::State::Gathering) hooks_.state(record_state(f.t_ns, phase, std::nullopt));
   }
   void on_calibrated(const run::Calibration& c) override {
     db_->add_event(io::RunEvent{c.accel_t1_ns, "calibration", bias_json(c.bias).dump()});
@@ -188,6 +193,7 @@ class Recorder : public run::RunObserver {
     legacy_->write(f);
     segments_.at(s.segment)->write(f);
     if (hooks_.progress && opt_.progress_every > 0 && (s.index + 1) % opt_.progress_every == 0) hooks_.progress(s);
+    if (hooks_.state) hooks_.state(record_state(s.t_ns, run::State::Gathering, s.position));
   }
 
   // The run store's end: result event and meta, timing statistics, close (marks the run complete).
@@ -210,6 +216,10 @@ class Recorder : public run::RunObserver {
   bool exact_counts() const { return exact_; }
 
  private:
+  RecordState record_state(std::int64_t t_ns, run::State phase, std::optional<run::Position> position) const {
+    return RecordState{t_ns, phase, position, frames_, ns_to_seconds(t_ns - first_t_.value_or(t_ns))};
+  }
+
   fs::path dir_;
   const RunSessionOptions& opt_;
   const RunSessionHooks& hooks_;
@@ -223,6 +233,8 @@ class Recorder : public run::RunObserver {
   nlohmann::json log_ = nlohmann::json::array();
   std::size_t calibrations_ = 0;
   bool exact_ = true;
+  std::optional<std::int64_t> first_t_;
+  std::uint64_t frames_ = 0;
 };
 
 bool close_enough(double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 + std::fabs(a) + std::fabs(b)); }
@@ -425,7 +437,7 @@ RunOutcome execute_run(Source& source, const RunSessionOptions& o, const RunSess
     throw std::runtime_error("cannot rename " + folders.partial.string() + " to " + folders.final_dir.string() + ": " +
                              ec.message());
   guard.armed = false;
-  return RunOutcome{pos, folders.final_dir, std::move(m), clips.summary()};
+  return RunOutcome{pos, folders.final_dir, std::move(m), clips.summary(), std::nullopt};
 }
 
 RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks) {
@@ -465,7 +477,20 @@ RunOutcome run_session(const RunSessionRequest& q, const RunSessionHooks& hooks)
   so.frames_hint = q.samples > 0 ? 2 * o.config.calibration_points + q.samples : 0;
   if (tb.sample_interval_s > 0) so.rate_hz = 1.0 / tb.sample_interval_s;
   auto source = io::open_source(o.source_spec, so);
-  return execute_run(*source, o, hooks);
+  if (!q.publish) return execute_run(*source, o, hooks);
+  // Telemetry after the run folder in every hook (as record: a sample is stored before it is sent).
+  RunSessionHooks h = hooks;
+  const auto publisher = detail::open_publisher(*q.publish, q.method);
+  detail::attach_publisher(h, *publisher);
+  RunOutcome out;
+  try {
+    out = execute_run(*source, o, h);
+  } catch (...) {
+    publisher->stop(std::chrono::milliseconds(500));  // offline (stop), not a will: the unit ended the run
+    throw;
+  }
+  out.published = detail::finish_publisher(*publisher, *q.publish);
+  return out;
 }
 
 }  // namespace memsnav::app

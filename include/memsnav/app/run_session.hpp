@@ -25,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "memsnav/app/record.hpp"
 #include "memsnav/app/request.hpp"
 #include "memsnav/core/clipping.hpp"
 #include "memsnav/core/source.hpp"
@@ -52,6 +53,9 @@ struct RunSessionHooks {
   std::function<void(const run::GatheredSample&)> progress;  ///< every progress_every gathered samples
   /// Number of interrupts (SIGINT) so far; 1 acts as Stop, 2 or more aborts the run.
   std::function<int()> interrupts;
+  /// Every frame used after Start: the flow's state, and while gathering the position after the frame
+  /// (the same RecordState `record` gives its hooks; a telemetry publisher follows it).
+  std::function<void(const RecordState&)> state;
 };
 
 struct RunOutcome {
@@ -59,6 +63,8 @@ struct RunOutcome {
   std::filesystem::path folder;    ///< the finished run folder
   nlohmann::json manifest;         ///< what run.json contains
   ClipSummary clipped;             ///< frames received with a clipped channel (run.json "clipped")
+  /// Telemetry counters at the end (request.publish given), as `record` reports them.
+  std::optional<RecordResult::Published> published;
 };
 
 /// Thrown when the run was aborted by a second interrupt, or stopped by the first one before anything
@@ -90,6 +96,8 @@ struct RunSessionRequest {
   std::size_t recalibrate_every = 0;         ///< scripted Recalibrate every K gathered samples (0 = never)
   std::uint64_t seed = 1;                    ///< for sources that draw random numbers
   bool legacy_files = false;                 ///< keep raw.csv and the report's text files next to run.db
+  /// Telemetry to an incident's broker, as `record --publish` (fields named "publish.*" when refused).
+  std::optional<PublishRequest> publish;
 };
 
 /// Load the test bed, open the source, run. Errors as execute_run.
