@@ -19,7 +19,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <future>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -32,6 +31,7 @@
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "serve_runner.hpp"
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
@@ -196,39 +196,6 @@ class SseReader {
   Seen seen_;
 };
 
-/// app::serve on its own thread until destruction.
-class ServeThread {
- public:
-  ServeThread(app::ServeRequest r) : request_(std::move(r)) {
-    request_.should_stop = [this] { return stop_.load(); };
-    std::promise<int> ready;
-    auto fut = ready.get_future();
-    request_.on_ready = [&ready](int port) { ready.set_value(port); };
-    thread_ = std::thread([this] { result_ = app::serve(request_); });
-    if (fut.wait_for(10s) != std::future_status::ready) {
-      stop();
-      throw std::runtime_error("serve did not start");
-    }
-    port_ = fut.get();
-  }
-  ~ServeThread() { stop(); }
-  ServeThread(const ServeThread&) = delete;
-  ServeThread& operator=(const ServeThread&) = delete;
-  app::ServeResult stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-    return result_;
-  }
-  int port() const { return port_; }
-
- private:
-  app::ServeRequest request_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-  app::ServeResult result_;
-  int port_ = 0;
-};
-
 std::unique_ptr<io::UnitPublisher> make_unit(const std::string& url, const std::string& name) {
   io::MqttOptions o;
   o.password = name + "-pw";
@@ -354,7 +321,7 @@ int run(const Options& opt) {
   req.users = dir / "users";
   req.http_port = 0;
   req.mqtt_password = "cp-secret";
-  ServeThread srv(req);
+  memsnav::test::ServeRunner srv(req);
   const int port = srv.port();
   const auto login = memsnav::test::http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
   const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
