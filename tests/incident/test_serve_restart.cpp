@@ -180,6 +180,9 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
 
   ASSERT_TRUE(wait_for([&] { return track_seqs(port1, cookie, "E1").size() >= 40; }, 10s)) << serve_log();
   const auto before_e1 = track_seqs(port1, cookie, "E1"), before_e2 = track_seqs(port1, cookie, "E2");
+  // The wait above returns right after a store commit (rows only appear then); kill in the middle of
+  // the next transaction instead, where the server holds received but uncommitted states.
+  std::this_thread::sleep_for(70ms);
   const std::int64_t kill_ns = wall_ns();
   serve->kill();
   const auto acked_at_kill = units[0]->counters().acknowledged;
