@@ -3,8 +3,18 @@
 // batch), alarms, live frames for the page.
 #include "memsnav/app/serve.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -93,9 +103,90 @@ struct RawMessage {
   std::int64_t recv_ns = 0;
 };
 
+// Every message as received, appended (one write(2) each) before the ingest loop stores it. libmosquitto
+// has already acknowledged it to the broker by then, so after a SIGKILL these files are the only copy of
+// what the last transaction had not committed; a write that returned survives the process (not a power
+// loss: no fsync). Two files alternate: one is filled while the batch of the other is committed, and a
+// file is emptied once its batch is. Replayed at start in arrival order; the store drops the (unit, seq)
+// already committed.
+class Journal {
+ public:
+  explicit Journal(const std::filesystem::path& db) : paths_{db.string() + ".inbox-a", db.string() + ".inbox-b"} {}
+  ~Journal() {
+    for (const int fd : fds_)
+      if (fd >= 0) ::close(fd);
+  }
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// What both files hold (complete records, in arrival order); a torn last record is ignored.
+  std::vector<RawMessage> recover() const {
+    std::vector<std::pair<std::uint64_t, RawMessage>> all;
+    for (const auto& p : paths_) {
+      std::ifstream in(p, std::ios::binary);
+      std::ostringstream buf;
+      buf << in.rdbuf();
+      const std::string data = buf.str();
+      std::size_t at = 0;
+      while (data.size() - at >= kHeader) {
+        Header h{};
+        std::memcpy(&h, data.data() + at, kHeader);
+        if (h.topic_len > kMaxField || h.payload_len > kMaxField || data.size() - at - kHeader < h.topic_len + h.payload_len)
+          break;
+        RawMessage m{data.substr(at + kHeader, h.topic_len), data.substr(at + kHeader + h.topic_len, h.payload_len),
+                     h.recv_ns};
+        all.emplace_back(h.index, std::move(m));
+        at += kHeader + h.topic_len + h.payload_len;
+      }
+    }
+    std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<RawMessage> out;
+    for (auto& [i, m] : all) out.push_back(std::move(m));
+    return out;
+  }
+  /// Opens both files empty (after recover() and the commit of what it returned).
+  void open() {
+    for (std::size_t i = 0; i < 2; ++i) {
+      fds_[i] = ::open(paths_[i].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0600);
+      if (fds_[i] < 0) throw std::runtime_error("cannot open the incident journal " + paths_[i]);
+    }
+  }
+  void append(const RawMessage& m) {
+    const Header h{next_++, m.recv_ns, static_cast<std::uint32_t>(m.topic.size()),
+                   static_cast<std::uint32_t>(m.payload.size())};
+    std::string rec(reinterpret_cast<const char*>(&h), kHeader);
+    rec += m.topic;
+    rec += m.payload;
+    // A failed write loses only the crash protection of this message, never the message itself.
+    (void)!::write(fds_[active_], rec.data(), rec.size());
+  }
+  /// Switches the file appended to; returns the one holding the batch just taken.
+  std::size_t rotate() {
+    const std::size_t full = active_;
+    active_ = 1 - active_;
+    return full;
+  }
+  /// Empties a file whose batch is committed.
+  void clear(std::size_t i) { (void)!::ftruncate(fds_[i], 0); }
+
+ private:
+  struct Header {
+    std::uint64_t index;
+    std::int64_t recv_ns;
+    std::uint32_t topic_len, payload_len;
+  };
+  static constexpr std::size_t kHeader = sizeof(Header);
+  static constexpr std::uint32_t kMaxField = 1u << 20;
+  std::array<std::string, 2> paths_;
+  std::array<int, 2> fds_{-1, -1};
+  std::size_t active_ = 0;
+  std::uint64_t next_ = 0;
+};
+
 class Ingest {
  public:
-  Ingest(ServeCore& core, std::function<std::int64_t()> clock) : core_(core), clock_(std::move(clock)), monitor_(core.request.limits) {
+  Ingest(ServeCore& core, std::function<std::int64_t()> clock)
+      : core_(core), clock_(std::move(clock)), monitor_(core.request.limits), journal_(core.request.db) {
     for (const auto& a : core_.store.alarms(true)) alarm_ids_[{a.unit, a.kind}] = a.id;
     for (const auto& u : core_.store.units()) {
       std::set<std::string> active;
@@ -105,6 +196,15 @@ class Ingest {
     }
   }
 
+  /// Stores what the journal holds from a server killed before committing it (before the broker client
+  /// starts), then starts journalling afresh.
+  void recover() {
+    queue_ = journal_.recover();
+    run_batch(false);
+    journal_.open();
+    journaling_ = true;
+  }
+
   void enqueue(const std::string& topic, const std::string& payload) {
     std::lock_guard<std::mutex> lock(mu_);
     if (queue_.size() >= kMaxQueued) {
@@ -112,19 +212,24 @@ class Ingest {
       return;
     }
     queue_.push_back({topic, payload, clock_()});
+    if (journaling_) journal_.append(queue_.back());
   }
 
-  // One batch: everything queued, in one transaction, then the silence check.
-  void run_batch() {
+  // One batch: everything queued, in one transaction, then the silence check; then its journal file is
+  // emptied.
+  void run_batch(bool journaled = true) {
     std::vector<RawMessage> batch;
+    std::size_t file = 0;
     {
       std::lock_guard<std::mutex> lock(mu_);
       batch.swap(queue_);
+      if (journaled) file = journal_.rotate();
     }
     core_.store.begin();
     for (const auto& m : batch) handle(m);
     apply(monitor_.tick(clock_()));
     core_.store.commit();
+    if (journaled) journal_.clear(file);
   }
 
  private:
@@ -203,6 +308,8 @@ class Ingest {
   std::map<std::pair<std::string, std::string>, std::int64_t> alarm_ids_;
   std::mutex mu_;
   std::vector<RawMessage> queue_;
+  Journal journal_;
+  bool journaling_ = false;
 };
 
 void check_request(const ServeRequest& r) {
@@ -235,6 +342,7 @@ ServeResult serve(const ServeRequest& request) {
   ServeCore core(request, io::UsersFile::load(request.users));
   auto clock = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
   Ingest ingest(core, clock);
+  ingest.recover();
 
   io::MqttOptions mqtt;
   mqtt.client_id = "memsnav-serve-" + request.incident;

@@ -18,6 +18,7 @@
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "serve_runner.hpp"
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
@@ -33,43 +34,26 @@ namespace {
 const std::map<std::string, std::string> kUsers = {
     {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
 
-// app::serve on its own thread until destruction.
-class ServeRunner {
+// app::serve on its own thread until destruction (tests/support/serve_runner.hpp) for incident fire7.
+class ServeRunner : public memsnav::test::ServeRunner {
  public:
   ServeRunner(const std::string& broker, const std::filesystem::path& db, const std::filesystem::path& users,
-              app::AlarmLimits limits = {}) {
-    request_.broker = broker;
-    request_.incident = "fire7";
-    request_.db = db;
-    request_.users = users;
-    request_.http_port = 0;
-    request_.mqtt_password = "cp-secret";
-    request_.limits = limits;
-    request_.should_stop = [this] { return stop_.load(); };
-    std::promise<int> ready;
-    auto fut = ready.get_future();
-    request_.on_ready = [&ready](int port) { ready.set_value(port); };
-    thread_ = std::thread([this] { result_ = app::serve(request_); });
-    if (fut.wait_for(10s) != std::future_status::ready) {
-      stop();  // a throwing constructor runs no destructor: a joinable thread left behind would terminate
-      throw std::runtime_error("serve did not start");
-    }
-    port_ = fut.get();
-  }
-  ~ServeRunner() { stop(); }
-  app::ServeResult stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-    return result_;
-  }
-  int port() const { return port_; }
+              app::AlarmLimits limits = {})
+      : memsnav::test::ServeRunner(request(broker, db, users, limits)) {}
 
  private:
-  app::ServeRequest request_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-  app::ServeResult result_;
-  int port_ = 0;
+  static app::ServeRequest request(const std::string& broker, const std::filesystem::path& db,
+                                   const std::filesystem::path& users, app::AlarmLimits limits) {
+    app::ServeRequest r;
+    r.broker = broker;
+    r.incident = "fire7";
+    r.db = db;
+    r.users = users;
+    r.http_port = 0;
+    r.mqtt_password = "cp-secret";
+    r.limits = limits;
+    return r;
+  }
 };
 
 std::string login_cookie(int port) {

@@ -29,12 +29,18 @@ class ServeRunner {
       }
     });
     if (fut.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
-      stop();  // a throwing constructor runs no destructor: a joinable thread left behind would terminate
+      // A throwing constructor runs no destructor: a joinable thread left behind would terminate.
+      stop_ = true;
+      thread_.join();
+      if (error_) std::rethrow_exception(error_);
       throw std::runtime_error("serve did not start");
     }
     port_ = fut.get();
   }
-  ~ServeRunner() { stop(); }
+  ~ServeRunner() {  // never throws: what serve threw is only reported by an explicit stop()
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
   ServeRunner(const ServeRunner&) = delete;
   ServeRunner& operator=(const ServeRunner&) = delete;
   /// Stops the server; its counters (rethrows what serve threw).
