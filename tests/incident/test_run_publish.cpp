@@ -98,9 +98,12 @@ TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   ASSERT_EQ(kinds.size(), 2U) << alarms.dump();
   EXPECT_EQ(kinds.front(), "start");
   EXPECT_EQ(kinds.back(), "stop");
-  const auto units = get_json(port, "/api/units", cookie);
+  json units;
+  EXPECT_TRUE(wait_for([&] {  // the status may come a store transaction after the last state
+    units = get_json(port, "/api/units", cookie);
+    return units.is_object() && units["units"].size() == 1 && !units["units"][0]["online"].get<bool>();
+  }, 5s)) << units.dump().substr(0, 300);
   ASSERT_EQ(units["units"].size(), 1U);
-  EXPECT_FALSE(units["units"][0]["online"].get<bool>());
   EXPECT_EQ(units["units"][0]["status_reason"], "stop") << "the run's own offline status, not the will";
 }
 

@@ -1,13 +1,13 @@
 // `memsnav serve` killed with SIGKILL while units publish, restarted on the same --db (issue 11, faults):
 // the server runs as a child process (fork + exec of MEMSNAV_EXE, argv built before the fork: the test
-// process has threads by then), two units publish through a real mosquitto all along. Checked: the store
-// opens, every state stored before the kill is still served, the units never notice (the broker
-// acknowledges them while the server is down), and the restarted server receives every state published
-// while it was down (its persistent MQTT session: the broker queued them). What is not recovered: the
-// states the killed server had already received (libmosquitto acknowledges a QoS 1 message to the
-// broker on receipt) but not yet committed, at most the last store transaction's worth (commit interval
-// 0.1 s) before the kill; they are neither in the store nor sent again. Logins are in memory: a session
-// cookie does not survive the restart.
+// process has threads by then), two units publish through a real mosquitto all along, and the kill lands
+// in the middle of a store transaction. Checked: the store opens, every state stored before the kill is
+// still served, the units never notice (the broker acknowledges them while the server is down), the
+// restarted server receives every state published while it was down (its persistent MQTT session: the
+// broker queued them), and no state is missing at all: those the killed server had received
+// (libmosquitto acknowledges a QoS 1 message on receipt) but not committed come back from its journal
+// (src/app/serve.cpp). A torn journal record left by an earlier crash is ignored. Logins are in memory:
+// a session cookie does not survive the restart.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -117,6 +117,7 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
   std::ofstream(dir / "cp.pw") << kUsers.at("command-post") << "\n";
   const auto db = dir / "incident.db";
   const auto log = dir / "serve.log";
+  std::ofstream(db.string() + ".inbox-a") << "torn";  // shorter than a record header
   const auto start_serve = [&](int port) {
     return std::make_unique<ChildProcess>(
         std::vector<std::string>{"serve", "--broker", broker.url(), "--http", "127.0.0.1:" + std::to_string(port), "--db",
@@ -217,17 +218,12 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
     std::vector<std::uint64_t> missing;
     for (std::uint64_t s = 1; s <= produced; ++s)
       if (!seqs.count(s)) missing.push_back(s);
-    std::printf("[ restart  ] %s: %llu states published, %zu stored, %zu not recovered (received by the killed "
-                "server, not committed)\n",
-                unit.c_str(), static_cast<unsigned long long>(produced), seqs.size(), missing.size());
-    // Only states published shortly before the kill may be missing: all published while the server was
-    // down and after its restart are there.
+    std::printf("[ restart  ] %s: %llu states published, %zu stored, %zu missing\n", unit.c_str(),
+                static_cast<unsigned long long>(produced), seqs.size(), missing.size());
     for (const auto s : missing) {
-      const std::int64_t at = published_wall_ns[s - 1];
-      EXPECT_GT(at, kill_ns - 2'000'000'000) << unit << " seq " << s << " published long before the kill";
-      EXPECT_LT(at, kill_ns) << unit << " seq " << s << " published after the kill is missing";
+      const double before_kill_ms = static_cast<double>(kill_ns - published_wall_ns[s - 1]) * 1e-6;
+      ADD_FAILURE() << unit << " seq " << s << " missing, published " << before_kill_ms << " ms before the kill";
     }
-    EXPECT_LE(missing.size(), 40U) << unit;
   }
   const auto units_json = get_json(port2, "/api/units", cookie);
   ASSERT_EQ(units_json["units"].size(), 2U);

@@ -26,7 +26,8 @@ namespace memsnav::app {
 struct ServeRequest {
   std::string broker;                       ///< "mqtt://HOST:PORT" or "mqtts://HOST:PORT"
   std::string incident;                     ///< incident name (telemetry::valid_name)
-  std::filesystem::path db;                 ///< incident store (created when absent)
+  std::filesystem::path db;                 ///< incident store (created when absent); DB.inbox-a/-b next to it
+                                            ///< journal what was received but not yet committed
   std::string http_host = "127.0.0.1";      ///< address to listen on
   int http_port = 8080;                     ///< port (0 = any free port, reported through on_ready)
   std::filesystem::path users;              ///< users file (io/users.hpp); required
