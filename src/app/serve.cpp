@@ -152,6 +152,7 @@ class Journal {
     }
   }
   void append(const RawMessage& m) {
+    if (m.topic.size() > kMaxField || m.payload.size() > kMaxField) return;  // refused as oversized anyway
     const Header h{next_++, m.recv_ns, static_cast<std::uint32_t>(m.topic.size()),
                    static_cast<std::uint32_t>(m.payload.size())};
     std::string rec(reinterpret_cast<const char*>(&h), kHeader);
