@@ -24,7 +24,7 @@ add_library(memsnav_fuzz_parsers STATIC
   ${_io}/data_dir.cpp ${_io}/legacy_folder.cpp ${_io}/line_reader.cpp ${_io}/parse.cpp
   ${_io}/profile_yaml.cpp ${_io}/scenario_yaml.cpp ${_io}/sink.cpp ${_io}/sources.cpp
   ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp ${_io}/channel_map.cpp ${_io}/reference.cpp
-  ${_io}/rtklib_pos.cpp
+  ${_io}/rtklib_pos.cpp ${_io}/nav_config.cpp
   ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp
   ${_io}/formats/pyshoe_mat.cpp ${_io}/formats/rtk.cpp ${_io}/formats/xio.cpp
   # the run store (rundb: and *.db in sources.cpp / sink.cpp), the device sources registered there, and the
@@ -48,7 +48,8 @@ target_link_libraries(memsnav_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::n
           PkgConfig::LIBIIO PkgConfig::SERIALPORT SQLite::SQLite3 ${CMAKE_DL_LIBS} Threads::Threads)
 
 set(MEMSNAV_FUZZ_TARGETS csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml
-    spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos run_store serial_stream telemetry)
+    spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos run_store serial_stream telemetry
+    nav_config rtk_tag reference_csv)
 foreach(t ${MEMSNAV_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE MEMSNAV_FUZZ_TARGET=${t} MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

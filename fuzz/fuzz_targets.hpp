@@ -7,7 +7,8 @@
 // and consumes everything it returns. Bad input must end in memsnav::InputError naming the file; any other
 // exception escapes (libFuzzer reports it as a crash, the test as a failure), and so do a crash, a hang
 // or a sanitizer report. Multi-file formats take their files from one input split at NUL bytes
-// (text files hold none): legacy = timing, accelx, accely, gyro, cal; imu_tk = acc, gyro.
+// (text files hold none): legacy = timing, accelx, accely, gyro, cal; imu_tk = acc, gyro; rtk_tag = the
+// log up to the first NUL, the binary .tag file after it.
 #include <unistd.h>
 
 #include <cstddef>
@@ -18,6 +19,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -28,6 +30,8 @@
 #include "memsnav/io/calib_readers.hpp"
 #include "memsnav/io/calibration_file.hpp"
 #include "memsnav/io/formats/csv.hpp"
+#include "memsnav/io/formats/rtk.hpp"
+#include "memsnav/io/nav_config.hpp"
 #include "memsnav/io/formats/pyshoe_mat.hpp"
 #include "memsnav/io/reference.hpp"
 #include "memsnav/io/rtklib_pos.hpp"
@@ -326,6 +330,46 @@ inline Outcome telemetry(std::string_view bytes) {
   });
 }
 
+/// Navigation configuration YAML (io::parse_nav_config, with a channel_map: allowed); what reads must
+/// write (io::format_nav_config) and read back to the same text.
+inline Outcome nav_config(std::string_view bytes) {
+  return run([&] {
+    std::optional<io::ChannelMap> map;
+    const auto config = io::parse_nav_config(std::string(bytes), "nav.yaml", {}, &map);
+    const std::string written = io::format_nav_config(config);
+    std::optional<io::ChannelMap> map_again;
+    if (io::format_nav_config(io::parse_nav_config(written, "written.yaml", {}, &map_again)) != written)
+      throw std::logic_error("navigation configuration does not read back as written");
+  });
+}
+
+/// RTKLIB time-tag file beside a raw rtk-imu-walk log: "LOG\0TAG" (the log is text, the tag binary and
+/// takes the rest). io::read_rtklib_tag, io::rtk_tick_to_gps, then the log through
+/// io::open_source("rtkimu:FILE"), which finds the tag beside it.
+inline Outcome rtk_tag(std::string_view bytes) {
+  return run([&] {
+    const auto parts = split_parts(bytes, 2);
+    const auto log = scratch_dir() / "imu_0000.csv";
+    const auto tag = scratch_dir() / "imu_0000.csv.tag";
+    write_bytes(log, parts[0]);
+    if (parts.size() > 1) write_bytes(tag, parts[1]);
+    else std::filesystem::remove(tag);
+    if (parts.size() > 1) (void)io::rtk_tick_to_gps(log, io::read_rtklib_tag(tag));
+    drain(*io::open_source("rtkimu:" + log.string()));
+  });
+}
+
+/// A reference track as trajectory CSV (t_s,x_m,y_m,z_m[,yaw_deg]) through io::read_reference_track,
+/// as `memsnav evaluate` and `navigate --reference` read it; every row must have a time and a position.
+inline Outcome reference_csv(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "reference.csv");
+    const auto track = io::read_reference_track(path);
+    if (track.p_m.size() != track.t_ns.size() || (!track.yaw_deg.empty() && track.yaw_deg.size() != track.size()))
+      throw std::logic_error("reference track: positions, headings and times differ in number");
+  });
+}
+
 /// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
 /// tests/io/fuzz_regressions/<name>/).
 inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
@@ -337,7 +381,9 @@ inline const std::map<std::string, std::function<Outcome(std::string_view)>>& ta
       {"calibration", calibration},       {"pyshoe_mat", pyshoe_mat},
       {"xio", xio},                       {"rtkimu", rtkimu},
       {"rtklib_pos", rtklib_pos},         {"run_store", run_store},
-      {"serial_stream", serial_stream},   {"telemetry", telemetry}};
+      {"serial_stream", serial_stream},   {"telemetry", telemetry},
+      {"nav_config", nav_config},         {"rtk_tag", rtk_tag},
+      {"reference_csv", reference_csv}};
   return t;
 }
 

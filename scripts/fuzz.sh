@@ -18,7 +18,7 @@ JOBS=${JOBS:-$(nproc)}
 SHARED=${MEMSNAV_SHARED_DATA_DIR:-$ROOT/../shared/data}
 BUILD=build/fuzz
 ALL=(csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml spec_measurements calibration
-     xio rtkimu pyshoe_mat rtklib_pos run_store serial_stream telemetry)
+     xio rtkimu pyshoe_mat rtklib_pos run_store serial_stream telemetry nav_config rtk_tag reference_csv)
 TARGETS=("$@"); [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 CXX=${FUZZ_CXX:-clang++}
 command -v "$CXX" >/dev/null || { echo "fuzz: $CXX not found (scripts/deps.sh installs clang)" >&2; exit 1; }
@@ -98,7 +98,15 @@ seed rtklib_pos gnss_1730_sf "$SHARED/rtk-imu-walk/gnss_1730_sf.pos" 80
 for f in "$SHARED"/pyshoe-vicon/2017-11-22-11-22-03.mat; do  # binary: the first 4 KiB (header and start)
   [ -f "$f" ] && mkdir -p "$CORPUS/pyshoe_mat" && head -c 4096 "$f" >"$CORPUS/pyshoe_mat/head.mat"
 done
-for t in run_store serial_stream telemetry; do  # hand-made binary seeds (fuzz/seeds/<target>/, docs/fuzzing.md)
+for f in data/nav/*.yaml; do seed nav_config "$(basename "$f")" "$f" 400; done
+# rtk_tag: the raw log's first 60 lines, a NUL, the tag's header and first 24 records (they name bytes of
+# those lines)
+if [ -f "$SHARED/rtk-imu-walk/imu_1730.csv" ] && [ -f "$SHARED/rtk-imu-walk/imu_1730.csv.tag" ]; then
+  mkdir -p "$CORPUS/rtk_tag"
+  { { head -n 60 "$SHARED/rtk-imu-walk/imu_1730.csv" || true; } | head -c 4096; printf '\0'
+    head -c $((76 + 8 * 24)) "$SHARED/rtk-imu-walk/imu_1730.csv.tag"; } >"$CORPUS/rtk_tag/imu_1730"
+fi
+for t in nav_config reference_csv run_store serial_stream telemetry; do  # hand-made seeds (fuzz/seeds/<target>/, docs/fuzzing.md)
   for f in fuzz/seeds/$t/*; do [ -f "$f" ] && mkdir -p "$CORPUS/$t" && cp "$f" "$CORPUS/$t/"; done
 done
 # Inputs that once failed are seeds too (tests/io/fuzz_regressions/<target>/).
