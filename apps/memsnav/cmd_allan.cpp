@@ -11,6 +11,7 @@
 #include "memsnav/app/allan.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/allan_io.hpp"
+#include "option_parse.hpp"
 #include "request_errors.hpp"
 
 namespace {
@@ -27,7 +28,7 @@ struct AllanArgs {
   std::string plot;
   std::string imu_yaml;
   std::optional<double> max_gap_s;
-  bool keep_duplicate_times = false;
+  std::optional<memsnav::TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;
   std::string time_col;
   std::string unit;
@@ -81,7 +82,7 @@ void run(const AllanArgs& a) {
   }
   o.rate_hz = a.rate_hz;
   o.max_gap_s = a.max_gap_s;
-  o.keep_duplicate_times = a.keep_duplicate_times;
+  o.time_policy = a.time_policy;
   o.skip_rows = a.skip_rows;
   o.integrated = a.integrated;
   o.time_column = a.time_col;
@@ -147,8 +148,7 @@ const memsnav::cli::Registrar reg{"allan", [](CLI::App& root) {
   cmd->add_option("--max-gap-s", args->max_gap_s,
                   "time step (s) above which the record is split (default 3 x median dt; 100 x mean dt when timestamps come in bursts)");
   cmd->add_option("--skip-rows", args->skip_rows, "lines to skip at the start of a table (a logger's truncated first line)");
-  cmd->add_flag("--keep-duplicate-times", args->keep_duplicate_times,
-               "accept a timestamp equal to the previous one (loggers whose clock is coarser than their rate)");
+  memsnav::cli::add_time_policy_option(*cmd, args->time_policy);
   cmd->add_option("--unit", args->unit, "channel unit when the name has no suffix: dps radps g mg mps2 counts V mV");
   cmd->add_option("--max-exact-m", args->max_exact_m,
                   "largest averaging factor computed with every overlapping term (default 0 = automatic: 2097152 for adev/oadev/hdev/ohdev, 32768 for mdev/tdev; larger factors use a stride)");

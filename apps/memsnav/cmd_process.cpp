@@ -19,6 +19,7 @@
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "option_parse.hpp"
 #include "request_errors.hpp"
 
 namespace {
@@ -34,6 +35,7 @@ struct ProcessArgs {
   double acc_sf_V_per_g = 1.0;
   double gyro_sf_V_per_dps = 0.0125;
   bool no_intermediates = false;
+  std::optional<memsnav::TimeAxisOptions::Duplicates> time_policy;
   std::string testbed;
   std::string method = "legacy";
   // Set when the option was given explicitly (it then overrides the test bed's value).
@@ -61,6 +63,7 @@ void run(const ProcessArgs& a) {
   q.threshold_mps2 = a.threshold_mps2;
   q.calibrate_first = a.calibrate_first;
   q.write_outputs = !a.no_intermediates;
+  q.time_policy = a.time_policy;
   const app::ProcessResult r = memsnav::cli::run_request(
       {{"method", "--method"}, {"adc_bits", "--bits"}, {"vref_V", "--vref"}, {"acc_sf_V_per_g", "--acc-sf"},
        {"gyro_sf_V_per_dps", "--gyro-sf"}, {"threshold_mps2", "--threshold"}, {"out", "--out"}},
@@ -137,6 +140,7 @@ const memsnav::cli::Registrar reg{"process", [](CLI::App& root) {
                   "Test-bed profile (name in profiles/ or path, e.g. testbed-2007): ADC bits, vref and typical "
                   "sensitivities; --bits/--vref/--acc-sf/--gyro-sf given explicitly override it");
   cmd->add_flag("--no-intermediates", args->no_intermediates, "Only compute the final position; write no files");
+  memsnav::cli::add_time_policy_option(*cmd, args->time_policy);
   auto* bits = cmd->get_option("--bits");
   auto* vref = cmd->get_option("--vref");
   auto* acc = cmd->get_option("--acc-sf");

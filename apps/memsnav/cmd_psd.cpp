@@ -27,7 +27,7 @@ struct Opts {
   std::optional<double> rate_hz, filter_fc_hz, max_gap_s;
   std::size_t segment = 0;
   double overlap = 0.5;
-  bool keep_duplicate_times = false;
+  std::optional<memsnav::TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;
   bool json = false, no_filter_correction = false;
 };
@@ -112,7 +112,7 @@ app::PsdRequest request(const Opts& o) {
   q.unit = o.unit;
   q.rate_hz = o.rate_hz;
   q.max_gap_s = o.max_gap_s;
-  q.keep_duplicate_times = o.keep_duplicate_times;
+  q.time_policy = o.time_policy;
   q.skip_rows = o.skip_rows;
   q.profile = o.profile;
   q.filter_fc_hz = o.filter_fc_hz;
@@ -234,8 +234,7 @@ const cli::Registrar reg{"psd", [](CLI::App& root) {
                   "Time step (s) above which the record is split; the spectrum pools the pieces (default 3 x median "
                   "dt; 100 x mean dt when timestamps come in bursts)");
   cmd->add_option("--skip-rows", o->skip_rows, "Lines to skip at the start of a table (a logger's truncated first line)");
-  cmd->add_flag("--keep-duplicate-times", o->keep_duplicate_times,
-               "Accept a timestamp equal to the previous one (loggers whose clock is coarser than their rate)");
+  memsnav::cli::add_time_policy_option(*cmd, o->time_policy);
   cmd->add_option("--segment", o->segment, "Welch segment length N, samples (default: largest power of 2 <= n/8, max 4096)");
   cmd->add_option("--overlap", o->overlap, "Segment overlap fraction [0,1) (default 0.5)");
   cmd->add_option("--window", o->window, "hann (default) or rect");

@@ -13,6 +13,7 @@
 #include "command.hpp"
 #include "memsnav/app/spec_check.hpp"
 #include "memsnav/io/atomic_file.hpp"
+#include "memsnav/io/clip_json.hpp"
 #include "memsnav/io/plot.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
 #include "option_parse.hpp"
@@ -25,6 +26,7 @@ struct RecordingArgs {
   std::string zero_g, still, temp_sweep;
   std::vector<std::string> plus_g, minus_g, rate_table, self_test;
   std::optional<double> supply_V;
+  std::optional<memsnav::TimeAxisOptions::Duplicates> time_policy;
 };
 
 struct Opts {
@@ -112,6 +114,7 @@ memsnav::app::SpecCheckRequest request(const Opts& o) {
   q.still = o.rec.still;
   q.temp_sweep = o.rec.temp_sweep;
   q.supply_V = o.rec.supply_V;
+  q.time_policy = o.rec.time_policy;
   q.plus_g = one_g_files(o.rec.plus_g, "--plus-g");
   q.minus_g = one_g_files(o.rec.minus_g, "--minus-g");
   for (const auto& a : o.rec.rate_table) {
@@ -137,10 +140,46 @@ memsnav::app::SpecCheckRequest request(const Opts& o) {
   return q;
 }
 
+// The clipped samples of the recordings read (recordings mode): a "clipped_samples" total and, per
+// recording, the ClipSummary object every --json output carries (io/clip_json.hpp).
+void add_clips_json(nlohmann::json& j, const std::vector<memsnav::app::RecordingClips>& recs) {
+  std::size_t total = 0;
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& rc : recs) {
+    total += rc.clipped.samples;
+    arr.push_back({{"file", rc.file}, {"clipped", memsnav::io::clip_json(rc.clipped)}});
+  }
+  j["clipped_samples"] = total;
+  j["recordings"] = arr;
+}
+
+// The same as text below the table: a warning per recording with clipped samples, else one line.
+std::string clips_text(const std::vector<memsnav::app::RecordingClips>& recs) {
+  std::string s;
+  std::size_t samples = 0;
+  for (const auto& rc : recs) {
+    samples += rc.clipped.total;
+    if (rc.clipped.any()) s += "Warning: " + rc.file + ": " + rc.clipped.describe() + "\n";
+  }
+  if (s.empty())
+    s = "Clipped samples: none (" + std::to_string(samples) + " samples in " + std::to_string(recs.size()) +
+        " recording(s))\n";
+  return s;
+}
+
 void run(const Opts& o) {
   using namespace memsnav;
   const app::SpecCheckResult r = cli::run_request(kOptions, [&] { return app::spec_check(request(o)); });
-  const std::string text = o.json ? io::spec_to_json(r.lines).dump(2) + "\n" : io::format_spec_table(r.lines);
+  std::string text;
+  const bool recordings = o.measurements.empty();
+  if (o.json) {
+    auto j = io::spec_to_json(r.lines);
+    if (recordings) add_clips_json(j, r.recordings);
+    text = j.dump(2) + "\n";
+  } else {
+    text = io::format_spec_table(r.lines);
+    if (recordings) text += clips_text(r.recordings);
+  }
   if (!o.plot.empty()) {
     write_figure(o.plot, r.lines, r.source);
     std::cerr << "spec-check: wrote " << o.plot << "\n";
@@ -174,6 +213,7 @@ const memsnav::cli::Registrar reg{"spec-check", [](CLI::App& root) {
                   "Still recording over a temperature change with gyro_temp_counts: tempcos of every channel");
   cmd->add_option("--noise-band", o->band, "Noise-density band F1,F2 in Hz (default 0.01..0.1 x sample rate)");
   cmd->add_option("--supply", o->rec.supply_V, "Supply voltage during the recordings, V (default: the test bed's)");
+  memsnav::cli::add_time_policy_option(*cmd, o->rec.time_policy);
   cmd->add_flag("--json", o->json, "Write JSON instead of the table");
   cmd->add_option("--plot", o->plot, "Figure (.png/.svg): every check with both limits, scaled so min/typ/max = -1/0/+1");
   cmd->add_option("--out", o->out, "Write the table/JSON to this file (atomically) instead of stdout");

@@ -12,6 +12,7 @@
 #include "memsnav/io/nav_config.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "option_parse.hpp"
 
 namespace memsnav::cli::nav_cli {
 
@@ -37,8 +38,7 @@ void add_nav_options(CLI::App& cmd, NavOptions& o) {
   cmd.add_option("--time-column", o.time_column,
                  "Time column name (default: t_s, sec, time, ...; \"none\" = use --rate)");
   cmd.add_option("--skip-rows", o.skip_rows, "Lines to skip at the start of a table (a logger's truncated first line)");
-  cmd.add_flag("--keep-duplicate-times", o.keep_duplicate_times,
-               "Accept a timestamp equal to the previous one (loggers whose clock is coarser than their rate)");
+  add_time_policy_option(cmd, o.time_policy);
   cmd.add_flag("--quiet", o.quiet, "No progress on stderr");
 }
 
@@ -53,7 +53,7 @@ app::NavigateRequest make_request(const NavOptions& o, const std::string& source
   q.source_options.time_column = o.time_column;
   q.source_options.skip_rows = o.skip_rows;
   q.source_options.check_profile = false;  // navigation needs no sensor profile
-  if (o.keep_duplicate_times) q.source_options.time.duplicates = TimeAxisOptions::Duplicates::keep;
+  q.source_options.time_policy = o.time_policy;
   if (!o.quiet && ::isatty(STDERR_FILENO))
     q.progress = [](const std::string& what, std::uint64_t done, std::uint64_t) {
       std::cerr << fmt::format("\r{}: {} samples", what, done) << std::flush;

@@ -19,11 +19,12 @@ struct NavOptions {
   std::string column_map;
   std::string time_column;
   std::size_t skip_rows = 0;
-  bool keep_duplicate_times = false;
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   bool quiet = false;
 };
 
-/// Adds --method, --config, --rate, --column-map, --column-units, --time-column, --skip-rows, --keep-duplicate-times,
+/// Adds --method, --config, --rate, --column-map, --column-units, --time-column, --skip-rows, --time-policy
+/// (with --keep-duplicate-times),
 /// --quiet to cmd.
 void add_nav_options(CLI::App& cmd, NavOptions& o);
 

@@ -3,8 +3,11 @@
 // Syntax errors are usage errors naming the option; the values' ranges are checked by the job.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
+
+#include "memsnav/core/time_axis.hpp"
 
 namespace memsnav::cli {
 
@@ -55,6 +58,25 @@ inline CLI::Validator at_least(double lo, const std::string& unit) {
         return {};
       },
       "");
+}
+
+/// The one definition of the duplicated-timestamp policy of every command that reads recordings:
+/// --time-policy refuse|keep|nudge into `policy` (io::SourceOptions::time_policy; another word is a
+/// usage error naming the option), and --keep-duplicate-times, the same as --time-policy keep.
+inline void add_time_policy_option(CLI::App& cmd, std::optional<TimeAxisOptions::Duplicates>& policy) {
+  cmd.add_option_function<std::string>(
+         "--time-policy", [&policy](const std::string& v) { policy = duplicates_from_name(v); },
+         "Timestamp equal to the previous one (a logger clock coarser than its rate): refuse (default; an "
+         "error naming the line), keep (accepted and counted; times then only never decrease), nudge (1 us "
+         "after the previous time: times strictly increase, no sample dropped). The x-io NGIMU format "
+         "nudges unless a policy is given")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return duplicates_from_name(v) ? std::string() : "expected " + duplicates_names() + ", got '" + v + "'";
+          },
+          "POLICY"));
+  cmd.add_flag_callback("--keep-duplicate-times", [&policy] { policy = TimeAxisOptions::Duplicates::keep; },
+                        "Same as --time-policy keep");
 }
 
 }  // namespace memsnav::cli

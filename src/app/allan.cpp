@@ -167,7 +167,7 @@ io::SourceOptions source_options(const AllanRequest& q, const std::string& colum
   o.check_profile = false;  // allan needs no profile
   o.time.gap_factor = q.gap_factor;
   o.time.probe = detail::kClockProbeSteps;
-  if (q.keep_duplicate_times) o.time.duplicates = TimeAxisOptions::Duplicates::keep;
+  o.time_policy = q.time_policy;
   if (q.max_gap_s) o.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*q.max_gap_s * 1e9));
   if (q.rate_hz) {
     o.time_column = "none";

@@ -118,6 +118,7 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
   io::SourceOptions so;
   so.adc_bits = p.adc_bits;
   if (!r.testbed.empty()) so.testbed = r.testbed;
+  so.time_policy = r.time_policy;
   const std::string spec = r.dir.string();
   auto src = io::open_source(spec, so);
   const Layout& layout = src->layout();

@@ -39,7 +39,7 @@ PsdResult psd(const PsdRequest& q) {
   so.time_column = q.time_column;
   so.unit = q.unit;
   so.max_gap_s = q.max_gap_s;
-  so.keep_duplicate_times = q.keep_duplicate_times;
+  so.time_policy = q.time_policy;
   so.skip_rows = q.skip_rows;
   std::optional<sensor::AdcConfig> adc;
   double fc = 0.0;

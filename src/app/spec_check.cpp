@@ -41,28 +41,33 @@ constexpr const char* kBase[kSlots] = {"acc_x", "acc_y", "gyro_z", "gyro_temp"};
 // Every recording named in the request, each read once with all the test-bed channels it has.
 class Recordings {
  public:
-  explicit Recordings(const sensor::TestBedConfig& tb) : tb_(tb) {}
+  Recordings(const sensor::TestBedConfig& tb, std::optional<TimeAxisOptions::Duplicates> time_policy)
+      : tb_(tb), time_policy_(time_policy) {}
 
   /// The channel `slot` of `file`; nullopt when absent and not required.
   const Volts* get(const std::filesystem::path& file, Slot slot, bool required) {
     auto it = cache_.find(file.string());
-    if (it == cache_.end()) it = cache_.emplace(file.string(), read(file)).first;
+    if (it == cache_.end()) it = cache_.emplace(file.string(), read(file, clips_)).first;
     const auto& v = it->second[slot];
     if (!v && required)
       throw InputError(file.string(), 0, std::string(kBase[slot]) + "_counts",
                        std::string("channel missing (need ") + kBase[slot] + "_counts or " + kBase[slot] + "_V)");
     return v ? &*v : nullptr;
   }
+  /// Every recording read so far, in the order read, with its clipped samples.
+  const std::vector<RecordingClips>& clips() const { return clips_; }
 
  private:
-  // One open_source per file: the layout says which channels it has, one stream reads them all.
-  std::vector<std::optional<Volts>> read(const std::filesystem::path& file) const {
+  // One open_source per file: the layout says which channels it has, one stream reads them all; the
+  // clipped samples of the channels read are appended to `clips`.
+  std::vector<std::optional<Volts>> read(const std::filesystem::path& file, std::vector<RecordingClips>& clips) const {
     io::SourceOptions so;
     so.adc_bits = tb_.adc.bits;
     so.table_adc_bits = tb_.adc.bits;  // the test bed's ADC recorded these tables too
     // Without a time column: the file's '# rate_hz:' line, else the test bed's nominal interval.
     const double nominal_hz = 1.0 / tb_.sample_interval_s;
     so.table_rate_hz = nominal_hz;
+    so.time_policy = time_policy_;
     // "csv:" names the format (test-bed recordings are CSV tables): no sniffing of the file first.
     std::unique_ptr<Source> src = io::open_source(file.string(), so);  // a path or any source spec
     const Layout& lay = src->layout();
@@ -80,14 +85,20 @@ class Recordings {
       }
     }
     std::vector<std::optional<Volts>> out(kSlots);
-    if (sel.channels.empty()) return out;
+    if (sel.channels.empty()) {
+      clips.push_back({src->position().file, ClipCounter(sel.channels).summary()});
+      return out;
+    }
     const bool from_time_column = src->info().time_source.rfind("column", 0) == 0;
     const double meta_hz = src->info().rate_hz;
     io::ChannelStream stream(std::move(src), sel);
     io::ChannelColumns all, block;
     all.values.resize(sel.channels.size());
+    ClipCounter clipped(sel.channels);
     while (stream.next_block(block)) {
       const std::size_t base = all.rows();
+      for (std::size_t i = 0; i < block.rows(); ++i)
+        clipped.add_mask(i < block.saturated.size() ? block.saturated[i] : 0U, block.t_ns[i], base + i);
       all.t_ns.insert(all.t_ns.end(), block.t_ns.begin(), block.t_ns.end());
       all.line.insert(all.line.end(), block.line.begin(), block.line.end());
       for (std::size_t c = 0; c < sel.channels.size(); ++c)
@@ -95,6 +106,7 @@ class Recordings {
       for (std::size_t g : block.gap_before) all.gap_before.push_back(base + g);
     }
     const std::string fname = stream.source().position().file;
+    clips.push_back({fname, clipped.summary()});
     if (all.rows() < 2) throw InputError(fname, 0, sel.channels.front(), "fewer than 2 samples");
     // Pieces between gaps, and the rate: mean interval within the pieces (or the nominal rate).
     detail::Pieces pieces;
@@ -130,7 +142,9 @@ class Recordings {
     return out;
   }
   const sensor::TestBedConfig& tb_;
+  std::optional<TimeAxisOptions::Duplicates> time_policy_;
   std::map<std::string, std::vector<std::optional<Volts>>> cache_;
+  std::vector<RecordingClips> clips_;
 };
 
 double fc_of(const sensor::AnalogSensorProfile& p, double C_F) {
@@ -248,7 +262,8 @@ void add_tempcos(Recordings& rec, const std::filesystem::path& sweep, const sens
 
 }  // namespace
 
-speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig& tb, const SpecCheckRequest& in) {
+speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig& tb, const SpecCheckRequest& in,
+                                                    std::vector<RecordingClips>* recordings) {
   check_request(in);
   speccheck::SpecMeasurements m;
   m.supply_V = in.supply_V.value_or(tb.supply_V);
@@ -257,7 +272,7 @@ speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig&
   const auto note = [&](const std::string& s) {
     if (in.progress) in.progress(s, 0, 0);
   };
-  Recordings rec(tb);
+  Recordings rec(tb, in.time_policy);
 
   std::map<std::string, MeanEstimate> zero;  // axis -> 0 g mean
   if (!in.zero_g.empty()) {
@@ -378,6 +393,7 @@ speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig&
     add_tempcos(rec, in.temp_sweep, tb, m);
     note("temperature sweep: " + in.temp_sweep.string());
   }
+  if (recordings) *recordings = rec.clips();
   return m;
 }
 
@@ -412,7 +428,7 @@ SpecCheckResult spec_check(const SpecCheckRequest& q) {
     accel = tb.accelerometer;
     gyro = tb.gyroscope;
     for (const auto& p : q.profiles) take_profile(p);
-    r.measurements = measure_from_recordings(tb, q);
+    r.measurements = measure_from_recordings(tb, q, &r.recordings);
     r.source = "recordings";
   }
   try {

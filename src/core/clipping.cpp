@@ -1,6 +1,7 @@
 #include "memsnav/core/clipping.hpp"
 
 #include <cstdio>
+#include <utility>
 
 #include "memsnav/core/time.hpp"
 
@@ -11,15 +12,22 @@ ClipCounter::ClipCounter(const Layout& layout) {
   summary_.per_channel.assign(summary_.channels.size(), 0);
 }
 
-void ClipCounter::add(const Frame& f, std::size_t index) {
+ClipCounter::ClipCounter(std::vector<std::string> channels) {
+  summary_.channels = std::move(channels);
+  summary_.per_channel.assign(summary_.channels.size(), 0);
+}
+
+void ClipCounter::add(const Frame& f, std::size_t index) { add_mask(f.saturated, f.t_ns, index); }
+
+void ClipCounter::add_mask(std::uint32_t saturated, std::int64_t t_ns, std::size_t index) {
   ++summary_.total;
-  if (f.saturated == 0) return;
+  if (saturated == 0) return;
   ++summary_.samples;
-  for (std::size_t c = 0; c < summary_.per_channel.size(); ++c)
-    if (f.is_saturated(c)) ++summary_.per_channel[c];
+  for (std::size_t c = 0; c < summary_.per_channel.size() && c < 32; ++c)
+    if ((saturated >> c) & 1U) ++summary_.per_channel[c];
   if (summary_.first_index.size() < ClipSummary::kListed) {
     summary_.first_index.push_back(index);
-    summary_.first_t_ns.push_back(f.t_ns);
+    summary_.first_t_ns.push_back(t_ns);
   }
 }
 

@@ -47,6 +47,24 @@ std::optional<TimeColumn> find_time_column(const std::vector<std::string>& colum
   return std::nullopt;
 }
 
+std::optional<TimeAxisOptions::Duplicates> duplicates_from_name(std::string_view name) {
+  using D = TimeAxisOptions::Duplicates;
+  for (const D d : {D::refuse, D::keep, D::nudge})
+    if (name == duplicates_name(d)) return d;
+  return std::nullopt;
+}
+
+const char* duplicates_name(TimeAxisOptions::Duplicates policy) {
+  switch (policy) {
+    case TimeAxisOptions::Duplicates::refuse: return "refuse";
+    case TimeAxisOptions::Duplicates::keep: return "keep";
+    case TimeAxisOptions::Duplicates::nudge: return "nudge";
+  }
+  return "refuse";
+}
+
+std::string duplicates_names() { return "refuse | keep | nudge"; }
+
 std::string time_column_names() {
   std::string s;
   for (const auto& t : kTimeColumns) s += (s.empty() ? "" : ", ") + std::string(t.name);

@@ -167,8 +167,10 @@ std::vector<std::string> source_schemes() {
   return out;
 }
 
-std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& options) {
+std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& asked) {
   register_builtin_sources();
+  SourceOptions options = asked;
+  if (options.time_policy) options.time.duplicates = *options.time_policy;
   if (spec.empty()) throw InputError("<source>", 0, "", "empty source spec");
   const auto colon = spec.find(':');
   SourceFactoryFn fn;

@@ -26,7 +26,7 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   SourceOptions so;
   so.check_profile = false;  // a series needs no profile
   so.table_adc_bits = options.adc_bits;
-  if (options.keep_duplicate_times) so.time.duplicates = TimeAxisOptions::Duplicates::keep;
+  so.time_policy = options.time_policy;
   so.skip_rows = options.skip_rows;
   if (options.max_gap_s) so.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*options.max_gap_s * 1e9));
   if (options.rate_hz) {

@@ -160,3 +160,41 @@ TEST(OneReadingPath, XioTimeColumnByNameAndDuplicateTimes) {
     EXPECT_GT(json_of(k.out)["rate_hz"].get<double>(), 0.0) << cmd;
   }
 }
+
+TEST(OneReadingPath, TimePolicyIsOneOptionOfEveryCommandThatReadsRecordings) {
+  // A repeated timestamp (line 52 equals line 51): refused by default and with --time-policy refuse,
+  // read with keep (the times only never decrease) and nudge (1 us after the previous), the same in
+  // every command; an unknown policy is a usage error naming the option.
+  const auto dup = write_table("dup-policy.csv", "t_s,gyro_z_dps", 2000, 1,
+                               [](int i) { return 0.01 * (i == 50 ? 49 : i); });
+  for (const std::string cmd : {"psd", "allan"}) {
+    const std::string args = cmd + " " + dup.string() + " --json" + (cmd == "allan" ? " --quiet" : "");
+    for (const std::string refused : {"", " --time-policy refuse"}) {
+      const auto r = run_memsnav(args + refused);
+      EXPECT_EQ(r.rc, 2) << cmd << refused << ": " << r.out;
+      EXPECT_NE(r.out.find(dup.string() + ":52: field 't_s': duplicate timestamp 0.49 s"), std::string::npos)
+          << cmd << refused << ": " << r.out;
+    }
+    for (const std::string policy : {"keep", "nudge"}) {
+      const auto r = run_memsnav(args + " --time-policy " + policy);
+      ASSERT_EQ(r.rc, 0) << cmd << " " << policy << ": " << r.out.substr(0, 2000);
+      EXPECT_NEAR(json_of(r.out)["rate_hz"].get<double>(), 100.0, 0.1) << cmd << " " << policy;
+    }
+    const auto bad = run_memsnav(args + " --time-policy sometimes");
+    EXPECT_EQ(bad.rc, 64) << cmd << ": " << bad.out;
+    EXPECT_NE(bad.out.find("--time-policy"), std::string::npos) << cmd << ": " << bad.out;
+    EXPECT_NE(bad.out.find("refuse | keep | nudge"), std::string::npos) << cmd << ": " << bad.out;
+  }
+  // The x-io NGIMU format nudges its repeated times when no policy is given; a policy asked for
+  // replaces the format's default (psd, navigate and spec-check go through the same open_source).
+  const fs::path xio = fs::path(MEMSNAV_SHARED_DATA_DIR) / "xio-ngimu-loop" / "short_walk.csv";
+  ASSERT_TRUE(fs::exists(xio)) << xio;
+  const auto nudged = run_memsnav("psd " + xio.string() + " --channel gyro_z_dps --json");
+  ASSERT_EQ(nudged.rc, 0) << nudged.out.substr(0, 2000);
+  for (const std::string& cmd : {"psd " + xio.string() + " --channel gyro_z_dps", "navigate " + xio.string() + " --quiet"}) {
+    const auto r = run_memsnav(cmd + " --time-policy refuse");
+    EXPECT_EQ(r.rc, 2) << cmd << ": " << r.out.substr(0, 2000);
+    EXPECT_NE(r.out.find(xio.string() + ":4: field 'Time (s)': duplicate timestamp"), std::string::npos)
+        << cmd << ": " << r.out.substr(0, 2000);
+  }
+}

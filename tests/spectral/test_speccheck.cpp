@@ -317,3 +317,55 @@ TEST(SpecCheckRecordings, LowSensitivityFailsAndBadInputsAreNamed) {
   }
   fs::remove_all(d);
 }
+
+// Every result says how many samples were clipped and where: a count at the ADC rail (1023 of a 10-bit
+// converter) is not a measurement, and spec-check names the recording and the channel, text and --json.
+TEST(SpecCheckRecordings, ClippedSamplesAreCountedPerRecordingInTextAndJson) {
+  const auto d = tmpdir("clip");
+  SimUnit u;
+  write_rec(d / "zero.csv", u, 0, 0, 0, 400, 1);
+  write_rec(d / "still.csv", u, 0, 0, 0, 400, 2);
+  // Three samples of the still recording's acc_y at the top rail, at rows 10, 11 and 200.
+  {
+    std::ifstream in(d / "still.csv");
+    std::string all, line;
+    std::size_t row = 0;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line[0] != '#' && line[0] != 't') {
+        if (row == 10 || row == 11 || row == 200) {
+          const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+          line = line.substr(0, b + 1) + "1023" + line.substr(c);
+        }
+        ++row;
+      }
+      all += line + "\n";
+    }
+    std::ofstream(d / "still.csv") << all;
+  }
+  const std::string args = "spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() + " --still " +
+                           (d / "still.csv").string();
+  int rc = 0;
+  const auto j = nlohmann::json::parse(run(args + " --json", rc));
+  ASSERT_TRUE(j.contains("clipped_samples")) << j.dump();
+  EXPECT_EQ(j["clipped_samples"], 3);
+  ASSERT_EQ(j["recordings"].size(), 2u);
+  for (const auto& r : j["recordings"]) {
+    const bool still = r["file"].get<std::string>().find("still.csv") != std::string::npos;
+    EXPECT_EQ(r["clipped"]["samples"], still ? 3 : 0) << r.dump();
+    EXPECT_EQ(r["clipped"]["of"], 400) << r.dump();
+    if (!still) continue;
+    EXPECT_EQ(r["clipped"]["per_channel"]["acc_y_counts"], 3) << r.dump();
+    EXPECT_FALSE(r["clipped"]["per_channel"].contains("acc_x_counts")) << r.dump();
+    ASSERT_EQ(r["clipped"]["first"].size(), 3u);
+    EXPECT_EQ(r["clipped"]["first"][0]["index"], 10);
+    EXPECT_NEAR(r["clipped"]["first"][2]["t_s"].get<double>(), 0.165 * 200, 1e-9);
+  }
+  const std::string text = run(args, rc);
+  EXPECT_NE(text.find("still.csv: 3 of 400 samples clipped (acc_y_counts 3), first at t = 1.65 s (sample 11"),
+            std::string::npos) << text;
+  EXPECT_EQ(text.find("zero.csv:"), std::string::npos) << text;
+  // No clipped sample: said so, with what was read.
+  const std::string clean = run("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string(), rc);
+  EXPECT_NE(clean.find("Clipped samples: none (400 samples in 1 recording(s))"), std::string::npos) << clean;
+  fs::remove_all(d);
+}

@@ -11,6 +11,7 @@
 
 #include "memsnav/allan/allan.hpp"
 #include "memsnav/app/request.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/allan_io.hpp"
 
 namespace memsnav::app {
@@ -28,7 +29,8 @@ struct AllanRequest {
   int per_decade = 10;                  ///< TauGrid::per_decade: averaging times per decade, 1..1000
   std::vector<double> taus_s;           ///< TauGrid::list: averaging times, s (> 0)
   std::optional<double> max_gap_s;      ///< s (> 0); a time step above this splits the record
-  bool keep_duplicate_times = false;    ///< accept a time equal to the previous one (TimeAxisOptions::Duplicates::keep)
+  /// Duplicated timestamps: refuse (unset: the format's default), keep, nudge (io::SourceOptions::time_policy).
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;            ///< lines skipped at the very start of a table (a logger's truncated first line)
   double gap_factor = 3.0;              ///< regular clocks: a gap is dt > gap_factor * median dt (> 1)
   std::size_t max_exact_m = 0;          ///< 0 = automatic (see allan::StreamOptions)

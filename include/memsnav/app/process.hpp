@@ -14,6 +14,7 @@
 
 #include "memsnav/app/request.hpp"
 #include "memsnav/core/clipping.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/legacy/pipeline.hpp"
 
@@ -34,6 +35,9 @@ struct ProcessRequest {
   std::size_t calibrate_first = 0;           ///< > 0: bias = mean of the first N samples instead of cal.txt
   std::optional<legacy::Bias> bias;          ///< use this bias (V) instead of cal.txt
   bool write_outputs = true;                 ///< legacy: the eight intermediate files; others: trajectory.csv
+  /// Duplicated timestamps of a recording that is not a legacy folder (io::SourceOptions::time_policy):
+  /// refuse (unset: the format's default), keep, nudge. A legacy folder's timing.txt has its own check.
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
 };
 
 struct ProcessResult {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "memsnav/app/request.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/allan_io.hpp"
 #include "memsnav/io/speccheck_series.hpp"
 #include "memsnav/sensor/profile.hpp"
@@ -25,7 +26,8 @@ struct PsdRequest {
   std::string unit;                          ///< unit when the name has no suffix (io::allan_unit's list)
   std::optional<double> rate_hz;             ///< Hz, > 0: overrides timestamps and '# rate_hz:' (no gap check)
   std::optional<double> max_gap_s;           ///< s, > 0: a time step above this splits the record
-  bool keep_duplicate_times = false;         ///< accept a time equal to the previous one (TimeAxisOptions::Duplicates::keep)
+  /// Duplicated timestamps: refuse (unset: the format's default), keep, nudge (io::SourceOptions::time_policy).
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;                 ///< lines skipped at the very start of a table
   std::string profile;                       ///< sensor profile or test bed (name in profiles/ or path); "" = none
   std::optional<double> filter_fc_hz;        ///< Hz, > 0: RC corner to divide out (default: the test bed's)

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "memsnav/app/request.hpp"
+#include "memsnav/core/clipping.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/speccheck/speccheck.hpp"
 
 namespace memsnav::app {
@@ -50,7 +52,17 @@ struct SpecCheckRequest {
   std::filesystem::path temp_sweep;    ///< still over a temperature change, with gyro_temp
   std::optional<std::pair<double, double>> noise_band_hz;  ///< Hz, 0 <= F1 < F2; default 0.01..0.1 x rate
   std::optional<double> supply_V;      ///< V, > 0; default the test bed's supply
+  /// Duplicated timestamps in the recordings (io::SourceOptions::time_policy): refuse (unset: the
+  /// format's default), keep, nudge.
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   ProgressFn progress;                 ///< one line per recording measured
+};
+
+/// How many samples of one recording were clipped (ADC count at 0 or 2^bits - 1, or flagged saturated)
+/// and where, over the test-bed channels read from it.
+struct RecordingClips {
+  std::string file;
+  ClipSummary clipped;
 };
 
 struct SpecCheckResult {
@@ -58,6 +70,9 @@ struct SpecCheckResult {
   std::vector<speccheck::CheckLine> lines;
   speccheck::Summary summary;
   std::string source;  ///< "recordings" or the measurement file's name
+  /// Recordings mode: every recording read, in the order read, with its clipped samples (a clipped
+  /// count is not a measurement: it enters the means and densities above). Empty for a measurements file.
+  std::vector<RecordingClips> recordings;
 };
 
 /// RequestError naming the field (measurements, testbed, plus_g[i], minus_g, zero_g, still, rate_table[i],
@@ -66,6 +81,8 @@ struct SpecCheckResult {
 SpecCheckResult spec_check(const SpecCheckRequest& request);
 
 /// Measurements from test-bed recordings only (what spec_check does in recordings mode before evaluating).
-speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig& tb, const SpecCheckRequest& request);
+/// `recordings`, when given, receives every recording read with its clipped samples.
+speccheck::SpecMeasurements measure_from_recordings(const sensor::TestBedConfig& tb, const SpecCheckRequest& request,
+                                                    std::vector<RecordingClips>* recordings = nullptr);
 
 }  // namespace memsnav::app

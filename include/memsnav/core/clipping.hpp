@@ -31,9 +31,13 @@ struct ClipSummary {
 class ClipCounter {
  public:
   explicit ClipCounter(const Layout& layout);
+  /// The same for named channels without a layout (an io::ChannelStream's selection, in its order).
+  explicit ClipCounter(std::vector<std::string> channels);
   /// Frame number `index` (0-based) of the recording.
   void add(const Frame& f, std::size_t index);
   void add(const Frame& f) { add(f, summary_.total); }
+  /// Sample number `index` (0-based) by its clip mask (bit c = channel c clipped) and its time, ns.
+  void add_mask(std::uint32_t saturated, std::int64_t t_ns, std::size_t index);
   const ClipSummary& summary() const { return summary_; }
 
  private:

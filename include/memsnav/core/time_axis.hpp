@@ -76,6 +76,13 @@ struct TimeAxisOptions {
   std::int64_t nudge_ns = 1000;
 };
 
+/// The duplicated-timestamp policy by name: "refuse", "keep", "nudge" (nullopt for any other text).
+std::optional<TimeAxisOptions::Duplicates> duplicates_from_name(std::string_view name);
+/// The policy's name, as duplicates_from_name reads it.
+const char* duplicates_name(TimeAxisOptions::Duplicates policy);
+/// Every name, for messages and help: "refuse | keep | nudge".
+std::string duplicates_names();
+
 /// A time step recorded as a gap (not an error: the caller's policy splits, pools or refuses).
 struct TimeGap {
   std::int64_t t_ns = 0;   ///< time of the sample after the gap

@@ -64,6 +64,10 @@ struct SourceOptions {
   std::optional<bool> header;
   /// Time-axis policy (duplicates, gap threshold) of every file source.
   TimeAxisOptions time;
+  /// Duplicated timestamps as the user asked for them (--time-policy): when set, open_source puts it in
+  /// time.duplicates for every source, and a format's own default (the x-io NGIMU nudges when nothing
+  /// was asked) does not apply. Unset: time.duplicates, with the format's default.
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   /// Column/unit/axis mapping of a table (io/channel_map.hpp: parse_channel_map, channel_map_from_yaml).
   /// Given: the csv source reads only the mapped columns, as channels OUT_UNIT with the signs applied,
   /// and takes the time from the map's t entry (else as without a map). column_units is then ignored.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "memsnav/core/sample.hpp"
+#include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/allan_io.hpp"
 #include "memsnav/sensor/profile.hpp"
 
@@ -21,7 +22,8 @@ struct SeriesReadOptions {
   std::optional<int> adc_bits;     ///< for the counts range check (0 .. 2^bits - 1)
   std::string time_column;         ///< empty = find_time_column's list
   std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
-  bool keep_duplicate_times = false;  ///< TimeAxisOptions::Duplicates::keep (loggers with a coarse clock)
+  /// Duplicated timestamps (SourceOptions::time_policy): refuse, keep (loggers with a coarse clock), nudge.
+  std::optional<TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;          ///< lines skipped at the very start of a table (SourceOptions::skip_rows)
   std::optional<double> max_gap_s; ///< fixed gap threshold, s (TimeAxisOptions::max_gap_ns); else the one clock rule
 };

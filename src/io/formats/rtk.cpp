@@ -33,6 +33,7 @@ std::size_t count_fields(std::string_view line) {
 
 // Where the lines of a raw log end, and whether its first and last lines are cut.
 struct LogScan {
+  std::string file;
   std::string text;
   std::vector<std::size_t> ends;  // offset just after each '\n'
   bool skip_first = false;        // the first line has fewer fields than the second
@@ -42,6 +43,7 @@ struct LogScan {
 
 LogScan scan_log(const std::filesystem::path& p) {
   LogScan s;
+  s.file = p.string();
   s.text = read_all(p);
   for (std::size_t i = 0; i < s.text.size(); ++i)
     if (s.text[i] == '\n') s.ends.push_back(i + 1);
@@ -64,7 +66,12 @@ LogScan scan_log(const std::filesystem::path& p) {
   return s;
 }
 
-// Tick (last field) of a complete 0-based line k, or nullopt.
+// The logger's tick is a 32-bit millisecond counter (as the tag's): a tick outside it is not one, and
+// would overflow the nanosecond arithmetic of the offset.
+constexpr double kMaxTickMs = 4294967295.0;
+
+// Tick (last field) of a complete 0-based line k, or nullopt when the field is not a number. InputError
+// naming the line and the field for a number outside the counter's range.
 std::optional<double> line_tick(const LogScan& s, std::size_t k) {
   const std::size_t b = k == 0 ? 0 : s.ends[k - 1];
   const std::string_view line = trim(std::string_view(s.text).substr(b, s.ends[k] - 1 - b));
@@ -73,6 +80,10 @@ std::optional<double> line_tick(const LogScan& s, std::size_t k) {
   char* end = nullptr;
   const double v = std::strtod(last.c_str(), &end);
   if (end == last.c_str() || !std::isfinite(v)) return std::nullopt;
+  if (!(v >= 0.0 && v <= kMaxTickMs))
+    throw InputError(s.file, k + 1, "tick",
+                     "tick " + shown_excerpt(last) + " ms is outside the logger's 32-bit millisecond counter "
+                     "(0..4294967295): cannot be mapped to GPS time with the .tag file");
   return v;
 }
 
@@ -136,7 +147,10 @@ class RtkImuSource : public Source {
       if (cut_line_ == 0 || e.line() != cut_line_) throw;
       return false;  // the logger's cut last line (counted in the info)
     }
-    out.t_ns += offset_ns_;
+    // A tick the tag did not map (the csv reader takes any time within int64 ns) can still overflow.
+    if (__builtin_add_overflow(out.t_ns, offset_ns_, &out.t_ns))
+      throw InputError(inner_->position().file, inner_->position_line(), "tick",
+                       "time out of range once the GPS offset of the .tag file is added");
     return true;
   }
   SourceStats stats() const override { return inner_->stats(); }

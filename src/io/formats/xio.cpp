@@ -57,7 +57,7 @@ std::unique_ptr<Source> open_xio(const std::filesystem::path& path, const Source
   co.table.header = true;
   co.table.column_units.clear();
   co.table.channel_map = xio_channel_map(cols);
-  if (co.table.time.duplicates == TimeAxisOptions::Duplicates::refuse)
+  if (!options.time_policy && co.table.time.duplicates == TimeAxisOptions::Duplicates::refuse)
     co.table.time.duplicates = TimeAxisOptions::Duplicates::nudge;
   return std::make_unique<CsvRecordingSource>(path, co);
 }

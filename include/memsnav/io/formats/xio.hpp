@@ -9,7 +9,8 @@
 // 180 deg about x, for every triad.
 // Time: the NGIMU repeats timestamps (205 zero steps in short_walk.csv, each next to a double step):
 // under the default policy (TimeAxisOptions::Duplicates::refuse) this format nudges them instead
-// (Duplicates::nudge: 1 us after the previous time, counted in stats().duplicate_times); keep stays keep.
+// (Duplicates::nudge: 1 us after the previous time, counted in stats().duplicate_times); keep stays keep,
+// and a policy asked for (SourceOptions::time_policy, --time-policy) is applied as asked.
 #include <filesystem>
 #include <memory>
 #include <string>
