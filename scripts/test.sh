@@ -27,8 +27,9 @@ echo "== pass 1 done in $((SECONDS - start)) s"
 
 if [ "${MEMSNAV_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== pass 2: ASan + UBSan (without the long tests)"
-  # -g1: line tables are enough for sanitizer stack traces; full -g only adds compile and link time
-  cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  # -g1: line tables are enough for sanitizer stack traces; full -g only adds compile and link time.
+  # -O1: what the sanitizers' authors recommend; a fifth less compile time than -O2 for slower tests.
+  cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DMEMSNAV_WARNINGS_AS_ERRORS=ON \
         -DMEMSNAV_SANITIZE="address;undefined" -DMEMSNAV_BUILD_BENCH=OFF $LAUNCHER >/dev/null
   cmake --build build/asan -j "$JOBS"

@@ -16,16 +16,12 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/parse.hpp"
+#include "yaml_util.hpp"
 
 namespace memsnav::io {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::size_t line_of(const YAML::Node& n) {
-  const auto m = n.Mark();
-  return m.line >= 0 ? static_cast<std::size_t>(m.line) + 1 : 0;
-}
 
 bool valid_token(const std::string& s, bool allow_dot) {
   if (s.empty() || s == "." || s == ".." || s.front() == '.') return false;

@@ -14,6 +14,7 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/data_dir.hpp"
 #include "memsnav/io/plot.hpp"
+#include "yaml_util.hpp"
 
 namespace memsnav::io {
 namespace fs = std::filesystem;
@@ -40,8 +41,6 @@ fs::path report_data_dir() {
 }
 
 namespace {
-
-std::size_t line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? static_cast<std::size_t>(n.Mark().line) + 1 : 0; }
 
 double number(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n.IsScalar()) throw InputError(file, line_of(n), key, "expected a number");

@@ -28,12 +28,6 @@ constexpr std::array<const char*, 4> kInputFiles = {legacy_files::kTiming, legac
                                                     legacy_files::kAccelY, legacy_files::kGyro};
 constexpr std::array<const char*, 4> kFields = {"t_s", "acc_x_counts", "acc_y_counts", "gyro_z_counts"};
 
-std::string shown(std::string_view tok) {
-  std::string s(tok.substr(0, 40));
-  if (tok.size() > 40) s += "...";
-  return s;
-}
-
 fs::path input_path(const fs::path& dir, const char* name) {
   fs::path p = dir / name;
   if (!fs::exists(p)) {
@@ -88,7 +82,7 @@ std::int64_t parse_time_ns(std::string_view line, const std::string& file, std::
   try {
     return seconds_to_ns(t_s);
   } catch (const std::invalid_argument&) {
-    throw InputError(file, line_no, "t_s", "time out of range: '" + shown(tok) + "' s");
+    throw InputError(file, line_no, "t_s", "time out of range: '" + shown_excerpt(tok) + "' s");
   }
 }
 
@@ -285,7 +279,7 @@ legacy::Bias read_cal_file(const fs::path& path, double vref_V) {
     const double b = parse_double(tok, name, r.line_number(), kCalFields[got]);
     if (b < 0.0 || b > vref_V)
       throw InputError(name, r.line_number(), kCalFields[got],
-                       "bias " + shown(tok) + " V outside the ADC range 0 .. " + std::to_string(vref_V) +
+                       "bias " + shown_excerpt(tok) + " V outside the ADC range 0 .. " + std::to_string(vref_V) +
                            " V (cal.txt holds volts, not counts)");
     v[got++] = b;
   }

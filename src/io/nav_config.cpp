@@ -17,6 +17,7 @@
 #include "memsnav/io/data_dir.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/parse.hpp"
+#include "yaml_util.hpp"
 
 namespace memsnav::io {
 namespace fs = std::filesystem;
@@ -277,11 +278,6 @@ const std::vector<std::string>& sections() {
   return s;
 }
 
-std::size_t line_of(const YAML::Node& n) {
-  const auto m = n.Mark();
-  return m.line >= 0 ? static_cast<std::size_t>(m.line) + 1 : 0;
-}
-
 std::string path_of(const std::string& section, const std::string& key) {
   return section.empty() ? key : section + "." + key;
 }
@@ -444,14 +440,6 @@ struct Loader {
   }
 };
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), 0, "", "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 fs::path bundled_dir() { return data_path("data/nav"); }
 
 }  // namespace
@@ -476,7 +464,7 @@ nav::NavConfig parse_nav_config(const std::string& text, const std::string& sour
 
 nav::NavConfig load_nav_config(const fs::path& path, const nav::NavConfig& base,
                                std::optional<ChannelMap>* channel_map) {
-  return parse_nav_config(read_text(path), path.string(), base, channel_map);
+  return parse_nav_config(read_text_file(path), path.string(), base, channel_map);
 }
 
 std::string format_nav_config(const nav::NavConfig& config) {

@@ -16,6 +16,7 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/data_dir.hpp"
 #include "memsnav/io/parse.hpp"
+#include "yaml_util.hpp"
 
 namespace memsnav::io {
 namespace fs = std::filesystem;
@@ -25,12 +26,7 @@ using sensor::SensorKind;
 
 namespace {
 
-std::size_t line_of(const YAML::Node& n) {
-  const auto m = n.Mark();
-  return m.line >= 0 ? static_cast<std::size_t>(m.line) + 1 : 0;
-}
-
-struct Ctx {
+struct ProfileCtx {
   std::string file;
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
     throw InputError(file, line_of(n), key, msg);
@@ -47,36 +43,28 @@ YAML::Node parse_text(const std::string& text, const std::string& file) {
   }
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), 0, "", "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-double number(const Ctx& c, const YAML::Node& n, const std::string& key) {
+double number(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) c.fail(n, key, "expected a number");
   return parse_double(n.Scalar(), c.file, line_of(n), key);
 }
 
-double positive(const Ctx& c, const YAML::Node& n, const std::string& key) {
+double positive(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   const double v = number(c, n, key);
   if (!(v > 0.0)) c.fail(n, key, "must be > 0 (got " + n.Scalar() + ")");
   return v;
 }
 
-long long integer(const Ctx& c, const YAML::Node& n, const std::string& key) {
+long long integer(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) c.fail(n, key, "expected an integer");
   return parse_integer(n.Scalar(), c.file, line_of(n), key);
 }
 
-std::string text(const Ctx& c, const YAML::Node& n, const std::string& key) {
+std::string text(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) c.fail(n, key, "expected a string");
   return n.Scalar();
 }
 
-bool boolean(const Ctx& c, const YAML::Node& n, const std::string& key) {
+bool boolean(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) c.fail(n, key, "expected true or false");
   const std::string& s = n.Scalar();
   if (s == "true") return true;
@@ -84,19 +72,19 @@ bool boolean(const Ctx& c, const YAML::Node& n, const std::string& key) {
   c.fail(n, key, "expected true or false (got '" + s + "')");
 }
 
-std::vector<std::string> string_list(const Ctx& c, const YAML::Node& n, const std::string& key) {
+std::vector<std::string> string_list(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsSequence()) c.fail(n, key, "expected a list of strings");
   std::vector<std::string> out;
   for (std::size_t i = 0; i < n.size(); ++i) out.push_back(text(c, n[i], key + "[" + std::to_string(i) + "]"));
   return out;
 }
 
-void require_map(const Ctx& c, const YAML::Node& n, const std::string& key) {
+void require_map(const ProfileCtx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsMap()) c.fail(n, key, "expected a mapping");
 }
 
 /// Iterate a mapping's entries, rejecting duplicate keys.
-void for_each_entry(const Ctx& c, const YAML::Node& map, const std::string& prefix,
+void for_each_entry(const ProfileCtx& c, const YAML::Node& map, const std::string& prefix,
                     const std::function<void(const std::string&, const YAML::Node&, const std::string&)>& f) {
   std::set<std::string> seen;
   for (auto it = map.begin(); it != map.end(); ++it) {
@@ -111,7 +99,7 @@ enum class Sign { any, positive, nonnegative };
 
 /// A datasheet figure: a number (the typical value) or {min, typ, max} or {typ_abs, max_abs} for "+-"
 /// figures (signed limits -max_abs..+max_abs, typical magnitude typ_abs). Scaled by `factor` to SI.
-MinTypMax figure(const Ctx& c, const YAML::Node& n, const std::string& key, double factor, Sign sign = Sign::any) {
+MinTypMax figure(const ProfileCtx& c, const YAML::Node& n, const std::string& key, double factor, Sign sign = Sign::any) {
   MinTypMax m;
   auto check_sign = [&](const YAML::Node& v, const std::string& k, double x) {
     if (sign == Sign::positive && !(x > 0.0)) c.fail(v, k, "must be > 0");
@@ -164,7 +152,7 @@ const std::set<std::string> kGyroOnly{"range_dps", "sensitivity_mV_per_dps", "se
                                       "zero_deviation_dps", "zero_tempco_dps_per_degC", "null_supply_dps_per_V",
                                       "g_sensitivity_dps_per_g", "rate_noise_density_dps_per_sqrt_hz"};
 
-sensor::SelfTest self_test(const Ctx& c, const YAML::Node& n, const std::string& path) {
+sensor::SelfTest self_test(const ProfileCtx& c, const YAML::Node& n, const std::string& path) {
   require_map(c, n, path);
   sensor::SelfTest st;
   bool has_pin = false, has_resp = false;
@@ -191,7 +179,7 @@ sensor::SelfTest self_test(const Ctx& c, const YAML::Node& n, const std::string&
   return st;
 }
 
-sensor::TemperatureSensor temp_sensor(const Ctx& c, const YAML::Node& n, const std::string& path) {
+sensor::TemperatureSensor temp_sensor(const ProfileCtx& c, const YAML::Node& n, const std::string& path) {
   require_map(c, n, path);
   sensor::TemperatureSensor ts;
   std::set<std::string> got;
@@ -219,7 +207,7 @@ struct ProfileEntries {
 };
 
 // Identity, supply, range and sensitivity keys of a profile; false when k is none of them.
-bool identity_or_sensitivity_key(AnalogSensorProfile& p, const Ctx& c, const std::string& k, const YAML::Node& v,
+bool identity_or_sensitivity_key(AnalogSensorProfile& p, const ProfileCtx& c, const std::string& k, const YAML::Node& v,
                                  const std::string& path) {
   // Per-measurand factors: g -> m/s^2, deg/s -> rad/s.
   const double meas = p.kind == SensorKind::accelerometer ? kG : kDeg;
@@ -264,7 +252,7 @@ bool identity_or_sensitivity_key(AnalogSensorProfile& p, const Ctx& c, const std
 }
 
 // Zero, tempco, noise, filter, swing and the remaining keys; an unknown key is an error.
-void zero_filter_or_other_key(AnalogSensorProfile& p, ProfileEntries& e, const Ctx& c, const std::string& k,
+void zero_filter_or_other_key(AnalogSensorProfile& p, ProfileEntries& e, const ProfileCtx& c, const std::string& k,
                               const YAML::Node& v, const std::string& path) {
   if (k == "zero_V") {
     p.zero_V = figure(c, v, path, 1.0, Sign::positive);
@@ -351,7 +339,7 @@ void zero_filter_or_other_key(AnalogSensorProfile& p, ProfileEntries& e, const C
   }
 }
 
-AnalogSensorProfile parse_profile_node(const YAML::Node& root, const Ctx& c) {
+AnalogSensorProfile parse_profile_node(const YAML::Node& root, const ProfileCtx& c) {
   if (!root.IsMap()) c.fail(root, "", "a profile must be a YAML mapping");
   AnalogSensorProfile p;
   p.source_file = c.file;
@@ -466,27 +454,27 @@ fs::path resolve_profile_path(const std::string& path_or_name) {
 }
 
 AnalogSensorProfile parse_profile(const std::string& yaml_text, const std::string& source_name) {
-  const Ctx c{source_name};
+  const ProfileCtx c{source_name};
   return parse_profile_node(parse_text(yaml_text, source_name), c);
 }
 
 AnalogSensorProfile load_profile(const std::string& path_or_name) {
   const fs::path p = resolve_profile_path(path_or_name);
-  return parse_profile(read_text(p), p.string());
+  return parse_profile(read_text_file(p), p.string());
 }
 
 std::string profile_type(const std::string& path_or_name) {
   const fs::path p = resolve_profile_path(path_or_name);
-  const Ctx c{p.string()};
-  const YAML::Node root = parse_text(read_text(p), c.file);
+  const ProfileCtx c{p.string()};
+  const YAML::Node root = parse_text(read_text_file(p), c.file);
   if (!root.IsMap() || !root["type"]) c.fail(root, "type", "missing required key");
   return text(c, root["type"], "type");
 }
 
 sensor::TestBedConfig load_testbed(const std::string& path_or_name) {
   const fs::path file = resolve_profile_path(path_or_name);
-  const Ctx c{file.string()};
-  const YAML::Node root = parse_text(read_text(file), c.file);
+  const ProfileCtx c{file.string()};
+  const YAML::Node root = parse_text(read_text_file(file), c.file);
   if (!root.IsMap()) c.fail(root, "", "a test-bed file must be a YAML mapping");
   if (!root["type"]) c.fail(root, "type", "missing required key (testbed)");
   if (text(c, root["type"], "type") != "testbed")

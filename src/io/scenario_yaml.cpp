@@ -13,17 +13,13 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/parse.hpp"
+#include "yaml_util.hpp"
 
 namespace memsnav::io {
 
 namespace {
 
-std::size_t line_of(const YAML::Node& n) {
-  const auto m = n.Mark();
-  return m.line >= 0 ? static_cast<std::size_t>(m.line) + 1 : 0;
-}
-
-struct Ctx {
+struct ScenarioCtx {
   std::string file;
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
     throw InputError(file, line_of(n), key, msg);
@@ -67,7 +63,7 @@ struct Ctx {
   }
 };
 
-sim::Segment parse_segment(const Ctx& c, const YAML::Node& item, const std::string& path) {
+sim::Segment parse_segment(const ScenarioCtx& c, const YAML::Node& item, const std::string& path) {
   if (!item.IsMap() || item.size() != 1)
     c.fail(item, path, "a segment is a mapping with one key: move, turn or wait");
   const auto it = item.begin();
@@ -114,7 +110,7 @@ sim::Segment parse_segment(const Ctx& c, const YAML::Node& item, const std::stri
 std::unique_ptr<sim::Trajectory> ScenarioSpec::make() const { return sim::make_script(segments, common, name); }
 
 ScenarioSpec parse_scenario(const std::string& yaml_text, const std::string& source_name) {
-  const Ctx c{source_name};
+  const ScenarioCtx c{source_name};
   check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {

@@ -17,7 +17,7 @@ namespace {
 
 using speccheck::kNaN;
 
-struct Ctx {
+struct MeasurementCtx {
   std::string file;
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
     const auto m = n.Mark();
@@ -25,7 +25,7 @@ struct Ctx {
   }
 };
 
-void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) {
+void check_keys(const MeasurementCtx& c, const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) {
   if (!map.IsMap()) c.fail(map, where, "expected a mapping");
   for (const auto& kv : map) {
     if (!kv.first.IsScalar()) c.fail(kv.first, where, "a key must be a plain name");  // as<> would throw
@@ -38,7 +38,7 @@ void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where, c
   }
 }
 
-double number(const Ctx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
+double number(const MeasurementCtx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
   const YAML::Node n = map[key];
   if (!n) {
     if (required) c.fail(map, where + "." + key, "missing required key");
@@ -55,13 +55,13 @@ double number(const Ctx& c, const YAML::Node& map, const std::string& where, con
   return v;
 }
 
-double volts(const Ctx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
+double volts(const MeasurementCtx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
   const double v = number(c, map, where, key, required);
   if (!std::isnan(v) && (v < 0.0 || v > 50.0)) c.fail(map[key], where + "." + key, "voltage outside 0..50 V");
   return v;
 }
 
-std::string text(const Ctx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
+std::string text(const MeasurementCtx& c, const YAML::Node& map, const std::string& where, const std::string& key, bool required) {
   const YAML::Node n = map[key];
   if (!n) {
     if (required) c.fail(map, where + "." + key, "missing required key");
@@ -71,14 +71,14 @@ std::string text(const Ctx& c, const YAML::Node& map, const std::string& where, 
   return n.Scalar();
 }
 
-sensor::SensorKind kind_of(const Ctx& c, const YAML::Node& map, const std::string& where) {
+sensor::SensorKind kind_of(const MeasurementCtx& c, const YAML::Node& map, const std::string& where) {
   const std::string k = text(c, map, where, "kind", true);
   if (k == "accelerometer") return sensor::SensorKind::accelerometer;
   if (k == "gyroscope") return sensor::SensorKind::gyroscope;
   c.fail(map["kind"], where + ".kind", "expected accelerometer or gyroscope");
 }
 
-YAML::Node seq(const Ctx& c, const YAML::Node& root, const std::string& key) {
+YAML::Node seq(const MeasurementCtx& c, const YAML::Node& root, const std::string& key) {
   const YAML::Node n = root[key];
   if (n && !n.IsSequence()) c.fail(n, key, "expected a list");
   return n;
@@ -86,7 +86,7 @@ YAML::Node seq(const Ctx& c, const YAML::Node& root, const std::string& key) {
 
 // Every entry of the optional list `key` through parse(c, entry, "key[i]"), appended to out.
 template <class T, class Parse>
-void read_list(const Ctx& c, const YAML::Node& root, const std::string& key, std::vector<T>& out, Parse parse) {
+void read_list(const MeasurementCtx& c, const YAML::Node& root, const std::string& key, std::vector<T>& out, Parse parse) {
   if (auto s = seq(c, root, key)) {
     std::size_t i = 0;
     for (const auto& e : s) out.push_back(parse(c, e, key + "[" + std::to_string(i++) + "]"));
@@ -94,7 +94,7 @@ void read_list(const Ctx& c, const YAML::Node& root, const std::string& key, std
 }
 
 // Zero-g output of one axis.
-speccheck::ZeroGMeasurement zero_g_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::ZeroGMeasurement zero_g_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "axis", "mean_V", "conf_V", "min_V", "max_V", "samples", "source"});
   speccheck::ZeroGMeasurement z;
   z.device = text(c, e, w, "device", true);
@@ -117,7 +117,7 @@ speccheck::ZeroGMeasurement zero_g_entry(const Ctx& c, const YAML::Node& e, cons
 }
 
 // -1 g / 0 g / +1 g outputs of one axis.
-speccheck::OneGMeasurement one_g_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::OneGMeasurement one_g_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "axis", "minus_g_V", "zero_g_V", "plus_g_V", "minus_conf_V", "zero_conf_V",
                        "plus_conf_V", "orientation", "source"});
   speccheck::OneGMeasurement o;
@@ -139,7 +139,7 @@ speccheck::OneGMeasurement one_g_entry(const Ctx& c, const YAML::Node& e, const 
 }
 
 // Gyro null output.
-speccheck::GyroNullMeasurement gyro_null_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::GyroNullMeasurement gyro_null_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "null_V", "conf_V", "source"});
   speccheck::GyroNullMeasurement g;
   g.device = text(c, e, w, "device", true);
@@ -150,7 +150,7 @@ speccheck::GyroNullMeasurement gyro_null_entry(const Ctx& c, const YAML::Node& e
 }
 
 // Gyro output at rest and at a known rate.
-speccheck::GyroRateMeasurement gyro_rate_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::GyroRateMeasurement gyro_rate_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "null_V", "rate_V", "rate_dps", "null_conf_V", "rate_conf_V", "source"});
   speccheck::GyroRateMeasurement g;
   g.device = text(c, e, w, "device", true);
@@ -165,7 +165,7 @@ speccheck::GyroRateMeasurement gyro_rate_entry(const Ctx& c, const YAML::Node& e
 }
 
 // Output with a self-test pin low and high.
-speccheck::SelfTestMeasurement self_test_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::SelfTestMeasurement self_test_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "axis", "kind", "pin", "low_V", "high_V", "low_conf_V", "high_conf_V", "source"});
   speccheck::SelfTestMeasurement t;
   t.device = text(c, e, w, "device", true);
@@ -182,7 +182,7 @@ speccheck::SelfTestMeasurement self_test_entry(const Ctx& c, const YAML::Node& e
 }
 
 // Noise density (SI inside: m/s^2 or rad/s per sqrt(Hz)).
-speccheck::NoiseMeasurement noise_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::NoiseMeasurement noise_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "axis", "kind", "density_ug_per_sqrt_hz", "density_dps_per_sqrt_hz", "conf",
                        "f1_hz", "f2_hz", "note", "source"});
   speccheck::NoiseMeasurement n;
@@ -203,7 +203,7 @@ speccheck::NoiseMeasurement noise_entry(const Ctx& c, const YAML::Node& e, const
 }
 
 // Zero drift over temperature (V/K, K).
-speccheck::TempcoMeasurement tempco_entry(const Ctx& c, const YAML::Node& e, const std::string& w) {
+speccheck::TempcoMeasurement tempco_entry(const MeasurementCtx& c, const YAML::Node& e, const std::string& w) {
   check_keys(c, e, w, {"device", "axis", "kind", "slope_mV_per_degC", "conf_mV_per_degC", "T_lo_degC", "T_hi_degC",
                        "source"});
   speccheck::TempcoMeasurement t;
@@ -221,7 +221,7 @@ speccheck::TempcoMeasurement tempco_entry(const Ctx& c, const YAML::Node& e, con
 }  // namespace
 
 SpecMeasurementsFile parse_spec_measurements(const std::string& yaml_text, const std::string& source_name) {
-  Ctx c{source_name};
+  MeasurementCtx c{source_name};
   check_utf8(yaml_text, source_name);
   YAML::Node root;
   try {
@@ -272,7 +272,7 @@ std::string cell(double v, int prec) {
   return b;
 }
 // Enough decimals for the unit's scale: V to 4 places (mV visible), mV-scale figures to 1-3.
-int precision_for(const std::string& unit) {
+int spec_precision_for(const std::string& unit) {
   if (unit == "V") return 4;
   if (unit == "deg/s/sqrt(Hz)") return 4;
   if (unit == "mV/(deg/s)" || unit == "mg/degC" || unit == "mV/degC") return 3;
@@ -291,7 +291,7 @@ std::string format_spec_table(const std::vector<speccheck::CheckLine>& lines) {
     << pad("verdict", 8) << "rule\n";
   std::size_t idx = 0;
   for (const auto& l : lines) {
-    const int p = precision_for(l.unit);
+    const int p = spec_precision_for(l.unit);
     o << lpad(std::to_string(++idx), 3) << " " << pad(l.test, 34) << pad(l.device, 17) << pad(l.axis, 5) << pad(l.condition, 14) << lpad(cell(l.measured, p), 10)
       << "  " << pad(l.unit, 15) << lpad(cell(l.confidence, p + 1), 8) << lpad(cell(l.limits.min, p), 9)
       << lpad(cell(l.limits.typ, p), 9) << lpad(cell(l.limits.max, p), 9) << "  " << pad(speccheck::to_string(l.verdict), 8)

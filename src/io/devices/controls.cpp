@@ -16,6 +16,7 @@
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/gpio_chip.hpp"
+#include "slot_pacer.hpp"
 
 namespace memsnav::io {
 
@@ -29,11 +30,6 @@ const char* button_name(Button b) {
 }
 
 namespace {
-
-std::int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 // No buttons, no LEDs: poll never has anything, so it returns at once instead of sleeping.
 class NonePanel final : public ControlPanel {
@@ -88,10 +84,10 @@ class ConsolePanel final : public ControlPanel {
   ConsolePanel& operator=(const ConsolePanel&) = delete;
 
   std::optional<ButtonPress> poll(std::chrono::nanoseconds timeout) override {
-    const std::int64_t deadline = steady_ns() + timeout.count();
+    const std::int64_t deadline = devices::steady_now_ns() + timeout.count();
     for (;;) {
       if (auto p = next_key()) return p;
-      const std::int64_t left = deadline - steady_ns();
+      const std::int64_t left = deadline - devices::steady_now_ns();
       if (eof_) {  // nothing more can come: wait out the timeout so callers do not spin
         if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
         return std::nullopt;
@@ -126,7 +122,7 @@ class ConsolePanel final : public ControlPanel {
       eof_ = true;
       return;
     }
-    const std::int64_t t = steady_ns();
+    const std::int64_t t = devices::steady_now_ns();
     for (ssize_t i = 0; i < n; ++i) {
       switch (buf[i]) {
         case 's': case 'S': pending_.push_back({Button::start, t}); break;

@@ -9,6 +9,7 @@
 #include "memsnav/core/debounce.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/gpio_chip.hpp"
+#include "slot_pacer.hpp"
 
 namespace memsnav::io {
 
@@ -67,15 +68,10 @@ GpioPanelSpec parse_gpio_panel_spec(const std::string& rest) {
 
 namespace {
 
-std::int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 class GpioPanel final : public ControlPanel {
  public:
   GpioPanel(std::unique_ptr<GpioChip> chip, const GpioPanelSpec& spec, std::function<std::int64_t()> now)
-      : chip_(std::move(chip)), now_(now ? std::move(now) : std::function<std::int64_t()>(steady_ns)) {
+      : chip_(std::move(chip)), now_(now ? std::move(now) : std::function<std::int64_t()>(devices::steady_now_ns)) {
     const std::string where = "gpio:" + spec.chip;
     const auto offset = [&](const std::string& key, const std::string& line) {
       const auto o = chip_->find_line(line);
