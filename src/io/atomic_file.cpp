@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <system_error>
 
 #include "memsnav/core/error.hpp"
@@ -33,10 +35,10 @@ void AtomicFile::commit() {
   if (!out_) throw InputError(path_.string(), 0, "", "write failed (disk full?)");
   out_.close();
   // fsync so that a power loss after rename cannot leave an empty file under the final name.
-  const int fd = ::open(tmp_.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
+  try {
+    fsync_file(tmp_);
+  } catch (const std::system_error&) {
+    // As before: a medium that cannot sync still gets the rename (the content is written).
   }
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
@@ -48,6 +50,44 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   AtomicFile f(path);
   f.stream() << content;
   f.commit();
+}
+
+namespace {
+void fsync_fd_of(const std::filesystem::path& path, int flags, const char* what) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), std::string("open ") + what + " " + path.string());
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  // EINVAL: the file system has no sync for this kind of file (some FUSE and virtual ones); nothing to do.
+  if (rc != 0 && err != EINVAL) throw std::system_error(err, std::generic_category(), std::string("fsync ") + what + " " + path.string());
+}
+}  // namespace
+
+void fsync_file(const std::filesystem::path& path) { fsync_fd_of(path, O_RDONLY, "file"); }
+
+void fsync_parent_directory(const std::filesystem::path& path) {
+  const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  fsync_fd_of(dir, O_RDONLY | O_DIRECTORY, "folder");
+}
+
+bool rename_no_replace(const std::filesystem::path& from, const std::filesystem::path& to) {
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return true;
+  if (errno == EEXIST) return false;
+  if (errno != EINVAL && errno != ENOSYS)
+    throw std::system_error(errno, std::generic_category(), "rename " + from.string() + " to " + to.string());
+  // No RENAME_NOREPLACE here: a hard link is the other atomic "create, never overwrite".
+  if (::link(from.c_str(), to.c_str()) == 0) {
+    ::unlink(from.c_str());
+    return true;
+  }
+  if (errno == EEXIST) return false;
+  if (errno != EPERM && errno != EOPNOTSUPP)
+    throw std::system_error(errno, std::generic_category(), "link " + from.string() + " to " + to.string());
+  std::error_code ec;
+  if (std::filesystem::exists(to, ec)) return false;
+  std::filesystem::rename(from, to);
+  return true;
 }
 
 }  // namespace memsnav::io

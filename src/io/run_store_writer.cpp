@@ -3,6 +3,11 @@
 // max_in_flight_ns of data time or holds max_in_flight_frames. WAL + synchronous=FULL: COMMIT returns
 // after the WAL is fsync'ed, so on_commit reports only what survives a power cut (NORMAL would make
 // commits atomic but not durable, and the `committed N` promise would be a lie after a power loss).
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -13,6 +18,7 @@
 #include <vector>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/atomic_file.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "run_store_db.hpp"
 
@@ -34,6 +40,45 @@ namespace {
 bool bind_as_integer(double v) { return v == std::floor(v) && std::fabs(v) < 140737488355328.0 && !std::signbit(v); }
 bool negative_zero(double v) { return v == 0.0 && std::signbit(v); }
 
+constexpr const char* kCreatingTag = ".creating-";
+
+// RUN.db.creating-PID.N: the pid tells a leftover of a dead process from a creation in progress, N two
+// writers of one process.
+fs::path creation_name(const fs::path& run) {
+  static std::atomic<unsigned> counter{0};
+  return fs::path(run.string() + kCreatingTag + std::to_string(::getpid()) + "." + std::to_string(counter++));
+}
+
+void remove_with_journals(const fs::path& p) {
+  if (p.empty()) return;
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(p.string() + suffix, ec);
+}
+
+// Removes RUN.db.creating-PID.* files (and their journals) left by processes that no longer exist: a
+// creation killed before its rename. Files of a live pid (another writer, or one whose pid is not ours
+// to signal) and anything not matching the pattern are left alone; failures are ignored (a leftover
+// is harmless: nothing reads it).
+void remove_stale_creations(const fs::path& run) {
+  const std::string prefix = run.filename().string() + kCreatingTag;
+  const fs::path dir = run.parent_path().empty() ? fs::path(".") : run.parent_path();
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::size_t i = prefix.size();
+    long long pid = 0;
+    while (i < name.size() && name[i] >= '0' && name[i] <= '9' && pid < 1'000'000'000) pid = pid * 10 + (name[i++] - '0');
+    if (i == prefix.size() || i >= name.size() || name[i] != '.' || pid <= 0) continue;
+    const auto p = static_cast<pid_t>(pid);
+    if (p == ::getpid()) continue;
+    if (::kill(p, 0) == 0 || errno != ESRCH) continue;
+    stale.push_back(it->path());
+  }
+  for (const auto& p : stale) fs::remove(p, ec);
+}
+
 std::string hint(int code) {
   switch (code & 0xff) {
     case SQLITE_FULL: return " (the disk is full)";
@@ -47,6 +92,8 @@ std::string hint(int code) {
 
 struct RunStoreWriter::Impl {
   fs::path path;
+  fs::path temp;        // the name the run is built under (creation_name)
+  bool placed = false;  // renamed to `path`: from here on the file at `path` is ours
   RunStoreOptions options;
   std::optional<Db> db;
   std::optional<Stmt> insert_sample, insert_event, put_meta, put_timing, put_state;
@@ -130,13 +177,24 @@ struct RunStoreWriter::Impl {
     s.step();
   }
   void create(const Layout& layout, const RecordingInfo& info);
+  void prepare();  // the statements, on *db
+  void release();  // finalizes them (before the connection closes)
   void finish(bool complete);
 };
 
+// The run is built under a temporary name beside it (creation_name) and renamed into place only when
+// it is a whole run, so a kill or power cut at any moment of the creation leaves either no RUN.db or a
+// valid empty one, never a file without tables. SQLite derives the journal names from the database
+// path (NAME-wal, NAME-shm), so nothing may be renamed while the temporary still has them: the schema
+// is committed through the temporary's WAL, checkpointed into the main file, and the connection closed
+// (SQLite then deletes the -wal and -shm); only a lone, fsync'ed file is renamed. The database header
+// keeps WAL mode, so the run needs no write to become a WAL database again when it is reopened.
 void RunStoreWriter::Impl::create(const Layout& layout, const RecordingInfo& info) {
-  db.emplace(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  // journal_mode cannot change inside a transaction: first WAL, then the whole schema in one commit
-  // (a crash while creating leaves a file without tables, which verify_run reports as not a run).
+  temp = creation_name(path);
+  remove_stale_creations(path);
+  remove_with_journals(temp);  // only a dead process with our pid (an earlier boot) can have left it
+  db.emplace(temp, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  // journal_mode cannot change inside a transaction: first WAL, then the whole schema in one commit.
   {
     Stmt wal(*db, "PRAGMA journal_mode=WAL");
     if (!wal.step() || wal.text(0) != "wal") throw DbError(SQLITE_ERROR, "cannot switch the database to WAL mode");
@@ -147,14 +205,7 @@ void RunStoreWriter::Impl::create(const Layout& layout, const RecordingInfo& inf
            "; PRAGMA user_version=" + std::to_string(kRunStoreSchemaVersion));
   db->exec(runstore::kSchemaV1);
   db->exec(runstore::samples_sql(channels));
-  put_meta.emplace(*db, "INSERT OR REPLACE INTO meta (key, value) VALUES (?1, ?2)");
-  insert_event.emplace(*db, "INSERT INTO events (t_ns, kind, detail) VALUES (?1, ?2, ?3)");
-  put_timing.emplace(*db, "INSERT OR REPLACE INTO timing (id, json) VALUES (1, ?1)");
-  put_state.emplace(*db,
-                    "INSERT OR REPLACE INTO state (id, complete, samples, first_t_ns, last_t_ns) VALUES (1, ?1, ?2, ?3, ?4)");
-  std::string sql = "INSERT INTO samples VALUES (?1, ?2, ?3";
-  for (std::size_t c = 0; c < channels; ++c) sql += ", ?" + std::to_string(c + 4);
-  insert_sample.emplace(*db, sql + ")");
+  prepare();
   {
     Stmt ch(*db, "INSERT INTO channels (idx, name, unit) VALUES (?1, ?2, ?3)");
     for (std::size_t c = 0; c < channels; ++c) {
@@ -182,9 +233,48 @@ void RunStoreWriter::Impl::create(const Layout& layout, const RecordingInfo& inf
   if (timing_before_open) timing(*timing_before_open);
   write_state(false);
   db->exec("COMMIT");
+  release();
+  db->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  db.reset();  // the last connection: SQLite checkpoints again and deletes NAME-wal and NAME-shm
+  std::error_code ec;
+  for (const char* suffix : {"-wal", "-shm", "-journal"})
+    if (fs::exists(temp.string() + suffix, ec))
+      throw DbError(SQLITE_ERROR, "SQLite left " + temp.string() + suffix + " after closing the new run");
+  fsync_file(temp);
+  fsync_parent_directory(temp);
+  if (!rename_no_replace(temp, path))
+    throw InputError(path.string(), 0, "", "already exists (a run is never overwritten: choose a new file name)");
+  placed = true;
+  fsync_parent_directory(path);
+  db.emplace(path, SQLITE_OPEN_READWRITE);
+  {
+    Stmt mode(*db, "PRAGMA journal_mode");
+    if (!mode.step() || mode.text(0) != "wal") throw DbError(SQLITE_ERROR, "the new run is not in WAL mode");
+  }
+  db->exec("PRAGMA synchronous=FULL");
+  prepare();
   meta_before_open.clear();
   events_before_open.clear();
   timing_before_open.reset();
+}
+
+void RunStoreWriter::Impl::prepare() {
+  put_meta.emplace(*db, "INSERT OR REPLACE INTO meta (key, value) VALUES (?1, ?2)");
+  insert_event.emplace(*db, "INSERT INTO events (t_ns, kind, detail) VALUES (?1, ?2, ?3)");
+  put_timing.emplace(*db, "INSERT OR REPLACE INTO timing (id, json) VALUES (1, ?1)");
+  put_state.emplace(*db,
+                    "INSERT OR REPLACE INTO state (id, complete, samples, first_t_ns, last_t_ns) VALUES (1, ?1, ?2, ?3, ?4)");
+  std::string sql = "INSERT INTO samples VALUES (?1, ?2, ?3";
+  for (std::size_t c = 0; c < channels; ++c) sql += ", ?" + std::to_string(c + 4);
+  insert_sample.emplace(*db, sql + ")");
+}
+
+void RunStoreWriter::Impl::release() {
+  insert_sample.reset();
+  insert_event.reset();
+  put_meta.reset();
+  put_timing.reset();
+  put_state.reset();
 }
 
 void RunStoreWriter::Impl::finish(bool complete) {
@@ -194,11 +284,7 @@ void RunStoreWriter::Impl::finish(bool complete) {
   // A finished run becomes one self-contained file (rollback journal mode), so it can be copied off the
   // card or read from read-only media; an unfinished one keeps its WAL for the next opener to recover.
   try {
-    insert_sample.reset();
-    insert_event.reset();
-    put_meta.reset();
-    put_timing.reset();
-    put_state.reset();
+    release();
     if (complete) db->exec("PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE");
   } catch (const DbError&) {
     // The data is committed in the WAL either way; leaving WAL mode is a convenience.
@@ -243,14 +329,29 @@ void RunStoreWriter::open(const Layout& layout, const RecordingInfo& info) {
     m.counts_channel.push_back(c.unit == Unit::counts);
     m.channel_names.push_back(c.name);
   }
+  // Whatever fails, nothing half-made stays: the temporary always goes, the run only once it is ours
+  // (it holds no samples yet). A name taken meanwhile by another writer is refused as above.
+  const auto undo = [&m] {
+    m.release();
+    m.db.reset();
+    remove_with_journals(m.temp);
+    if (m.placed) remove_with_journals(m.path);
+    m.state = Impl::State::failed;
+  };
   try {
     m.create(layout, info);
   } catch (const DbError& e) {
-    m.db.reset();
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(m.path.string() + suffix, ec);  // holds nothing yet
-    m.state = Impl::State::failed;
+    undo();
     m.failure = m.path.string() + ": cannot create the run: SQLite: " + e.what() + hint(e.code());
     throw std::runtime_error(m.failure);
+  } catch (const std::system_error& e) {
+    undo();
+    m.failure = m.path.string() + ": cannot create the run: " + e.what();
+    throw std::runtime_error(m.failure);
+  } catch (...) {
+    undo();
+    m.failure = m.path.string() + ": cannot create the run";
+    throw;
   }
   m.state = Impl::State::open;
 }

@@ -178,18 +178,19 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
       EXPECT_EQ(rec.bad_line(), "");
       committed = rec.last_committed();
     }
-    const io::RunSummary s = fs::exists(db) ? io::verify_run(db) : io::RunSummary{};
-    if (!committed) {
-      // Killed before the first `committed` line (the store reports `committed 0` once the empty run is
-      // created): nothing was promised. The file may be missing, or left by a kill inside the creating
-      // transaction (verify_run: not a run, no samples); anything else must be sound.
-      if (!fs::exists(db)) continue;
-      if (!s.ok) {
-        EXPECT_EQ(s.samples, 0U) << s.problem;
-        ++killed_while_creating;
-        continue;
-      }
+    if (!fs::exists(db)) {
+      // Killed before the run was renamed into place (docs/run-store.md, "Creating a run"): nothing was
+      // promised, and no file that is not a run may be left under its name; at most the temporary.
+      EXPECT_FALSE(committed.has_value());
+      for (const auto& e : fs::directory_iterator(tmp.path()))
+        if (e.path().filename().string().rfind(db.filename().string() + ".creating-", 0) == 0) {
+          ++killed_while_creating;
+          break;
+        }
+      continue;
     }
+    // From its first moment under its name the run is sound, even when killed before `committed 0`.
+    const io::RunSummary s = io::verify_run(db);
     ASSERT_TRUE(s.ok) << s.problem;
     EXPECT_FALSE(s.complete);
     const std::uint64_t n = committed.value_or(0);

@@ -13,14 +13,17 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "forked_child.hpp"
 #include "io_test_util.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/sources.hpp"
@@ -285,6 +288,115 @@ TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
     max_reported = std::max(max_reported, reported);
   }
   EXPECT_GT(max_reported, 0U);  // the kills fell while commits were going on
+}
+
+// --- kill -9 while a run is being created -------------------------------------------------------------------
+
+void remove_files(const fs::path& p) {
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(p.string() + suffix);
+}
+
+bool is_creation_temp(const fs::path& p) { return p.filename().string().find(".db.creating-") != std::string::npos; }
+
+// Child: creates run-0.db, run-1.db, ... in `dir` as fast as it can (open, one frame, close), so that a
+// kill at a random moment falls into a creation most of the time.
+void create_runs_forever(const fs::path& dir) {
+  for (std::uint64_t i = 0;; ++i) {
+    RunStoreWriter w(dir / ("run-" + std::to_string(i) + ".db"));
+    w.open(six_counts(), info());
+    w.write(frame(0));
+    w.close();
+  }
+}
+
+TEST(RunStoreFaults, KillNineWhileCreatingLeavesNoRunOrAValidOne) {
+  // One run's creation timed here first, so that the kills spread over a few creations on any disk.
+  const fs::path probe = test::io_tmp_dir() / "runstore-create-kill" / "probe.db";
+  fs::create_directories(probe.parent_path());
+  remove_files(probe);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    RunStoreWriter w(probe);
+    w.open(six_counts(), info());
+    w.write(frame(0));
+    w.close();
+  }
+  const auto one_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937_64 rng(20261219);
+  std::uniform_int_distribution<std::int64_t> delay_us(0, 4 * std::max<std::int64_t>(one_us, 1000));
+  // 12 trials here (a few seconds: a creation fsyncs several times); MEMSNAV_RUN_STORE_CREATE_KILL_TRIALS=N
+  // runs more.
+  const char* env = std::getenv("MEMSNAV_RUN_STORE_CREATE_KILL_TRIALS");
+  const int trials = env ? std::max(1, std::atoi(env)) : 12;
+  int killed_before_rename = 0, runs = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const fs::path dir = test::io_tmp_dir() / "runstore-create-kill" / std::to_string(trial);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    {
+      // Forked with no thread running in the test (ForkedChild): the child only touches SQLite.
+      test::ForkedChild child([&] { create_runs_forever(dir); });
+      child.go();
+      std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    }  // SIGKILL and reap
+    std::vector<fs::path> temps;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const auto& p = e.path();
+      if (is_creation_temp(p)) {
+        temps.push_back(p);
+        continue;
+      }
+      if (p.extension() != ".db") continue;  // run-N.db-wal and -shm belong to the run beside them
+      ++runs;
+      const auto s = verify_run(p);
+      EXPECT_TRUE(s.ok) << p << ": " << s.problem;
+      EXPECT_LE(s.samples, 1U) << p;
+      EXPECT_EQ(s.complete, s.samples == 1) << p;  // complete only with its frame
+    }
+    if (temps.empty()) continue;
+    ++killed_before_rename;
+    // A leftover of a dead process is removed by the next creation of that run name, and that run is sound.
+    const std::string name = temps.front().filename().string();
+    const fs::path run = dir / name.substr(0, name.find(".creating-"));
+    EXPECT_FALSE(fs::exists(run)) << run << " exists beside its temporary";
+    {
+      RunStoreWriter w(run);
+      w.open(six_counts(), info());
+      w.write(frame(0));
+      w.close();
+    }
+    EXPECT_TRUE(verify_run(run).ok);
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_FALSE(is_creation_temp(e.path())) << e.path() << " left";
+  }
+  std::printf("[ create   ] %d trials (one run takes %lld us), %d runs checked, %d kills before the rename\n", trials,
+              static_cast<long long>(one_us), runs, killed_before_rename);
+  EXPECT_GT(runs, 0);                  // the child did create runs ...
+  EXPECT_GT(killed_before_rename, 0);  // ... and some kills fell inside a creation
+}
+
+TEST(RunStoreFaults, LeftoverTemporariesOfDeadProcessesGoAndOthersStay) {
+  const fs::path dir = test::io_tmp_dir() / "runstore-leftovers";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t dead = ::fork();  // a pid that no longer exists once reaped
+  ASSERT_GE(dead, 0);
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);
+  const std::string d = std::to_string(dead);
+  for (const std::string& n : std::vector<std::string>{"r.db.creating-" + d + ".0", "r.db.creating-" + d + ".0-wal", "r.db.creating-" + d + ".3-journal",
+                              "r.db.creating-1.0", "other.db.creating-" + d + ".0", "r.db.creating-x.0"})
+    std::ofstream(dir / n) << "left by a kill";
+  RunStoreWriter w(dir / "r.db");
+  w.open(six_counts(), info());
+  w.write(frame(0));
+  w.close();
+  EXPECT_TRUE(verify_run(dir / "r.db").ok);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  // pid 1 is alive; another run's leftovers and names not of the pattern are not this writer's business.
+  EXPECT_EQ(left, (std::vector<std::string>{"other.db.creating-" + d + ".0", "r.db", "r.db.creating-1.0", "r.db.creating-x.0"}));
 }
 
 }  // namespace

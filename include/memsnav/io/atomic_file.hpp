@@ -30,4 +30,15 @@ class AtomicFile {
 /// Write a whole string to `path` atomically.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
+/// fsync(2) a file's data and metadata to the medium. Throws std::system_error naming the file.
+void fsync_file(const std::filesystem::path& path);
+/// fsync(2) the folder holding `path` (an empty parent means "."), so that a name created, renamed
+/// or removed in it survives a power cut. Throws std::system_error naming the folder.
+void fsync_parent_directory(const std::filesystem::path& path);
+/// Rename `from` to `to` atomically, never replacing an existing `to`: false when `to` exists
+/// (nothing renamed). renameat2(RENAME_NOREPLACE); on a file system without it, link(2) + unlink(2);
+/// on one without hard links either (vfat), a check then rename(2), which is not atomic against a
+/// second writer of the same name. Throws std::system_error for any other failure.
+bool rename_no_replace(const std::filesystem::path& from, const std::filesystem::path& to);
+
 }  // namespace memsnav::io
