@@ -128,10 +128,13 @@ bool handle_panel(const RecordOptions& o, run::RunFlow* flow, Reporter& rep) {
 }
 
 // The navigator's end of the run ("processes at stop"): final position, or why there is none.
-void finish_navigation(run::RunFlow& flow, Reporter& rep, RecordResult& r) {
+// `reason` is why the recording ended (RecordResult::stop_reason): the flow's stop transition says it.
+void finish_navigation(run::RunFlow& flow, const std::string& reason, Reporter& rep, RecordResult& r) {
   if (flow.state() == run::State::Gathering || flow.state() == run::State::CalibratingGyro ||
-      flow.state() == run::State::CalibratingAccelerometers)
-    flow.stop();
+      flow.state() == run::State::CalibratingAccelerometers) {
+    if (reason == "end of source") flow.source_exhausted();
+    else flow.stop(reason);
+  }
   if (flow.state() == run::State::Processing) {
     if (flow.samples_gathered() >= 2) {
       r.position = flow.position();
@@ -191,7 +194,7 @@ RecordResult execute_record(Source& source, io::RecordingSink& sink, const Recor
     if (!r.aborted) {
       rep.event(rep.last_t_, "stop", {{"reason", reason}, {"frames", rep.frames_}});
       if (flow) {
-        finish_navigation(*flow, rep, r);
+        finish_navigation(*flow, reason, rep, r);
         if (r.position) {
           nlohmann::json p = position_json(*r.position);
           p["method"] = o.navigation->method;

@@ -249,7 +249,7 @@ void drive(run::RunFlow& flow, Source& source, const RunSessionOptions& o, const
       }
       if (n == 1 && seen_interrupts == 0) {
         seen_interrupts = 1;
-        flow.stop();
+        flow.stop("stop requested");  // Ctrl-C, not the stop button
         if (!flow.wants_frames()) break;
       }
     }

@@ -87,6 +87,52 @@ TEST(RecordCli, SimulatorRunHoldsEveryCommittedSampleEventsMetaAndTiming) {
   EXPECT_GT(t["interval_s"]["std"].get<double>(), 0.0);  // the simulated clock jitters like the report's
 }
 
+// The reason a recording ended, as the run stores it: the `stop` event's reason and the reason of the
+// run flow's transition out of gathering (kind "state"). {stop reason, transition event, its reason}.
+struct StoredStop {
+  std::string stop_reason, transition_event, transition_reason;
+};
+StoredStop stored_stop(const fs::path& db) {
+  StoredStop out;
+  for (const auto& e : memsnav::io::read_run_events(db)) {
+    const auto d = nlohmann::json::parse(e.detail_json);
+    if (e.kind == "stop") out.stop_reason = d.value("reason", "");
+    if (e.kind == "state" && d.value("from", "") != "processing" &&
+        (d.value("to", "") == "processing" || d.value("to", "") == "failed")) {
+      out.transition_event = d.value("event", "");
+      out.transition_reason = d.value("reason", "");
+    }
+  }
+  return out;
+}
+
+TEST(RecordCli, StopReasonOfDurationEndOfSourceAndConsoleIsStoredNotStopButton) {
+  const memsnav::test::ScratchDir d("record-cli-stop-reason");
+  const auto dur = run_memsnav("record --source sim:stationary --fast --duration 30 --out '" + (d / "dur.db").string() + "'");
+  ASSERT_EQ(dur.rc, 0) << dur.out;
+  const auto a = stored_stop(d / "dur.db");
+  EXPECT_EQ(a.stop_reason, "duration");
+  EXPECT_EQ(a.transition_event, "stop");
+  EXPECT_EQ(a.transition_reason, "duration");
+
+  const auto end = run_memsnav("record --fast --source csv:'" + bundled() + "' --out '" + (d / "end.db").string() + "'");
+  ASSERT_EQ(end.rc, 0) << end.out;
+  const auto b = stored_stop(d / "end.db");
+  EXPECT_EQ(b.stop_reason, "end of source");
+  EXPECT_EQ(b.transition_event, "source_exhausted");
+  EXPECT_EQ(b.transition_reason, "end of source");
+
+  // The console panel: Start, then Stop at once (during the first calibration: nothing gathered).
+  std::ofstream(d / "keys") << "sx";
+  const auto con = run_memsnav("record --fast --controls console --source sim:stationary --out '" + (d / "con.db").string() + "'",
+                               {Streams::merged, "", (d / "keys").string()});
+  ASSERT_EQ(con.rc, 0) << con.out;
+  const auto c = stored_stop(d / "con.db");
+  EXPECT_EQ(c.stop_reason, "stop button");
+  EXPECT_EQ(c.transition_event, "stop");
+  EXPECT_NE(c.transition_reason.find("stop button"), std::string::npos) << c.transition_reason;
+}
+
 TEST(RecordCli, StandaloneProcessesAtStopLikeRun) {
   const memsnav::test::ScratchDir d("record-cli-standalone");
   const auto rec = run_memsnav("record --mode standalone --source csv:'" + bundled() + "' --out '" +

@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "memsnav/core/source.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/sources.hpp"
@@ -230,6 +232,30 @@ TEST(RecordCrash, SigintAndSigtermStopCleanlyAndCompleteTheRun) {
     EXPECT_FALSE(s.timing_json.empty());
     EXPECT_GE(s.events, 2U);  // start, stop
   }
+}
+
+// A signal is not the stop button: the stop event and the run flow's Stop transition say "stop requested".
+TEST(RecordCrash, SigtermIsStoredAsStopRequestedInTheStopEventAndTransition) {
+  test::ScratchDir tmp("record-stop-reason");
+  const fs::path db = tmp / "run.db";
+  Recorder rec({"record", "--source", kSource, "--out", db.string(), "--fast", "--rate", kRate, "--points", "5"});
+  const auto t0 = std::chrono::steady_clock::now();
+  // Well past the two calibrations of 5 points: gathering.
+  while (rec.last_committed().value_or(0) < 200 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+    ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+  ASSERT_GE(rec.last_committed().value_or(0), 200U);
+  rec.signal(SIGTERM);
+  ASSERT_FALSE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::seconds(10)));
+  const int st = rec.wait();
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+  std::string stop_reason, transition_reason;
+  for (const auto& e : io::read_run_events(db)) {
+    const auto d = nlohmann::json::parse(e.detail_json);
+    if (e.kind == "stop") stop_reason = d.value("reason", "");
+    if (e.kind == "state" && d.value("event", "") == "stop") transition_reason = d.value("reason", "");
+  }
+  EXPECT_EQ(stop_reason, "stop requested");
+  EXPECT_EQ(transition_reason, "stop requested");
 }
 
 TEST(RecordCrash, SecondSigintAbortsButKeepsWhatWasCommitted) {

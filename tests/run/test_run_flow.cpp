@@ -143,6 +143,22 @@ TEST(RunFlow, StopDuringGatheringProcessesWhatWasGathered) {
   EXPECT_FALSE(flow.stop());  // second stop ignored
 }
 
+TEST(RunFlow, StopTransitionCarriesTheReasonGiven) {
+  run::RunFlow flow(cfg(2, 0), map());
+  flow.source_ready();
+  flow.start();
+  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  ASSERT_EQ(flow.state(), State::Gathering);
+  EXPECT_TRUE(flow.stop("duration"));
+  EXPECT_EQ(flow.log().back().reason, "duration");
+  run::RunFlow early(cfg(5, 0), map());
+  early.source_ready();
+  EXPECT_TRUE(early.stop("stop requested"));
+  EXPECT_EQ(early.state(), State::Failed);
+  EXPECT_NE(early.log().back().reason.find("stop requested"), std::string::npos) << early.log().back().reason;
+  EXPECT_NE(early.failure().find("nothing gathered"), std::string::npos);
+}
+
 TEST(RunFlow, EndOfSourceActsAsStopWhileGathering) {
   run::RunFlow flow(cfg(1, 100), map());
   flow.source_ready();

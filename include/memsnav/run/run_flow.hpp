@@ -151,7 +151,10 @@ class RunFlow {
   // current state (documented per state in docs/run.md).
   bool source_ready();               ///< Idle -> Communicating
   bool start();                      ///< Communicating -> CalibratingGyro
-  bool stop();                       ///< Gathering/recalibration -> Processing; before any gathering -> Failed
+  /// Gathering/recalibration -> Processing; before any gathering -> Failed. `reason` says what stopped
+  /// the run ("stop button", "stop requested" for SIGINT/SIGTERM, "duration", ...) and is the
+  /// transition's reason (with "during recalibration ..." or the failure appended).
+  bool stop(const std::string& reason = "stop button");
   bool recalibrate();                ///< Gathering or calibrating -> CalibratingGyro (see file comment)
   /// SampleArrived. Frames before Start are counted and dropped. Throws std::invalid_argument when
   /// times do not strictly increase (sources check this with file/line first).

@@ -175,22 +175,22 @@ void RunFlow::end_gathering(Event e, const std::string& why) {
   go(State::Processing, e, why);
 }
 
-bool RunFlow::stop() {
+bool RunFlow::stop(const std::string& reason) {
   switch (state_) {
     case State::Gathering:
-      end_gathering(Event::Stop, "stop button");
+      end_gathering(Event::Stop, reason);
       return true;
     case State::CalibratingGyro:
     case State::CalibratingAccelerometers:
       if (!segments_.empty()) {  // stop during a recalibration: keep what was gathered
-        go(State::Processing, Event::Stop, "stop button during recalibration (partial calibration discarded)");
+        go(State::Processing, Event::Stop, reason + " during recalibration (partial calibration discarded)");
       } else {
-        failure_ = "stopped before the first calibration finished: nothing gathered";
+        failure_ = "stopped (" + reason + ") before the first calibration finished: nothing gathered";
         go(State::Failed, Event::Stop, failure_);
       }
       return true;
     case State::Communicating:
-      failure_ = "stopped before Start: nothing gathered";
+      failure_ = "stopped (" + reason + ") before Start: nothing gathered";
       go(State::Failed, Event::Stop, failure_);
       return true;
     default:
