@@ -11,6 +11,16 @@ PollStatus Source::poll(Frame& out, std::chrono::nanoseconds /*timeout*/) {
   return PollStatus::frame;
 }
 
+bool PollingSource::next(Frame& out) {
+  for (;;) {
+    switch (poll(out, std::chrono::seconds(1))) {
+      case PollStatus::frame: return true;
+      case PollStatus::end: return false;
+      case PollStatus::timeout: break;
+    }
+  }
+}
+
 SourceStats Source::stats() const {
   SourceStats s = stats_;
   if (const TimeAxisCheck* t = time_axis()) {

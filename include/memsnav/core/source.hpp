@@ -64,4 +64,13 @@ class Source {
   SourceStats stats_;  ///< counters kept by stamp(); sources may add to the others
 };
 
+/// Base of the sources that wait for a device (serial, IIO, I2C ADC): they implement poll(), and next()
+/// is "poll until a frame" for them all, each wait 1 s long so the source's own checks (a vanished
+/// device, bytes but no valid frame) run between waits. next() returns false once poll() says end.
+class PollingSource : public Source {
+ public:
+  bool next(Frame& out) final;
+  PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override = 0;
+};
+
 }  // namespace memsnav

@@ -58,7 +58,7 @@ std::string short_number(double v) {
   return s.str();
 }
 
-class Ads1x15Source final : public Source {
+class Ads1x15Source final : public PollingSource {
  public:
   Ads1x15Source(std::unique_ptr<I2cBus> bus, const I2cSourceSpec& spec, const SourceOptions& options)
       : bus_(std::move(bus)), spec_(spec), pacer_(spec.rate_hz) {
@@ -79,12 +79,6 @@ class Ads1x15Source final : public Source {
 
   const Layout& layout() const override { return layout_; }
   const RecordingInfo& info() const override { return info_; }
-
-  bool next(Frame& out) override {
-    while (poll(out, std::chrono::seconds(1)) != PollStatus::frame) {
-    }
-    return true;
-  }
 
   PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override {
     if (!pacer_.wait(timeout, stats_)) return PollStatus::timeout;

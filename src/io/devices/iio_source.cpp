@@ -38,7 +38,7 @@ struct Mapped {
   std::int64_t min = 0, max = 0;
 };
 
-class IioSource final : public Source {
+class IioSource final : public PollingSource {
  public:
   IioSource(std::unique_ptr<devices::IioBackend> backend, const IioSourceSpec& spec, const SourceOptions& options)
       : backend_(std::move(backend)), where_("iio:" + spec.device) {
@@ -78,12 +78,6 @@ class IioSource final : public Source {
 
   const Layout& layout() const override { return layout_; }
   const RecordingInfo& info() const override { return info_; }
-
-  bool next(Frame& out) override {
-    while (poll(out, std::chrono::seconds(1)) != PollStatus::frame) {
-    }
-    return true;
-  }
 
   PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override {
     if (raw_mode_) return poll_raw(out, timeout);

@@ -228,12 +228,6 @@ PollStatus SerialSource::poll(Frame& out, std::chrono::nanoseconds timeout) {
   }
 }
 
-bool SerialSource::next(Frame& out) {
-  while (poll(out, std::chrono::seconds(1)) != PollStatus::frame) {
-  }
-  return true;
-}
-
 std::unique_ptr<Source> open_serial_source(const std::string& rest, const SourceOptions& options) {
   return std::make_unique<SerialSource>(parse_serial_spec(rest), options);
 }

@@ -36,15 +36,14 @@ struct SerialSpec {
 /// Parse the part after "serial:". InputError("serial:REST", 0, key, ...) for bad keys/values.
 SerialSpec parse_serial_spec(const std::string& rest);
 
-class SerialSource : public Source {
+class SerialSource : public PollingSource {
  public:
   /// Opens the port and waits for the header frame. InputError naming the port when it does not
   /// exist, permission is denied, it is busy, or no header arrives within spec.timeout.
   SerialSource(SerialSpec spec, const SourceOptions& options);
   const Layout& layout() const override { return layout_; }
   const RecordingInfo& info() const override { return info_; }
-  /// Blocks until a frame (a serial stream has no end); errors as poll().
-  bool next(Frame& out) override;
+  // next() (PollingSource) blocks until a frame (a serial stream has no end); errors as poll().
   /// A frame or timeout. Reconnects after a disconnect; InputError when the device stays away longer
   /// than reconnect_s, when bytes arrive but no valid frame for timeout_ms, or when the device's layout
   /// changes mid-stream.
