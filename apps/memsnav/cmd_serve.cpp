@@ -1,5 +1,5 @@
 // `memsnav serve`: the incident-command server (include/memsnav/app/serve.hpp, docs/telemetry.md), and
-// `memsnav user-add`: a line for its users file (password read from standard input).
+// `memsnav user-add`: a login for its users file (password read from standard input; app/user_add.hpp).
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -11,8 +11,8 @@
 
 #include "command.hpp"
 #include "memsnav/app/serve.hpp"
+#include "memsnav/app/user_add.hpp"
 #include "memsnav/core/error.hpp"
-#include "memsnav/io/users.hpp"
 #include "request_errors.hpp"
 
 namespace {
@@ -90,28 +90,22 @@ const memsnav::cli::Registrar reg{"serve", [](CLI::App& root) {
   });
 }};
 
+const cli::OptionNames kUserAddOptions = {{"name", "NAME"}, {"password", "password (stdin)"}};
+
 const memsnav::cli::Registrar reg_user{"user-add", [](CLI::App& root) {
-  auto* cmd = root.add_subcommand("user-add", "Append a login to a `memsnav serve` users file (password on stdin)");
+  auto* cmd = root.add_subcommand("user-add", "Add a login to a `memsnav serve` users file (password on stdin)");
+  auto q = std::make_shared<app::UserAddRequest>();
   auto file = std::make_shared<std::string>();
-  auto name = std::make_shared<std::string>();
-  auto iterations = std::make_shared<int>(io::kPasswordIterations);
   cmd->add_option("FILE", *file, "users file (created when absent)")->required();
-  cmd->add_option("NAME", *name, "user name")->required();
-  cmd->add_option("--iterations", *iterations, "PBKDF2-SHA256 iterations (default 200000)");
-  cmd->callback([file, name, iterations] {
-    std::string password;
-    std::getline(std::cin, password);
-    std::string line;
-    try {
-      line = io::password_line(*name, password, *iterations);
-    } catch (const std::invalid_argument& e) {
-      throw CLI::ValidationError("NAME", e.what());
-    }
-    if (std::filesystem::exists(*file)) (void)io::UsersFile::load(*file);  // refuse to append to a broken file
-    std::ofstream out(*file, std::ios::app);
-    out << line << "\n";
-    if (!out) throw InputError(*file, 0, "", "cannot write the users file");
-    std::cout << "added user " << *name << " to " << *file << std::endl;
+  cmd->add_option("NAME", q->name, "user name; refused when already in the file, unless --replace")->required();
+  cmd->add_option("--iterations", q->iterations, "PBKDF2-SHA256 iterations (default 200000)");
+  cmd->add_flag("--replace", q->replace, "NAME exists: replace its password (the line is rewritten in place)");
+  cmd->callback([q, file] {
+    q->file = *file;
+    std::getline(std::cin, q->password);
+    const auto r = cli::run_request(kUserAddOptions, [&] { return app::user_add(*q); });
+    std::cout << (r.replaced ? "replaced the password of user " + q->name + " in " : "added user " + q->name + " to ")
+              << *file << std::endl;
   });
 }};
 }  // namespace

@@ -30,6 +30,10 @@ AtomicFile::~AtomicFile() {
   }
 }
 
+void AtomicFile::set_permissions(std::filesystem::perms perms) {
+  std::filesystem::permissions(tmp_, perms, std::filesystem::perm_options::replace);
+}
+
 void AtomicFile::commit() {
   out_.flush();
   if (!out_) throw InputError(path_.string(), 0, "", "write failed (disk full?)");

@@ -6,10 +6,12 @@
 #include <openssl/rand.h>
 
 #include <fstream>
+#include <system_error>
 #include <sstream>
 #include <stdexcept>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/atomic_file.hpp"
 
 namespace memsnav::io {
 namespace {
@@ -121,6 +123,53 @@ UsersFile UsersFile::load(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return parse(s.str(), path.string());
+}
+
+bool store_user_line(const std::filesystem::path& path, const std::string& line, bool replace) {
+  const auto colon = line.find(':');
+  if (colon == std::string::npos || line.find('\n') != std::string::npos)
+    throw std::invalid_argument("store_user_line: not a users-file line");
+  const std::string name = line.substr(0, colon);
+  (void)UsersFile::parse(line, "<new line>");  // the line itself must parse (name, scheme, hex)
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  std::string text;
+  if (exists) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path.string(), 0, "", "cannot read the users file");
+    std::ostringstream s;
+    s << in.rdbuf();
+    text = s.str();
+    (void)UsersFile::parse(text, path.string());  // never add to a broken file
+  }
+  // Where the user's line is (parse() has refused a name listed twice, so there is at most one).
+  std::size_t at = std::string::npos, end = 0;
+  for (std::size_t start = 0; start < text.size(); start = end + 1) {
+    end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    if (text[start] != '#' && text.compare(start, colon + 1, line, 0, colon + 1) == 0) {
+      at = start;
+      break;
+    }
+  }
+  if (at == std::string::npos) {
+    std::ofstream out(path, std::ios::app | std::ios::binary);
+    if (!text.empty() && text.back() != '\n') out << '\n';  // a last line without its newline
+    out << line << '\n';
+    out.flush();
+    if (!out) throw InputError(path.string(), 0, "", "cannot write the users file");
+    return false;
+  }
+  if (!replace) throw UserExists(path.string(), name);
+  // The old line up to its newline (a trailing '\r' of a CRLF file goes with it).
+  std::size_t old_end = end;
+  if (old_end > at && text[old_end - 1] == '\r') --old_end;
+  text.replace(at, old_end - at, line);
+  AtomicFile f(path);
+  f.set_permissions(std::filesystem::status(path).permissions());
+  f.stream() << text;
+  f.commit();
+  return true;
 }
 
 bool UsersFile::check(const std::string& name, const std::string& password) const {

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <system_error>
 
 #include "cli_run.hpp"
 #include "memsnav/core/error.hpp"
@@ -31,4 +34,22 @@ TEST(AtomicFile, CliOutputIntoAMissingFolderExitsTwo) {
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find(target.string()), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(target));
+}
+
+TEST(AtomicFile, RenameNoReplaceNeverOverwrites) {
+  const memsnav::test::ScratchDir d("atomic-rename");
+  std::ofstream(d / "a") << "new";
+  std::ofstream(d / "taken") << "old";
+  EXPECT_FALSE(memsnav::io::rename_no_replace(d / "a", d / "taken"));
+  std::ifstream t(d / "taken");
+  std::string got;
+  t >> got;
+  EXPECT_EQ(got, "old");
+  EXPECT_TRUE(fs::exists(d / "a"));
+  EXPECT_TRUE(memsnav::io::rename_no_replace(d / "a", d / "b"));
+  EXPECT_FALSE(fs::exists(d / "a"));
+  EXPECT_TRUE(fs::exists(d / "b"));
+  EXPECT_THROW(memsnav::io::rename_no_replace(d / "missing", d / "c"), std::system_error);
+  EXPECT_NO_THROW(memsnav::io::fsync_file(d / "b"));
+  EXPECT_NO_THROW(memsnav::io::fsync_parent_directory(d / "b"));
 }

@@ -16,6 +16,9 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream() { return out_; }
+  /// Give the file these permissions (applied to the temporary now, so they hold from the rename on;
+  /// e.g. those of the file being replaced). Throws std::filesystem::filesystem_error.
+  void set_permissions(std::filesystem::perms perms);
   /// Flush, fsync and rename into place. Throws InputError naming the file on failure (exit 2: an environment problem).
   void commit();
   const std::filesystem::path& path() const { return path_; }

@@ -4,6 +4,7 @@
 // (PBKDF2-HMAC-SHA256 through OpenSSL, 32-byte hash, 16-byte random salt); '#' starts a comment line.
 // Passwords are never stored; `memsnav user-add` writes a line. Also: random session tokens.
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,27 @@ class UsersFile {
   };
   std::vector<User> users_;
 };
+
+/// Thrown by store_user_line when the user is in the file already and replacing was not asked for.
+class UserExists : public std::runtime_error {
+ public:
+  UserExists(const std::string& file, const std::string& name)
+      : std::runtime_error(file + ": user '" + name + "' already exists"), file_(file), name_(name) {}
+  const std::string& file() const noexcept { return file_; }
+  const std::string& name() const noexcept { return name_; }
+
+ private:
+  std::string file_, name_;
+};
+
+/// Store `line` (a password_line) for its user in the users file at `path`, created when absent. A
+/// user not in the file is appended (the file's own bytes and permissions untouched, as `>>` would).
+/// A user already in it: UserExists when `replace` is false (the file is not touched); else its line
+/// is replaced in place and the file rewritten atomically (write to a temporary, fsync, rename; the
+/// old file's permissions kept; comments and the other users stay as they were, in order). Returns true
+/// when a line was replaced. InputError (file, line, field) for an existing file that does not parse
+/// (nothing is written to a broken file); std::invalid_argument for a `line` that is not a user line.
+bool store_user_line(const std::filesystem::path& path, const std::string& line, bool replace);
 
 /// `bytes` random bytes from the OS (OpenSSL RAND_bytes) as lower-case hex.
 std::string random_hex(std::size_t bytes);
