@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "memsnav/core/source.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/sources.hpp"
@@ -178,18 +180,19 @@ TEST(RecordCrash, KillNineAtRandomMomentsLosesNothingCommitted) {
       EXPECT_EQ(rec.bad_line(), "");
       committed = rec.last_committed();
     }
-    const io::RunSummary s = fs::exists(db) ? io::verify_run(db) : io::RunSummary{};
-    if (!committed) {
-      // Killed before the first `committed` line (the store reports `committed 0` once the empty run is
-      // created): nothing was promised. The file may be missing, or left by a kill inside the creating
-      // transaction (verify_run: not a run, no samples); anything else must be sound.
-      if (!fs::exists(db)) continue;
-      if (!s.ok) {
-        EXPECT_EQ(s.samples, 0U) << s.problem;
-        ++killed_while_creating;
-        continue;
-      }
+    if (!fs::exists(db)) {
+      // Killed before the run was renamed into place (docs/run-store.md, "Creating a run"): nothing was
+      // promised, and no file that is not a run may be left under its name; at most the temporary.
+      EXPECT_FALSE(committed.has_value());
+      for (const auto& e : fs::directory_iterator(tmp.path()))
+        if (e.path().filename().string().rfind(db.filename().string() + ".creating-", 0) == 0) {
+          ++killed_while_creating;
+          break;
+        }
+      continue;
     }
+    // From its first moment under its name the run is sound, even when killed before `committed 0`.
+    const io::RunSummary s = io::verify_run(db);
     ASSERT_TRUE(s.ok) << s.problem;
     EXPECT_FALSE(s.complete);
     const std::uint64_t n = committed.value_or(0);
@@ -229,6 +232,30 @@ TEST(RecordCrash, SigintAndSigtermStopCleanlyAndCompleteTheRun) {
     EXPECT_FALSE(s.timing_json.empty());
     EXPECT_GE(s.events, 2U);  // start, stop
   }
+}
+
+// A signal is not the stop button: the stop event and the run flow's Stop transition say "stop requested".
+TEST(RecordCrash, SigtermIsStoredAsStopRequestedInTheStopEventAndTransition) {
+  test::ScratchDir tmp("record-stop-reason");
+  const fs::path db = tmp / "run.db";
+  Recorder rec({"record", "--source", kSource, "--out", db.string(), "--fast", "--rate", kRate, "--points", "5"});
+  const auto t0 = std::chrono::steady_clock::now();
+  // Well past the two calibrations of 5 points: gathering.
+  while (rec.last_committed().value_or(0) < 200 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+    ASSERT_TRUE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+  ASSERT_GE(rec.last_committed().value_or(0), 200U);
+  rec.signal(SIGTERM);
+  ASSERT_FALSE(rec.read_until(std::chrono::steady_clock::now() + std::chrono::seconds(10)));
+  const int st = rec.wait();
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+  std::string stop_reason, transition_reason;
+  for (const auto& e : io::read_run_events(db)) {
+    const auto d = nlohmann::json::parse(e.detail_json);
+    if (e.kind == "stop") stop_reason = d.value("reason", "");
+    if (e.kind == "state" && d.value("event", "") == "stop") transition_reason = d.value("reason", "");
+  }
+  EXPECT_EQ(stop_reason, "stop requested");
+  EXPECT_EQ(transition_reason, "stop requested");
 }
 
 TEST(RecordCrash, SecondSigintAbortsButKeepsWhatWasCommitted) {
