@@ -66,10 +66,18 @@ void attach_publisher(RecordHooks& h, io::UnitPublisher& pub) {
     if (s.position) {
       t.p_nb_n[0] = s.position->x_m;
       t.p_nb_n[1] = s.position->y_m;
+      t.v_nb_n[0] = s.position->vx_mps;
+      t.v_nb_n[1] = s.position->vy_mps;
       t.heading_deg = s.position->heading_deg;
+      // A navigator without a covariance (legacy, planar, pdr) publishes zeros: "not estimated"
+      // (docs/telemetry.md); the page then draws no ellipse.
+      if (s.position->cov_xy_m2)
+        for (std::size_t i = 0; i < 3; ++i) t.cov_xy_m2[i] = (*s.position->cov_xy_m2)[i];
     }
-    // The unit is known to be still while the run flow calibrates (report 5.2.1: the user holds it still).
-    t.still = s.state == run::State::CalibratingGyro || s.state == run::State::CalibratingAccelerometers;
+    // The unit is known to be still while the run flow calibrates (report 5.2.1: the user holds it
+    // still), and whenever the navigator's own zero-velocity decision says so.
+    t.still = s.state == run::State::CalibratingGyro || s.state == run::State::CalibratingAccelerometers ||
+              (s.position && s.position->still);
     pub.on_state(t);
   };
   auto prev_event = h.on_event;

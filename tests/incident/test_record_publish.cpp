@@ -4,7 +4,9 @@
 // offline status.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -140,4 +142,103 @@ TEST(RecordPublish, BadPublishOptionsAreUsageErrors) {
   const auto no_publish = run_memsnav("record --source sim:stationary --fast --duration 1 --unit E1 --out '" + out + "'");
   EXPECT_NE(no_publish.rc, 0) << no_publish.out;
   EXPECT_FALSE(std::filesystem::exists(out)) << "a refused request creates no run";
+}
+
+namespace {
+
+// The state messages of one `record --publish` run with `method`, as the command post received them.
+std::vector<json> record_states(const std::string& method, const std::string& name) {
+  memsnav::test::ScratchDir dir{name};
+  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  Listener cp(broker.url());
+  EXPECT_TRUE(wait_for([&] { return cp.connected(); }, 10s)) << broker.log();
+  std::this_thread::sleep_for(200ms);  // the subscription is sent from on_connect
+  std::ofstream(dir / "e1.pw") << "e1-pw\n";
+  // sim:square: a 20 s still pre-roll, then 0.91 m legs of 9 s with 5 s stops. 10 calibration points per
+  // phase at 1 / 0.165 s: gathering starts at 3.3 s, so the navigator sees about 17 s at rest first.
+  const auto r = run_memsnav("record --source sim:square --fast --points 10 --mode standalone --method " + method +
+                             " --publish " + broker.url() + " --unit E1 --incident fire7 --publish-rate 2"
+                             " --mqtt-password-file '" + (dir / "e1.pw").string() + "' --out '" +
+                             (dir / "run.db").string() + "'");
+  EXPECT_EQ(r.rc, 0) << r.out << broker.log();
+  std::smatch m;
+  if (!std::regex_search(r.out, m, std::regex(R"(Published (\d+) telemetry messages)"))) {
+    ADD_FAILURE() << r.out;
+    return {};
+  }
+  const std::uint64_t produced = std::stoull(m[1]);
+  const auto received = [&] {
+    std::size_t n = 0;
+    for (const auto& [topic, payload] : cp.messages())
+      if (topic.find("/status") == std::string::npos) ++n;
+    return n;
+  };
+  EXPECT_TRUE(wait_for([&] { return received() >= produced; }, 10s)) << received() << " of " << produced;
+  std::vector<json> states;
+  for (const auto& [topic, payload] : cp.messages())
+    if (topic == "memsnav/v1/fire7/E1/state") states.push_back(json::parse(payload));
+  return states;
+}
+
+double t_s(const json& s) { return static_cast<double>(s.at("t_ns").get<std::int64_t>()) * 1e-9; }
+double trace(const json& s) { return s["cov_xy_m2"][0].get<double>() + s["cov_xy_m2"][2].get<double>(); }
+
+}  // namespace
+
+// A filter's full state goes out: its velocity, its horizontal covariance (positive definite, growing
+// while the unit moves without aiding) and its own zero-velocity decision.
+TEST(RecordPublish, FilterStatePublishesVelocityCovarianceAndStill) {
+  const auto states = record_states("planar-ekf", "record-publish-ekf");
+  ASSERT_GT(states.size(), 60U);
+  constexpr double kGathering_s = 4.0, kMoving_s = 20.0;  // see record_states
+  std::size_t gathering = 0, detected_still = 0, moving = 0, growing_pairs = 0;
+  double max_speed = 0.0;
+  const json* prev_moving = nullptr;
+  for (const auto& s : states) {
+    EXPECT_EQ(s.value("navigator", ""), "planar-ekf");
+    if (t_s(s) < kGathering_s) continue;
+    ++gathering;
+    const double xx = s["cov_xy_m2"][0], xy = s["cov_xy_m2"][1], yy = s["cov_xy_m2"][2];
+    EXPECT_GT(xx, 0.0) << s.dump();
+    EXPECT_GT(xx * yy - xy * xy, 0.0) << "positive definite: " << s.dump();
+    EXPECT_GT(s["ellipse"]["b_m"].get<double>(), 0.0) << s.dump();
+    if (s["still"].get<bool>()) {
+      if (t_s(s) < kMoving_s) ++detected_still;  // the navigator's detector, not the calibration
+      prev_moving = nullptr;  // a zero-velocity update may shrink the covariance
+      continue;
+    }
+    if (t_s(s) < kMoving_s + 1.0) continue;
+    ++moving;
+    max_speed = std::max(max_speed, std::hypot(s["v_nb_n"][0].get<double>(), s["v_nb_n"][1].get<double>()));
+    if (prev_moving && t_s(*prev_moving) < t_s(s)) {
+      EXPECT_GE(trace(s), trace(*prev_moving) * (1.0 - 1e-9)) << "uncertainty grows while moving: " << s.dump();
+      if (trace(s) > trace(*prev_moving)) ++growing_pairs;
+    }
+    prev_moving = &s;
+  }
+  EXPECT_GT(gathering, 50U);
+  EXPECT_GT(detected_still, 0U) << "the detector finds the pre-roll at rest";
+  ASSERT_GT(moving, 20U);
+  EXPECT_GT(growing_pairs, moving / 2);
+  EXPECT_GT(max_speed, 0.05) << "walking the square: velocity is published, m/s";
+  EXPECT_GT(trace(states.back()), 10.0 * trace(*std::find_if(states.begin(), states.end(), [&](const json& s) {
+    return t_s(s) >= kMoving_s + 1.0;
+  })));
+}
+
+// Legacy has neither covariance nor detector: zeros say "not estimated" (no ellipse on the page), still
+// only while the run flow calibrates; its velocity is published all the same.
+TEST(RecordPublish, NavigatorWithoutCovariancePublishesZeros) {
+  const auto states = record_states("legacy", "record-publish-legacy");
+  ASSERT_GT(states.size(), 60U);
+  double max_speed = 0.0;
+  for (const auto& s : states) {
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s["cov_xy_m2"][i].get<double>(), 0.0) << s.dump();
+    EXPECT_EQ(s["ellipse"]["a_m"].get<double>(), 0.0);
+    if (t_s(s) > 4.0) EXPECT_FALSE(s["still"].get<bool>()) << "legacy has no detector: " << s.dump();
+    max_speed = std::max(max_speed, std::hypot(s["v_nb_n"][0].get<double>(), s["v_nb_n"][1].get<double>()));
+  }
+  EXPECT_TRUE(std::any_of(states.begin(), states.end(), [](const json& s) { return t_s(s) < 3.0 && s["still"].get<bool>(); }))
+      << "calibrating: the unit is known to be still";
+  EXPECT_GT(max_speed, 0.05);
 }

@@ -13,6 +13,7 @@
 // calibrates again (gyro N frames, then accelerometers N frames). Frames used for a recalibration are
 // not integrated (position held). Gathering then resumes with the new biases, continuing from the held
 // position/heading: global = p0 + R(G0) * segment-local, heading = G0 + G_segment (clockwise positive).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -90,12 +91,23 @@ struct Calibration {
   std::size_t saturated_points = 0;    ///< frames with a saturation flag on a used channel (bias suspect)
 };
 
-/// Position in the n frame (x initial forward, y initial right), heading clockwise positive.
+/// Position in the n frame (x initial forward, y initial right), heading clockwise positive, with the
+/// rest of the navigator's state that a live display or telemetry needs (composed over segments like
+/// the position; none of it is written to run.json or the legacy files).
 struct Position {
   double x_m = 0.0;
   double y_m = 0.0;
   double heading_deg = 0.0;
   std::size_t samples = 0;  ///< gathered samples behind this position (all segments)
+  double vx_mps = 0.0;      ///< velocity in n, x, m/s (nav::NavState::v_nb_n; 0 while calibrating)
+  double vy_mps = 0.0;      ///< velocity in n, y, m/s
+  /// Horizontal position covariance in n: xx, xy, yy, m^2. nullopt when the navigator estimates none
+  /// (legacy, planar, pdr). Over segments: the covariance held at the segment start plus the segment's
+  /// own, turned into n (the segments' errors are taken as independent).
+  std::optional<std::array<double, 3>> cov_xy_m2;
+  /// The navigator's own still decision for the last sample (its zero-velocity detector, or a still
+  /// period it was told of: nav::NavState::still). The run flow's calibration phases are not included.
+  bool still = false;
 };
 
 /// A stretch of gathering under one calibration.

@@ -1,11 +1,15 @@
 #include "memsnav/run/run_flow.hpp"
 
+#include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/units.hpp"
+#include "memsnav/nav/ins.hpp"
+#include "memsnav/nav/planar_ekf.hpp"
 
 namespace memsnav::run {
 
@@ -137,20 +141,57 @@ bool RunFlow::start() {
   return true;
 }
 
+namespace {
+
+// Every navigator that has a covariance puts the horizontal position error first in its layout
+// (nav/ins.hpp and nav/planar_ekf.hpp: kPos = 0, x then y).
+static_assert(nav::ins::kPos == 0 && nav::planar::kPos == 0, "position error leads the covariance layouts");
+
+std::optional<std::array<double, 3>> horizontal_covariance(const nav::NavState& st) {
+  if (!st.P || st.P->rows() < 2 || st.P->cols() < 2) return std::nullopt;
+  const Eigen::MatrixXd& P = *st.P;
+  return std::array<double, 3>{P(0, 0), 0.5 * (P(0, 1) + P(1, 0)), P(1, 1)};
+}
+
+}  // namespace
+
 Position RunFlow::local() const {
   const nav::NavState st = nav_->state();
-  return Position{st.p_nb_n.x(), st.p_nb_n.y(), nav_->heading_deg(), st.samples};
+  Position p;
+  p.x_m = st.p_nb_n.x();
+  p.y_m = st.p_nb_n.y();
+  p.heading_deg = nav_->heading_deg();
+  p.samples = st.samples;
+  p.vx_mps = st.v_nb_n.x();
+  p.vy_mps = st.v_nb_n.y();
+  p.cov_xy_m2 = horizontal_covariance(st);
+  p.still = st.still;
+  return p;
 }
 
 Position RunFlow::compose(const Position& local) const {
   // Segment-local X/Y are in the frame of the heading held at the segment start; rotate by it
   // (clockwise positive with y to the right: x' = x cos G - y sin G, y' = x sin G + y cos G).
   const double g = units::deg_to_rad(held_.heading_deg);
+  const double c = std::cos(g), sn = std::sin(g);
   Position p;
-  p.x_m = held_.x_m + local.x_m * std::cos(g) - local.y_m * std::sin(g);
-  p.y_m = held_.y_m + local.x_m * std::sin(g) + local.y_m * std::cos(g);
+  p.x_m = held_.x_m + local.x_m * c - local.y_m * sn;
+  p.y_m = held_.y_m + local.x_m * sn + local.y_m * c;
   p.heading_deg = held_.heading_deg + local.heading_deg;
   p.samples = gathered_;
+  p.vx_mps = local.vx_mps * c - local.vy_mps * sn;
+  p.vy_mps = local.vx_mps * sn + local.vy_mps * c;
+  p.still = local.still;
+  if (local.cov_xy_m2) {
+    // R P R' of the segment's covariance, plus what was held at its start (independent errors).
+    const auto& [xx, xy, yy] = *local.cov_xy_m2;
+    std::array<double, 3> cov{c * c * xx - 2.0 * c * sn * xy + sn * sn * yy,
+                              c * sn * (xx - yy) + (c * c - sn * sn) * xy,
+                              sn * sn * xx + 2.0 * c * sn * xy + c * c * yy};
+    if (held_.cov_xy_m2)
+      for (std::size_t i = 0; i < 3; ++i) cov[i] += (*held_.cov_xy_m2)[i];
+    p.cov_xy_m2 = cov;
+  }
   return p;
 }
 
@@ -204,6 +245,8 @@ bool RunFlow::recalibrate() {
       if (nav_->recalibrate()) return true;  // the navigator re-estimates its biases itself
       nav_->still_start(last_t_ns_.value_or(0));
       finish_segment();
+      held_.vx_mps = held_.vy_mps = 0.0;  // the unit is known to be still (file comment)
+      held_.still = true;
       begin_calibration();
       go(State::CalibratingGyro, Event::Recalibrate, "recalibrate at a stop: position held, velocity zeroed");
       return true;
