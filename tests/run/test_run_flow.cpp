@@ -386,6 +386,84 @@ TEST(RunFlow, PlanarMethodIntegratesTheSameFlow) {
   EXPECT_DOUBLE_EQ(flow.position().heading_deg, 0.0);
 }
 
+TEST(RunFlow, PositionCarriesTheNavigatorsVelocityAndNoCovarianceWithoutAFilter) {
+  run::RunConfig c = cfg(3, 5);
+  c.method = "planar";
+  run::RunFlow flow(c, map());
+  flow.source_ready();
+  flow.start();
+  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  for (int i = 6; i < 10; ++i) flow.sample(frame(i, 522, 512, 512));
+  ASSERT_EQ(flow.state(), State::Gathering);
+  const auto st = flow.navigator().state();
+  const auto p = flow.position();
+  EXPECT_GT(p.vx_mps, 0.1);  // a constant forward push, m/s
+  EXPECT_DOUBLE_EQ(p.vx_mps, st.v_nb_n.x());
+  EXPECT_DOUBLE_EQ(p.vy_mps, st.v_nb_n.y());
+  EXPECT_FALSE(p.cov_xy_m2.has_value()) << "planar has no covariance: not estimated";
+  EXPECT_EQ(p.still, st.still);
+}
+
+TEST(RunFlow, PositionCarriesTheFiltersCovarianceAndStillDecision) {
+  run::RunConfig c = cfg(3, 0);
+  c.method = "planar-ekf";
+  run::RunFlow flow(c, map());
+  flow.source_ready();
+  flow.start();
+  std::int64_t i = 0;
+  for (; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  ASSERT_EQ(flow.state(), State::Gathering);
+  bool seen_still = false, seen_moving = false;
+  for (int k = 0; k < 40; ++k, ++i) {
+    flow.sample(k < 20 ? frame(i, 512, 512, 512) : frame(i, 530 + 10 * (k % 3), 512, 512));
+    const auto st = flow.navigator().state();
+    const auto p = flow.position();
+    ASSERT_TRUE(st.P.has_value());
+    ASSERT_TRUE(p.cov_xy_m2.has_value());
+    const auto& [xx, xy, yy] = *p.cov_xy_m2;
+    // One segment from heading 0: the filter's own position block, unrotated.
+    EXPECT_DOUBLE_EQ(xx, (*st.P)(0, 0));
+    EXPECT_DOUBLE_EQ(yy, (*st.P)(1, 1));
+    EXPECT_NEAR(xy, (*st.P)(0, 1), 1e-18);
+    EXPECT_GE(xx * yy - xy * xy, 0.0);
+    EXPECT_EQ(p.still, st.still);
+    EXPECT_DOUBLE_EQ(p.vx_mps, st.v_nb_n.x());
+    seen_still = seen_still || p.still;
+    seen_moving = seen_moving || !p.still;
+  }
+  EXPECT_TRUE(seen_still) << "the filter's detector sees the unit at rest";
+  EXPECT_TRUE(seen_moving);
+  const auto end = flow.position();
+  ASSERT_TRUE(end.cov_xy_m2.has_value());
+  EXPECT_GT((*end.cov_xy_m2)[0], 0.0);
+}
+
+TEST(RunFlow, RecalibrationHoldsTheUnitStillAndTurnsTheVelocity) {
+  // As SegmentsComposeWithTheHeadingHeld: a turn of g, recalibrate, then a forward push; legacy.
+  run::RunFlow flow(cfg(1, 0), map());
+  flow.source_ready();
+  flow.start();
+  std::int64_t i = 0;
+  flow.sample(frame(i++, 512, 512, 512));
+  flow.sample(frame(i++, 512, 512, 512));
+  for (int k = 0; k < 15; ++k) flow.sample(frame(i++, 512, 512, 612));
+  flow.sample(frame(i++, 512, 512, 512));
+  const double g = flow.position().heading_deg;
+  ASSERT_TRUE(flow.recalibrate());
+  const auto held = flow.position();
+  EXPECT_EQ(held.vx_mps, 0.0) << "recalibrating: velocity zeroed";
+  EXPECT_EQ(held.vy_mps, 0.0);
+  EXPECT_TRUE(held.still);
+  EXPECT_FALSE(held.cov_xy_m2.has_value());
+  flow.sample(frame(i++, 512, 512, 512));
+  flow.sample(frame(i++, 512, 512, 512));
+  for (int k = 0; k < 6; ++k) flow.sample(frame(i++, 532, 512, 512));
+  const auto p = flow.position();
+  ASSERT_GT(std::hypot(p.vx_mps, p.vy_mps), 0.05);
+  EXPECT_NEAR(std::atan2(p.vy_mps, p.vx_mps) * 180.0 / 3.14159265358979323846, g, 1e-6)
+      << "segment-local forward velocity points along the held heading in n";
+}
+
 TEST(RunConfig, ZeroPointsIsRejected) {
   EXPECT_THROW(run::RunFlow(cfg(0, 0), map()), std::invalid_argument);
 }
