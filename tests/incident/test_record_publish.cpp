@@ -235,7 +235,9 @@ TEST(RecordPublish, NavigatorWithoutCovariancePublishesZeros) {
   for (const auto& s : states) {
     for (int i = 0; i < 3; ++i) EXPECT_EQ(s["cov_xy_m2"][i].get<double>(), 0.0) << s.dump();
     EXPECT_EQ(s["ellipse"]["a_m"].get<double>(), 0.0);
-    if (t_s(s) > 4.0) EXPECT_FALSE(s["still"].get<bool>()) << "legacy has no detector: " << s.dump();
+    if (t_s(s) > 4.0) {
+      EXPECT_FALSE(s["still"].get<bool>()) << "legacy has no detector: " << s.dump();
+    }
     max_speed = std::max(max_speed, std::hypot(s["v_nb_n"][0].get<double>(), s["v_nb_n"][1].get<double>()));
   }
   EXPECT_TRUE(std::any_of(states.begin(), states.end(), [](const json& s) { return t_s(s) < 3.0 && s["still"].get<bool>(); }))
