@@ -214,7 +214,8 @@ function renderUnits() {
     if (r) {
       rows.push([r[COLS.still] ? 'still' : 'moving', r[COLS.still] ? 'state-still' : 'state-moving']);
       rows.push([`x ${r[COLS.x].toFixed(1)} m, y ${r[COLS.y].toFixed(1)} m, heading ${r[COLS.heading].toFixed(0)} deg`]);
-      rows.push([`1-sigma ${r[COLS.a].toFixed(2)} m`]);
+      // zeros in cov_xy_m2: the navigator estimates no uncertainty (docs/telemetry.md)
+      rows.push([r[COLS.a] > 0 ? `1-sigma ${r[COLS.a].toFixed(2)} m` : '1-sigma not estimated']);
     }
     rows.push(['last contact ' + fmtAgo(info.last_recv_ns, now)]);
     if (info.latest && info.latest.battery_frac !== undefined) rows.push(['battery ' + Math.round(info.latest.battery_frac * 100) + ' %']);
