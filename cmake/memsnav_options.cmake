@@ -32,9 +32,11 @@ endif()
 # translation unit. Every CLI command includes CLI11, every app job nlohmann/json and Eigen, all
 # header-only: compiled one file at a time, the same inline code is instantiated, instrumented and
 # optimised once per file (a file with one CLI11 parse costs 36 s under ASan+UBSan, 10 s without).
-# Batching compiles it once per batch: the CLI's 31 files went from 896 s of compiler time under the
-# sanitizers to 213 s. The price is one rule: names in a file's anonymous namespace must not repeat
-# another file's of the same target (a repeat is a duplicate helper anyway: share it).
+# Batching compiles it once per batch. Sum of compile-job times in the clean ASan+UBSan build, file by
+# file (-O2) -> batched (-O1), same loaded 2-core machine: CLI 896 -> 137 s, app 403 -> 190 s,
+# io 499 -> 337 s; the core's Eigen estimators got slower (516 -> 855 s) and are not batched. The price
+# is one rule: names in a file's anonymous namespace must not repeat another file's of the same target
+# (a repeat is a duplicate helper anyway: share it).
 function(memsnav_unity target)
   cmake_parse_arguments(U "" "BATCH" "" ${ARGN})
   if(NOT U_BATCH)

@@ -7,10 +7,9 @@ target_compile_features(memsnav_core PUBLIC cxx_std_20)
 # FFTW, Boost.Math and threads are implementation details: no public core header includes them.
 target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen memsnav::sanitize
   PRIVATE PkgConfig::FFTW3 Boost::headers Threads::Threads memsnav::warnings)
-memsnav_unity(memsnav_core)
-# StreamingAllan::Impl holds file-local types: included into a batch, g++ sees a header and warns
-# (-Wsubobject-linkage); it is compiled on its own.
-set_source_files_properties(core/allan/streaming.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Not batched (memsnav_unity): the core's files share little header code, and batches of its
+# Eigen-heavy estimators compiled slower than the files one by one (855 s against 516 s of compile
+# jobs in the ASan build).
 
 # memsnav::sim — seeded sensor simulator (truth trajectories, error models). No I/O.
 file(GLOB_RECURSE MEMSNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
