@@ -67,6 +67,7 @@ endif()
 function(memsnav_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
+  memsnav_unity(${T_NAME})  # tests/incident under ASan: 164 s of compile file by file, 50 s batched
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock
     memsnav::warnings memsnav::sanitize)
   target_compile_definitions(${T_NAME} PRIVATE

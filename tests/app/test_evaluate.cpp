@@ -13,16 +13,15 @@
 using namespace memsnav;
 
 namespace {
-const std::string kSampleRun = std::string(MEMSNAV_SOURCE_DIR) + "/data/sample-run.csv";
 const std::string kPyShoe = std::string(MEMSNAV_SHARED_DATA_DIR) + "/pyshoe-vicon/2017-11-22-11-22-03.mat";
 }  // namespace
 
 TEST(Evaluate, TrackAgainstItsOwnTrajectoryFileHasZeroArmseAndStatsOverFiles) {
   const test::ScratchDir d("evaluate-self");
   const auto traj = d / "t.csv";
-  auto r = test::run_memsnav("navigate '" + kSampleRun + "' --method planar --trajectory '" + traj.string() + "'");
+  auto r = test::run_memsnav("navigate '" + memsnav::test::sample_run_csv().string() + "' --method planar --trajectory '" + traj.string() + "'");
   ASSERT_EQ(r.rc, 0) << r.out;
-  r = test::run_memsnav("evaluate '" + kSampleRun + "' '" + kSampleRun + "' --method planar --reference '" +
+  r = test::run_memsnav("evaluate '" + memsnav::test::sample_run_csv().string() + "' '" + memsnav::test::sample_run_csv().string() + "' --method planar --reference '" +
                             traj.string() + "' --reference '" + traj.string() + "' --json",
                         test::Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
@@ -40,7 +39,7 @@ TEST(Evaluate, TrackAgainstItsOwnTrajectoryFileHasZeroArmseAndStatsOverFiles) {
   EXPECT_DOUBLE_EQ(j["summary"]["return_to_start_m"]["median"].get<double>(), rts);
   EXPECT_DOUBLE_EQ(j["summary"]["return_to_start_m"]["p95"].get<double>(), rts);
   // The text table names its units.
-  r = test::run_memsnav("evaluate '" + kSampleRun + "' --method planar", test::Streams::stdout_only);
+  r = test::run_memsnav("evaluate '" + memsnav::test::sample_run_csv().string() + "' --method planar", test::Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("rts (m)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("return_to_start_m (m)"), std::string::npos) << r.out;
@@ -70,16 +69,16 @@ TEST(Evaluate, RequestErrorsNameTheField) {
   } catch (const app::RequestError& e) {
     EXPECT_EQ(e.field(), "sources");
   }
-  q.sources = {kSampleRun, kSampleRun};
-  q.references = {kSampleRun};
+  q.sources = {memsnav::test::sample_run_csv().string(), memsnav::test::sample_run_csv().string()};
+  q.references = {memsnav::test::sample_run_csv().string()};
   try {
     (void)app::evaluate(q);
     FAIL();
   } catch (const app::RequestError& e) {
     EXPECT_EQ(e.field(), "references");
   }
-  const auto r = test::run_memsnav("evaluate '" + kSampleRun + "' '" + kSampleRun + "' --method planar --reference '" +
-                                   kSampleRun + "'");
+  const auto r = test::run_memsnav("evaluate '" + memsnav::test::sample_run_csv().string() + "' '" + memsnav::test::sample_run_csv().string() + "' --method planar --reference '" +
+                                   memsnav::test::sample_run_csv().string() + "'");
   EXPECT_EQ(r.rc, 64) << r.out;
   EXPECT_NE(r.out.find("--reference"), std::string::npos) << r.out;
 }

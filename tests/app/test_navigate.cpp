@@ -24,7 +24,6 @@ using namespace memsnav;
 
 namespace {
 
-const std::string kSampleRun = std::string(MEMSNAV_SOURCE_DIR) + "/data/sample-run.csv";
 
 std::vector<std::vector<double>> read_csv(const fs::path& p, std::string& header) {
   std::ifstream in(p);
@@ -61,7 +60,7 @@ TEST(Navigate, JsonHasTheSummaryFieldsAndAgreesWithTheTrajectoryFile) {
   const test::ScratchDir d("navigate-json");
   const auto traj = d / "t.csv";
   const auto r =
-      test::run_memsnav("navigate '" + kSampleRun + "' --method planar --json --trajectory '" + traj.string() + "'",
+      test::run_memsnav("navigate '" + memsnav::test::sample_run_csv().string() + "' --method planar --json --trajectory '" + traj.string() + "'",
                         test::Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -84,7 +83,7 @@ TEST(Navigate, JsonHasTheSummaryFieldsAndAgreesWithTheTrajectoryFile) {
   EXPECT_GT(j["distance_travelled_m"].get<double>(), 0.0);
   // The same run through the app function directly.
   app::NavigateRequest q;
-  q.source = kSampleRun;
+  q.source = memsnav::test::sample_run_csv().string();
   q.method = "planar";
   const auto res = app::navigate(q);
   EXPECT_EQ(res.samples, rows.size());
@@ -94,7 +93,7 @@ TEST(Navigate, JsonHasTheSummaryFieldsAndAgreesWithTheTrajectoryFile) {
 }
 
 TEST(Navigate, TextOutputCarriesUnits) {
-  const auto r = test::run_memsnav("navigate '" + kSampleRun + "' --method planar", test::Streams::stdout_only);
+  const auto r = test::run_memsnav("navigate '" + memsnav::test::sample_run_csv().string() + "' --method planar", test::Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("Final position: x = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" m, y = "), std::string::npos) << r.out;
@@ -208,12 +207,12 @@ TEST(Navigate, AllClippedDataIsRefused) {
 }
 
 TEST(Navigate, UnknownMethodIsAUsageErrorNamingTheOption) {
-  const auto r = test::run_memsnav("navigate '" + kSampleRun + "' --method no-such-method");
+  const auto r = test::run_memsnav("navigate '" + memsnav::test::sample_run_csv().string() + "' --method no-such-method");
   EXPECT_EQ(r.rc, 64) << r.out;
   EXPECT_NE(r.out.find("--method"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("legacy"), std::string::npos) << "lists the navigators: " << r.out;
   app::NavigateRequest q;
-  q.source = kSampleRun;
+  q.source = memsnav::test::sample_run_csv().string();
   q.method = "no-such-method";
   try {
     (void)app::navigate(q);
@@ -226,7 +225,7 @@ TEST(Navigate, UnknownMethodIsAUsageErrorNamingTheOption) {
 TEST(Navigate, ReferenceMetricsOfTheTrackAgainstItselfTurnedAreZero) {
   // The reference is the navigator's own track turned by 30 deg and moved: the aligned ARMSE is 0.
   app::NavigateRequest q;
-  q.source = kSampleRun;
+  q.source = memsnav::test::sample_run_csv().string();
   q.method = "planar";
   const auto first = app::navigate(q);
   io::ReferenceTrack ref;
@@ -250,7 +249,7 @@ TEST(Navigate, PlotIsWrittenWhenGnuplotIsThere) {
   ASSERT_TRUE(io::gnuplot_available()) << "gnuplot-nox is a dependency (scripts/deps.sh)";
   const test::ScratchDir d("navigate-plot");
   const auto png = d / "nav.png";
-  const auto r = test::run_memsnav("navigate '" + kSampleRun + "' --method planar --plot '" + png.string() + "'");
+  const auto r = test::run_memsnav("navigate '" + memsnav::test::sample_run_csv().string() + "' --method planar --plot '" + png.string() + "'");
   ASSERT_EQ(r.rc, 0) << r.out;
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 1000U);

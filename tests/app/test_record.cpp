@@ -18,13 +18,14 @@
 #include "memsnav/legacy/params.hpp"
 #include "record_fakes.hpp"
 #include "scratch.hpp"
+#include "cli_run.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path bundled() { return fs::path(MEMSNAV_SOURCE_DIR) / "data" / "sample-run.csv"; }
+using memsnav::test::sample_run_csv;
 
 run::RunConfig testbed_config() {
   run::RunConfig c;
@@ -102,7 +103,7 @@ struct Captured {
 
 // The bundled recording through the recorder gives the same final position as `memsnav run`.
 TEST(Record, NavigatorAlongsideMatchesTheRunFlowOnTheBundledRecording) {
-  auto src = io::open_source("csv:" + bundled().string());
+  auto src = io::open_source("csv:" + sample_run_csv().string());
   test::MemorySink sink;
   app::RecordOptions o;
   o.navigation = testbed_config();
@@ -118,11 +119,11 @@ TEST(Record, NavigatorAlongsideMatchesTheRunFlowOnTheBundledRecording) {
   EXPECT_EQ(r.state, run::State::Done);
 
   memsnav::test::ScratchDir tmp("record-vs-run");
-  auto src2 = io::open_source("csv:" + bundled().string());
+  auto src2 = io::open_source("csv:" + sample_run_csv().string());
   app::RunSessionOptions ro;
   ro.config = testbed_config();
   ro.out = tmp / "run";
-  ro.source_spec = "csv:" + bundled().string();
+  ro.source_spec = "csv:" + sample_run_csv().string();
   ro.version = "test";
   const auto run_result = app::execute_run(*src2, ro);
   EXPECT_EQ(r.position->x_m, run_result.position.x_m);

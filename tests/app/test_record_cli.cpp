@@ -22,7 +22,7 @@ using memsnav::test::Streams;
 
 namespace {
 
-std::string bundled() { return std::string(MEMSNAV_SOURCE_DIR) + "/data/sample-run.csv"; }
+std::string bundled_csv() { return memsnav::test::sample_run_csv().string(); }
 
 std::vector<std::uint64_t> committed_lines(const std::string& out) {
   std::vector<std::uint64_t> v;
@@ -115,7 +115,7 @@ TEST(RecordCli, StopReasonOfDurationEndOfSourceAndConsoleIsStoredNotStopButton) 
   EXPECT_EQ(a.transition_event, "stop");
   EXPECT_EQ(a.transition_reason, "duration");
 
-  const auto end = run_memsnav("record --fast --source csv:'" + bundled() + "' --out '" + (d / "end.db").string() + "'");
+  const auto end = run_memsnav("record --fast --source csv:'" + bundled_csv() + "' --out '" + (d / "end.db").string() + "'");
   ASSERT_EQ(end.rc, 0) << end.out;
   const auto b = stored_stop(d / "end.db");
   EXPECT_EQ(b.stop_reason, "end of source");
@@ -135,7 +135,7 @@ TEST(RecordCli, StopReasonOfDurationEndOfSourceAndConsoleIsStoredNotStopButton) 
 
 TEST(RecordCli, StandaloneProcessesAtStopLikeRun) {
   const memsnav::test::ScratchDir d("record-cli-standalone");
-  const auto rec = run_memsnav("record --mode standalone --source csv:'" + bundled() + "' --out '" +
+  const auto rec = run_memsnav("record --mode standalone --source csv:'" + bundled_csv() + "' --out '" +
                                    (d / "run.db").string() + "'",
                                Streams::separate);
   ASSERT_EQ(rec.rc, 0) << rec.out << rec.err;
@@ -151,7 +151,7 @@ TEST(RecordCli, StandaloneProcessesAtStopLikeRun) {
 TEST(RecordCli, ReplayIsPacedAtTheRecordingsTimeStampsUnlessFast) {
   const memsnav::test::ScratchDir d("record-cli-replay");
   const auto t0 = std::chrono::steady_clock::now();
-  const auto paced = run_memsnav("record --method none --duration 1.5 --source replay:'" + bundled() + "' --out '" +
+  const auto paced = run_memsnav("record --method none --duration 1.5 --source replay:'" + bundled_csv() + "' --out '" +
                                  (d / "paced.db").string() + "'");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(paced.rc, 0) << paced.out;
@@ -165,7 +165,7 @@ TEST(RecordCli, ReplayIsPacedAtTheRecordingsTimeStampsUnlessFast) {
   EXPECT_EQ(c.back(), s.samples);
   EXPECT_GE(c.size(), s.samples / 2);
 
-  const auto fast = run_memsnav("record --fast --method none --source replay:'" + bundled() + "' --out '" +
+  const auto fast = run_memsnav("record --fast --method none --source replay:'" + bundled_csv() + "' --out '" +
                                 (d / "fast.db").string() + "'");
   ASSERT_EQ(fast.rc, 0) << fast.out;
   EXPECT_EQ(memsnav::io::verify_run(d / "fast.db").samples, 220U);

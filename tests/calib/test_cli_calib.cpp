@@ -22,9 +22,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using memsnav::test::CmdResult;
-CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args); }
+using memsnav::test::run_memsnav;
 
-const std::string kData = MEMSNAV_SHARED_DATA_DIR;
+using memsnav::test::kSharedDataDir;
 
 fs::path scratch() {
   // A fresh folder per call (the tests remove theirs) inside the per-process scratch directory.
@@ -39,8 +39,8 @@ fs::path scratch() {
 
 TEST(CliCalib, XsensMultiPositionStoreAndApply) {
   const fs::path d = scratch();
-  const std::string x = kData + "/imu_tk-xsens/";
-  const CmdResult r = run("calib multi-position " + x + "xsens_acc.mat --gyro-file " + x + "xsens_gyro.mat --json --store " +
+  const std::string x = kSharedDataDir + "/imu_tk-xsens/";
+  const CmdResult r = run_memsnav("calib multi-position " + x + "xsens_acc.mat --gyro-file " + x + "xsens_gyro.mat --json --store " +
                     (d / "store").string() + " --serial xsens-test --compare-acc-calib " + x +
                     "ouabout_result_test_imu_acc.calib");
   ASSERT_EQ(r.rc, 0) << r.out;
@@ -55,7 +55,7 @@ TEST(CliCalib, XsensMultiPositionStoreAndApply) {
   const std::string id = j["calibration_id"].get<std::string>();
   EXPECT_NE(id.find("xsens-test/"), std::string::npos);
   // Apply it: the output records the calibration id, and the still start reads |a| = g.
-  const CmdResult a = run("calib apply " + x + "xsens_acc.mat --gyro-file " + x + "xsens_gyro.mat --store " +
+  const CmdResult a = run_memsnav("calib apply " + x + "xsens_acc.mat --gyro-file " + x + "xsens_gyro.mat --store " +
                     (d / "store").string() + " --calibration " + id + " --out " + (d / "cal.csv").string());
   ASSERT_EQ(a.rc, 0) << a.out;
   std::ifstream in(d / "cal.csv");
@@ -73,14 +73,14 @@ TEST(CliCalib, XsensMultiPositionStoreAndApply) {
 
 TEST(CliCalib, Mpu6050TurnCheckAfterBias) {
   const fs::path d = scratch();
-  const std::string m = kData + "/mpu6050-set2/";
-  const CmdResult s = run("calib bias " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --store " +
+  const std::string m = kSharedDataDir + "/mpu6050-set2/";
+  const CmdResult s = run_memsnav("calib bias " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --store " +
                     (d / "store").string() + " --serial mpu");
   ASSERT_EQ(s.rc, 0) << s.out;
   std::smatch sm;
   ASSERT_TRUE(std::regex_search(s.out, sm, std::regex("calibration id: (\\S+)"))) << s.out;
   const std::string id = sm[1];
-  const CmdResult a = run("calib apply " + m + "rotate-ccw-around-z-pointing-up/mpu6050.csv --store " + (d / "store").string() +
+  const CmdResult a = run_memsnav("calib apply " + m + "rotate-ccw-around-z-pointing-up/mpu6050.csv --store " + (d / "store").string() +
                     " --calibration " + id + " --integrate");
   ASSERT_EQ(a.rc, 0) << a.out;
   ASSERT_TRUE(std::regex_search(a.out, sm, std::regex("z (-?[0-9.]+) deg"))) << a.out;
@@ -90,13 +90,13 @@ TEST(CliCalib, Mpu6050TurnCheckAfterBias) {
 }
 
 TEST(CliCalib, ClearErrorsWhereDataCannotDetermineTheModel) {
-  const std::string m = kData + "/mpu6050-set2/";
-  const CmdResult mp = run("calib multi-position " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --more " + m +
+  const std::string m = kSharedDataDir + "/mpu6050-set2/";
+  const CmdResult mp = run_memsnav("calib multi-position " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --more " + m +
                      "unmoved-with-z-pointing-front-and-x-up/mpu6050.csv " + m +
                      "unmoved-with-z-pointing-front-and-y-down/mpu6050.csv --init-interval-s 1 --acc-init-bias 0");
   EXPECT_EQ(mp.rc, 2) << mp.out;
   EXPECT_NE(mp.out.find("record at least 12 static poses"), std::string::npos) << mp.out;
-  const CmdResult th = run("calib thermal " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --col gyro_z_dps --temp-col temp_C "
+  const CmdResult th = run_memsnav("calib thermal " + m + "unmoved-with-x-pointing-forward/mpu6050.csv --col gyro_z_dps --temp-col temp_C "
                      "--temp-unit degC");
   EXPECT_EQ(th.rc, 2) << th.out;
   EXPECT_NE(th.out.find("temperature span"), std::string::npos) << th.out;
@@ -104,16 +104,16 @@ TEST(CliCalib, ClearErrorsWhereDataCannotDetermineTheModel) {
 
 TEST(CliCalib, SimulatedRateTableAndThermal) {
   const fs::path d = scratch();
-  ASSERT_EQ(run("calib simulate rate-table --seed 5 --out " + (d / "rt.csv").string()).rc, 0);
-  const CmdResult r = run("calib rate-table " + (d / "rt.csv").string() +
+  ASSERT_EQ(run_memsnav("calib simulate rate-table --seed 5 --out " + (d / "rt.csv").string()).rc, 0);
+  const CmdResult r = run_memsnav("calib rate-table " + (d / "rt.csv").string() +
                     " --col gyro_V --rates 0,20,50,100,150,-20,-50,-100,-150,0,60,-60 --accel-col f_mps2 --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_NEAR(j["sf_per_dps"].get<double>(), 12.5e-3, 0.02e-3);
   EXPECT_NEAR(j["asymmetry_pct"].get<double>(), 0.8, 0.1);
   EXPECT_NEAR(j["g_sensitivity_per_mps2"].get<double>(), 2e-3, 0.2e-3);
-  ASSERT_EQ(run("calib simulate thermal --seed 6 --out " + (d / "th.csv").string()).rc, 0);
-  const CmdResult t = run("calib thermal " + (d / "th.csv").string() + " --col gyro_V --temp-col temp_V --json");
+  ASSERT_EQ(run_memsnav("calib simulate thermal --seed 6 --out " + (d / "th.csv").string()).rc, 0);
+  const CmdResult t = run_memsnav("calib thermal " + (d / "th.csv").string() + " --col gyro_V --temp-col temp_V --json");
   ASSERT_EQ(t.rc, 0) << t.out;
   const auto k = nlohmann::json::parse(t.out.substr(t.out.find('{')));
   EXPECT_LT(k["rms_after"].get<double>(), 1.2e-3);  // simulated noise 1 mV
@@ -124,8 +124,8 @@ TEST(CliCalib, SimulatedRateTableAndThermal) {
 TEST(CliCalib, SimulatedMultiPositionRecoversTruth) {
   const fs::path d = scratch();
   const std::string p = (d / "sim").string();
-  ASSERT_EQ(run("calib simulate multi-position --seed 2 --poses 24 --out " + p).rc, 0);
-  const CmdResult r = run("calib multi-position " + p + "_acc.mat --gyro-file " + p + "_gyro.mat --json --compare-acc-calib " + p +
+  ASSERT_EQ(run_memsnav("calib simulate multi-position --seed 2 --poses 24 --out " + p).rc, 0);
+  const CmdResult r = run_memsnav("calib multi-position " + p + "_acc.mat --gyro-file " + p + "_gyro.mat --json --compare-acc-calib " + p +
                     "_truth_acc.calib --compare-gyro-calib " + p + "_truth_gyro.calib");
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));

@@ -46,7 +46,7 @@ fs::path still_csv() {
   return p;
 }
 
-fs::path const_csv(const std::string& name, const std::string& channel, double value, int n = 40) {
+fs::path report_const_csv(const std::string& name, const std::string& channel, double value, int n = 40) {
   const auto p = dir() / name;
   std::ofstream f(p);
   f << std::setprecision(17) << "t_s," << channel << "\n";
@@ -108,8 +108,8 @@ TEST(CliCalibReport, LegacyOneNumberPerLine) {
 
 TEST(CliCalibReport, TumbleAndGyroRate) {
   // +1 g at 3.48 V and -1 g at 1.48 V expressed in volts directly (report Table 12).
-  const auto plus = const_csv("plus.csv", "acc_x_V", 3.48);
-  const auto minus = const_csv("minus.csv", "acc_x_V", 1.48);
+  const auto plus = report_const_csv("plus.csv", "acc_x_V", 3.48);
+  const auto minus = report_const_csv("minus.csv", "acc_x_V", 1.48);
   auto r = run("calib tumble --plus-file " + plus.string() + " --minus-file " + minus.string() + " --channel acc_x_V --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
@@ -117,8 +117,8 @@ TEST(CliCalibReport, TumbleAndGyroRate) {
   EXPECT_NEAR(j["bias_V"].get<double>(), 2.48, 1e-12);
   EXPECT_TRUE(j["sf_within_datasheet"].get<bool>());
   // Table 13 in volts.
-  const auto still = const_csv("gstill.csv", "gyro_z_V", 2.603519);
-  const auto rot = const_csv("grot.csv", "gyro_z_V", 2.580146);
+  const auto still = report_const_csv("gstill.csv", "gyro_z_V", 2.603519);
+  const auto rot = report_const_csv("grot.csv", "gyro_z_V", 2.580146);
   r = run("calib gyro-rate --still " + still.string() + " --rotating " + rot.string() +
           " --rate-dps -2 --channel gyro_z_V --json");
   ASSERT_EQ(r.rc, 0) << r.out;

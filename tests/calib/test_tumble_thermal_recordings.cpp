@@ -71,9 +71,9 @@ std::string what_of(const std::function<void()>& f) {
 }
 
 using memsnav::test::CmdResult;
-CmdResult run(const std::string& args) { return memsnav::test::run_memsnav(args); }
+using memsnav::test::run_memsnav;
 
-const fs::path kData = MEMSNAV_SHARED_DATA_DIR;
+const fs::path kSharedData = MEMSNAV_SHARED_DATA_DIR;
 
 }  // namespace
 
@@ -261,7 +261,7 @@ TEST(TumbleRecordings, PerPoseFilesWithHandlingAtTheStart) {
 }
 
 TEST(TumbleRecordings, XsensTumbleAgreesWithMultiPosition) {
-  const auto rec = memsnav::io::read_imu_tk(kData / "imu_tk-xsens" / "xsens_acc.mat", "");
+  const auto rec = memsnav::io::read_imu_tk(kSharedData / "imu_tk-xsens" / "xsens_acc.mat", "");
   TumbleOptions o = opts(3);
   o.duplicates = TumbleOptions::Duplicates::aligned;
   const TumbleResult R = tumble_from_recordings({{"xsens_acc.mat", rec.t_s, rec.acc, ""}}, o);
@@ -291,7 +291,7 @@ TEST(TumbleRecordings, Mpu6050SetHasNoPlusXPose) {
   std::vector<TumbleRecording> recs;
   for (const char* d : {"unmoved-with-x-pointing-forward", "unmoved-with-z-pointing-front-and-x-up",
                         "unmoved-with-z-pointing-front-and-y-down", "full-sphere"}) {
-    const auto r = memsnav::io::read_mpu6050(kData / "mpu6050-set2" / d / "mpu6050.csv");
+    const auto r = memsnav::io::read_mpu6050(kSharedData / "mpu6050-set2" / d / "mpu6050.csv");
     recs.push_back({std::string(d), r.t_s, r.acc, ""});
   }
   TumbleOptions o = opts(3);
@@ -344,13 +344,13 @@ TEST(ThermalPooled, RecoversSlopeWithHonestStandardError) {
 }
 
 TEST(ThermalPooled, Mpu6050SetSpanIsTooSmallCli) {
-  const fs::path d = kData / "mpu6050-set2";
+  const fs::path d = kSharedData / "mpu6050-set2";
   std::string files;
   for (const char* e : {"unmoved-with-x-pointing-forward", "unmoved-with-x-pointing-forward-10min",
                         "unmoved-with-z-pointing-front-and-x-up", "unmoved-with-z-pointing-front-and-y-down",
                         "rotate-ccw-around-z-pointing-up"})
     files += " " + (d / e / "mpu6050.csv").string();
-  const CmdResult r = run("calib thermal" + files + " --col gyro_x_dps,gyro_z_dps --temp-col temp_C --temp-unit degC --order 1");
+  const CmdResult r = run_memsnav("calib thermal" + files + " --col gyro_x_dps,gyro_z_dps --temp-col temp_C --temp-unit degC --order 1");
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find("NOT DETERMINED"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("temperature span 0.506 K"), std::string::npos) << r.out;  // 24.895 .. 25.401 degC
@@ -409,15 +409,15 @@ TEST(TumbleCli, SimulatedTumbleEndToEnd) {
   const memsnav::test::ScratchDir scratch("calib-tumble");
   const fs::path& d = scratch.path();
   const std::string f = (d / "tumble.csv").string();
-  ASSERT_EQ(run("calib simulate tumble --out " + f + " --seed 7 --sequence +z,-x,+y,+x,-z,-y").rc, 0);
-  const CmdResult r = run("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V --unit V");
+  ASSERT_EQ(run_memsnav("calib simulate tumble --out " + f + " --seed 7 --sequence +z,-x,+y,+x,-z,-y").rc, 0);
+  const CmdResult r = run_memsnav("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V --unit V");
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("axis x: SF = 1.01"), std::string::npos) << r.out;  // truth 1.010 V/g
   EXPECT_NE(r.out.find("axis z: SF = 1.02"), std::string::npos) << r.out;  // truth 1.020 V/g
   EXPECT_NE(r.out.find("six-position fit"), std::string::npos) << r.out;
   // Missing pose from the command line: exit 2 and the message names the pose.
-  ASSERT_EQ(run("calib simulate tumble --out " + f + " --seed 7 --sequence +z,-x,+y,+x,-z").rc, 0);
-  const CmdResult m = run("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V");
+  ASSERT_EQ(run_memsnav("calib simulate tumble --out " + f + " --seed 7 --sequence +z,-x,+y,+x,-z").rc, 0);
+  const CmdResult m = run_memsnav("calib tumble --recording " + f + " --acc-cols acc_x_V,acc_y_V,acc_z_V");
   EXPECT_EQ(m.rc, 2) << m.out;
   EXPECT_NE(m.out.find("-y missing"), std::string::npos) << m.out;
 }
@@ -428,9 +428,9 @@ TEST(TumbleRecordings, OwnOneAndTwoAxisSimulationsCalibrateByDefault) {
   memsnav::test::ScratchDir d("tumble_own");
   for (const int axes : {1, 2}) {
     const std::string f = (d.path() / ("tumble" + std::to_string(axes) + ".csv")).string();
-    const auto s = run("calib simulate tumble --axes " + std::to_string(axes) + " --out " + f);
+    const auto s = run_memsnav("calib simulate tumble --axes " + std::to_string(axes) + " --out " + f);
     ASSERT_EQ(s.rc, 0) << s.out;
-    const auto r = run("calib tumble --recording " + f);
+    const auto r = run_memsnav("calib tumble --recording " + f);
     ASSERT_EQ(r.rc, 0) << r.out;
     EXPECT_NE(r.out.find(std::to_string(axes) + "-axis"), std::string::npos) << r.out;
     // Truth of the simulator's default unit: SF 1.010 (x), 0.985 (y) V/g; bias 2.49, 2.52 V.

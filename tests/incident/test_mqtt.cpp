@@ -23,8 +23,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {
-    {"command-post", "cp-secret"}, {"E1", "e1-secret"}, {"E2", "e2-secret"}};
+using memsnav::test::kIncidentLogins;
 
 // The command post's side: a persistent-session subscriber that collects what arrives.
 struct Collector {
@@ -75,7 +74,7 @@ io::UnitTelemetryState state_at(double t_s) {
 io::MqttOptions unit_login(const std::string& unit) {
   io::MqttOptions o;
   o.username = unit;
-  o.password = kUsers.at(unit);
+  o.password = kIncidentLogins.at(unit);
   return o;
 }
 
@@ -95,7 +94,7 @@ TEST(BrokerUrl, Parses) {
 
 TEST(UnitPublisher, PublishesRateLimitedStatesAndEventsAcknowledged) {
   memsnav::test::ScratchDir dir("mqtt-pub");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
   const auto url = io::parse_broker_url(broker.url());
   Collector cp(url, "cp-test-1");
   ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s)) << broker.log();
@@ -116,7 +115,7 @@ TEST(UnitPublisher, PublishesRateLimitedStatesAndEventsAcknowledged) {
 
 TEST(UnitPublisher, AclRefusesAnotherUnitsName) {
   memsnav::test::ScratchDir dir("mqtt-acl");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
   const auto url = io::parse_broker_url(broker.url());
   Collector cp(url, "cp-test-2");
   ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s));
@@ -147,7 +146,7 @@ TEST(UnitPublisher, AclRefusesAnotherUnitsName) {
 
 TEST(UnitPublisher, LastWillAnnouncesADeadUnit) {
   memsnav::test::ScratchDir dir("mqtt-will");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
   const auto url = io::parse_broker_url(broker.url());
   // A unit process that dies without disconnecting, forked before the collector's network thread exists.
   memsnav::test::ForkedChild unit([&] {
@@ -174,7 +173,7 @@ TEST(UnitPublisher, LastWillAnnouncesADeadUnit) {
 
 TEST(UnitPublisher, BackfillsAfterBrokerOutageWithoutGaps) {
   memsnav::test::ScratchDir dir("mqtt-outage");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
   const auto url = io::parse_broker_url(broker.url());
   Collector cp(url, "cp-test-4");
   ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s));

@@ -29,7 +29,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {{"command-post", "cp-secret"}, {"E1", "e1-pw"}};
+using memsnav::test::kIncidentLogins;
 
 // Everything published under the incident, as the command post sees it.
 class Listener {
@@ -37,7 +37,7 @@ class Listener {
   explicit Listener(const std::string& url) {
     io::MqttOptions o;
     o.username = "command-post";
-    o.password = kUsers.at("command-post");
+    o.password = kIncidentLogins.at("command-post");
     io::MqttClient::Callbacks cb;
     cb.on_connect = [this] { client_->subscribe("memsnav/v1/fire7/#", 1); };
     cb.on_message = [this](const std::string& topic, const std::string& payload) {
@@ -63,7 +63,7 @@ class Listener {
 
 TEST(RecordPublish, EveryProducedMessageArrivesOnceInOrder) {
   memsnav::test::ScratchDir dir{"record-publish"};
-  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  memsnav::test::MosquittoBroker broker{dir.path(), kIncidentLogins};
   Listener cp(broker.url());
   ASSERT_TRUE(wait_for([&] { return cp.connected(); }, 10s)) << broker.log();
   std::this_thread::sleep_for(200ms);  // the subscription is sent from on_connect

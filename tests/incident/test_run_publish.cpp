@@ -22,6 +22,7 @@
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
+using memsnav::test::get_json;
 using memsnav::test::http_request;
 using memsnav::test::run_memsnav;
 using memsnav::test::wait_for;
@@ -30,18 +31,13 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {{"command-post", "cp-secret"}, {"E1", "e1-pw"}};
-
-json get_json(int port, const std::string& path, const std::string& cookie) {
-  const auto r = http_request(port, "GET", path, cookie);
-  return r.status == 200 ? json::parse(r.body, nullptr, false) : json();
-}
+using memsnav::test::kIncidentLogins;
 
 }  // namespace
 
 TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   memsnav::test::ScratchDir dir{"run-publish"};
-  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  memsnav::test::MosquittoBroker broker{dir.path(), kIncidentLogins};
   std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
   memsnav::app::ServeRequest req;
   req.broker = broker.url();
@@ -49,7 +45,7 @@ TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   req.db = dir / "incident.db";
   req.users = dir / "users";
   req.http_port = 0;
-  req.mqtt_password = kUsers.at("command-post");
+  req.mqtt_password = kIncidentLogins.at("command-post");
   memsnav::test::ServeRunner srv(req);
   const int port = srv.port();
   const auto login = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");

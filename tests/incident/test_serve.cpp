@@ -24,6 +24,7 @@
 namespace io = memsnav::io;
 namespace tel = memsnav::io::telemetry;
 namespace app = memsnav::app;
+using memsnav::test::get_json;
 using memsnav::test::http_request;
 using nlohmann::json;
 using memsnav::test::wait_for;
@@ -31,8 +32,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {
-    {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
+using memsnav::test::kIncidentLogins;
 
 // app::serve on its own thread until destruction (tests/support/serve_runner.hpp) for incident fire7.
 class ServeRunner : public memsnav::test::ServeRunner {
@@ -62,15 +62,9 @@ std::string login_cookie(int port) {
   return c.substr(0, c.find(';'));
 }
 
-json get_json(int port, const std::string& path, const std::string& cookie) {
-  const auto r = http_request(port, "GET", path, cookie);
-  if (r.status != 200) return json();
-  return json::parse(r.body, nullptr, false);
-}
-
 io::UnitPublisher make_unit(const std::string& url, const std::string& name) {
   io::MqttOptions o;
-  o.password = kUsers.at(name);
+  o.password = kIncidentLogins.at(name);
   io::UnitPublisher::Options opt;
   opt.incident = "fire7";
   opt.unit = name;
@@ -81,7 +75,7 @@ io::UnitPublisher make_unit(const std::string& url, const std::string& name) {
 
 struct Incident {
   memsnav::test::ScratchDir dir{"serve"};
-  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  memsnav::test::MosquittoBroker broker{dir.path(), kIncidentLogins};
   std::filesystem::path users = dir / "users";
   std::filesystem::path db = dir / "incident.db";
   Incident() { std::ofstream(users) << "# test users\n" << io::password_line("chief", "hose-42", 1000) << "\n"; }
@@ -183,11 +177,11 @@ TEST(Serve, HostileInputIsCountedAndHarmless) {
   // E1's own login sending garbage on its own topics, and E2 writing under E1's name.
   io::MqttOptions o1;
   o1.username = "E1";
-  o1.password = kUsers.at("E1");
+  o1.password = kIncidentLogins.at("E1");
   io::MqttClient raw(io::parse_broker_url(inc.broker.url()), o1, {});
   io::MqttOptions o2 = o1;
   o2.username = "E2";
-  o2.password = kUsers.at("E2");
+  o2.password = kIncidentLogins.at("E2");
   io::MqttClient rogue(io::parse_broker_url(inc.broker.url()), o2, {});
   raw.start();
   rogue.start();
@@ -292,7 +286,7 @@ TEST(ServeCli, RefusesBadRequests) {
 
 TEST(Serve, TlsOnBrokerAndHttps) {
   memsnav::test::ScratchDir dir("serve-tls");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers, /*tls=*/true);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins, /*tls=*/true);
   std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
   app::ServeRequest req;
   req.broker = "mqtts://127.0.0.1:" + std::to_string(broker.tls_port());
@@ -312,7 +306,7 @@ TEST(Serve, TlsOnBrokerAndHttps) {
   const int port = ready.get_future().get();
 
   io::MqttOptions o;
-  o.password = kUsers.at("E1");
+  o.password = kIncidentLogins.at("E1");
   o.ca_file = broker.cert_file();
   io::UnitPublisher e1(io::parse_broker_url(req.broker), o, {"fire7", "E1", "", 0.0, 100, 10.0, {}});
   ASSERT_TRUE(wait_for([&] { return e1.connected(); }, 8s)) << broker.log();

@@ -37,6 +37,7 @@
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
+using memsnav::test::get_json;
 using memsnav::test::http_request;
 using memsnav::test::wait_for;
 using nlohmann::json;
@@ -44,7 +45,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {{"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}};
+using memsnav::test::kIncidentLogins;
 
 std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -95,11 +96,6 @@ std::string login(int port) {
   return c.substr(0, c.find(';'));
 }
 
-json get_json(int port, const std::string& path, const std::string& cookie) {
-  const auto r = http_request(port, "GET", path, cookie);
-  return r.status == 200 ? json::parse(r.body, nullptr, false) : json();
-}
-
 std::set<std::uint64_t> track_seqs(int port, const std::string& cookie, const std::string& unit) {
   std::set<std::uint64_t> out;
   const auto t = get_json(port, "/api/units/" + unit + "/track", cookie);
@@ -112,9 +108,9 @@ std::set<std::uint64_t> track_seqs(int port, const std::string& cookie, const st
 
 TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) {
   memsnav::test::ScratchDir dir{"serve-restart"};
-  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  memsnav::test::MosquittoBroker broker{dir.path(), kIncidentLogins};
   std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
-  std::ofstream(dir / "cp.pw") << kUsers.at("command-post") << "\n";
+  std::ofstream(dir / "cp.pw") << kIncidentLogins.at("command-post") << "\n";
   const auto db = dir / "incident.db";
   const auto log = dir / "serve.log";
   std::ofstream(db.string() + ".inbox-a") << "torn";  // shorter than a record header
@@ -146,7 +142,7 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
   std::vector<std::unique_ptr<io::UnitPublisher>> units;
   for (const std::string name : {"E1", "E2"}) {
     io::MqttOptions o;
-    o.password = kUsers.at(name);
+    o.password = kIncidentLogins.at(name);
     io::UnitPublisher::Options opt;
     opt.incident = "fire7";
     opt.unit = name;

@@ -28,8 +28,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::map<std::string, std::string> kUsers = {
-    {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
+using memsnav::test::kIncidentLogins;
 
 std::string base64_decode(const std::string& in) {
   auto val = [](char c) -> int {
@@ -110,7 +109,7 @@ class ChromeDriver {
 
 TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
   memsnav::test::ScratchDir dir("web");
-  memsnav::test::MosquittoBroker broker(dir.path(), kUsers);
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
   std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
   app::ServeRequest req;
   req.broker = broker.url();
@@ -129,7 +128,7 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
 
   for (const std::string name : {"E1", "E2", "E3"}) {
     io::MqttOptions o;
-    o.password = kUsers.at(name);
+    o.password = kIncidentLogins.at(name);
     io::UnitPublisher p(io::parse_broker_url(broker.url()), o, {"fire7", name, "planar", 0.0, 1000, 10.0, {}});
     const double dir_deg = name == "E1" ? 0 : name == "E2" ? 60 : 120;
     for (int i = 0; i < 40; ++i) {

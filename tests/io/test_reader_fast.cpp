@@ -27,7 +27,7 @@ fs::path scratch() {
   }();
   return dir;
 }
-fs::path write_file(const std::string& name, const std::string& content) {
+fs::path scratch_file(const std::string& name, const std::string& content) {
   const auto p = scratch() / name;
   std::ofstream(p, std::ios::binary) << content;
   return p;
@@ -60,7 +60,7 @@ TEST(FastReader, RowParserMatchesStrictParser) {
   for (const char delim : {',', ';', '\t', ' '}) {
     for (const auto& tok : toks) {
       const std::string d(1, delim);
-      const auto p = write_file("tok.txt", "a" + d + "b\n7" + d + " " + tok + " \n");
+      const auto p = scratch_file("tok.txt", "a" + d + "b\n7" + d + " " + tok + " \n");
       io::TableOptions opt;
       opt.delimiter = delim;
       opt.header = true;
@@ -100,12 +100,12 @@ TEST(FastReader, OutOfRangeIsNamed) {
 
 TEST(FastReader, MalformedRowsStillRejected) {
   for (const std::string row : {"1,2,3", "1", "1,,", "1 2,3", "1,2 3", ",1"}) {
-    const auto p = write_file("bad.csv", "a,b\n" + row + "\n");
+    const auto p = scratch_file("bad.csv", "a,b\n" + row + "\n");
     io::TableReader r(p);
     std::vector<double> v;
     EXPECT_THROW(r.next(v), InputError) << row;
   }
-  const auto p = write_file("short.csv", "a,b,c\n1,2\n");
+  const auto p = scratch_file("short.csv", "a,b,c\n1,2\n");
   io::TableOptions opt;
   opt.allow_short_rows = true;
   io::TableReader r(p, opt);
@@ -116,7 +116,7 @@ TEST(FastReader, MalformedRowsStillRejected) {
 }
 
 TEST(FastReader, ByteOrderMarkIsSkipped) {
-  const auto p = write_file("bom.csv", "\xEF\xBB\xBFt_s,gyro_z_dps\n0,1.5\n");
+  const auto p = scratch_file("bom.csv", "\xEF\xBB\xBFt_s,gyro_z_dps\n0,1.5\n");
   io::TableReader r(p);
   ASSERT_EQ(r.columns().size(), 2U);
   EXPECT_EQ(r.columns()[0], "t_s");
@@ -124,7 +124,7 @@ TEST(FastReader, ByteOrderMarkIsSkipped) {
   ASSERT_TRUE(r.next(row));
   EXPECT_EQ(row[1], 1.5);
   // Without a header the BOM must not spoil the first number either.
-  const auto q = write_file("bom.txt", "\xEF\xBB\xBF" "3.25\n4\n");
+  const auto q = scratch_file("bom.txt", "\xEF\xBB\xBF" "3.25\n4\n");
   io::TableReader rq(q);
   EXPECT_FALSE(rq.has_header());
   ASSERT_TRUE(rq.next(row));
@@ -146,7 +146,7 @@ TEST(FastReader, DirectoryIsNamed) {
 TEST(FastReader, BinaryGarbageIsEscapedAndCut) {
   std::string junk = "1\x01\x02\x1b[31m";
   for (int i = 0; i < 100; ++i) junk += static_cast<char>(0x80 + i);
-  const auto p = write_file("junk.csv", "a,b\n0," + junk + "\n");
+  const auto p = scratch_file("junk.csv", "a,b\n0," + junk + "\n");
   io::TableReader r(p);
   std::vector<double> row;
   try {
@@ -169,7 +169,7 @@ TEST(FastReader, LinesSpanningBlocksAndVeryLongLines) {
   const std::size_t n = 300000;  // ~2.5 MB of rows: many block boundaries fall inside a line
   for (std::size_t i = 0; i < n; ++i) text += std::to_string(i) + ".5\r\n";
   text += "-1";
-  const auto p = write_file("long.txt", text);
+  const auto p = scratch_file("long.txt", text);
   io::TableReader r(p);
   std::vector<double> row;
   std::size_t rows = 0;
@@ -185,7 +185,7 @@ TEST(FastReader, LinesSpanningBlocksAndVeryLongLines) {
 }
 
 TEST(FastReader, BatchRowsMatchSingleRows) {
-  const auto p = write_file("batch.csv", counting_table(10007));
+  const auto p = scratch_file("batch.csv", counting_table(10007));
   io::TableReader single(p), batch(p);
   std::vector<double> row, block(2 * 1000);
   std::size_t total = 0;
@@ -204,7 +204,7 @@ TEST(FastReader, BatchRowsMatchSingleRows) {
 
 TEST(FastReader, XzStageDeliversEveryBlockInOrder) {
   const std::size_t n = 600000;  // ~9 MB decompressed: more blocks than the stage's queue holds
-  const auto p = write_file("big.csv.xz", xz_compress(counting_table(n)));
+  const auto p = scratch_file("big.csv.xz", xz_compress(counting_table(n)));
   io::TableReader r(p);
   std::vector<double> row;
   std::size_t rows = 0;
@@ -217,7 +217,7 @@ TEST(FastReader, XzStageDeliversEveryBlockInOrder) {
 }
 
 TEST(FastReader, XzReaderClosedEarlyDoesNotHang) {
-  const auto p = write_file("early.csv.xz", xz_compress(counting_table(600000)));
+  const auto p = scratch_file("early.csv.xz", xz_compress(counting_table(600000)));
   for (int i = 0; i < 20; ++i) {
     io::TableReader r(p);  // the stage is blocked on a full queue when the reader goes away
     std::vector<double> row;
@@ -228,10 +228,10 @@ TEST(FastReader, XzReaderClosedEarlyDoesNotHang) {
 
 TEST(FastReader, CorruptXzIsAnInputError) {
   std::string z = xz_compress(counting_table(200000));
-  const auto truncated = write_file("cut.csv.xz", z.substr(0, z.size() / 2));
+  const auto truncated = scratch_file("cut.csv.xz", z.substr(0, z.size() / 2));
   z[z.size() / 2] = static_cast<char>(z[z.size() / 2] ^ 0x55);
-  const auto flipped = write_file("flip.csv.xz", z);
-  const auto not_xz = write_file("plain.csv.xz", "a,b\n1,2\n");
+  const auto flipped = scratch_file("flip.csv.xz", z);
+  const auto not_xz = scratch_file("plain.csv.xz", "a,b\n1,2\n");
   for (const auto& p : {truncated, flipped, not_xz}) {
     try {
       io::TableReader r(p);

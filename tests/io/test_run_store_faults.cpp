@@ -33,7 +33,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh(const std::string& name) { return test::fresh_run_path("runstore-faults", name); }
+fs::path fresh_fault_run(const std::string& name) { return test::fresh_run_path("runstore-faults", name); }
 using test::six_counts;
 
 Frame frame(std::uint64_t i) {
@@ -44,7 +44,7 @@ Frame frame(std::uint64_t i) {
   return f;
 }
 
-RecordingInfo info() {
+RecordingInfo fault_info() {
   RecordingInfo r;
   r.profile = "testbed-2007";
   r.rate_hz = 10000.0;
@@ -136,7 +136,7 @@ struct FailingDisk {
 };
 
 void full_disk_case(int code, const std::string& hint) {
-  const auto p = fresh("full-" + std::to_string(code) + ".db");
+  const auto p = fresh_fault_run("full-" + std::to_string(code) + ".db");
   std::uint64_t reported = 0;
   std::string error;
   std::uint64_t written = 0;
@@ -145,7 +145,7 @@ void full_disk_case(int code, const std::string& hint) {
     RunStoreOptions o;
     o.on_commit = [&](std::uint64_t n) { reported = n; };
     RunStoreWriter w(p, o);
-    w.open(six_counts(), info());
+    w.open(six_counts(), fault_info());
     try {
       for (std::uint64_t i = 0; i < 1'000'000; ++i, ++written) w.write(frame(i));
     } catch (const std::runtime_error& e) {
@@ -175,7 +175,7 @@ TEST(RunStoreFaults, RemovedCardGivesClearErrorAndKeepsCommittedSamples) {
 // The real unix VFS against a real write error: a child whose file size limit (RLIMIT_FSIZE, SIGXFSZ
 // ignored) makes write(2) fail with EFBIG once the run reaches 400 kB, as a full card would.
 TEST(RunStoreFaults, FileSizeLimitInAChildGivesClearErrorAndKeepsCommittedSamples) {
-  const auto p = fresh("fsize.db");
+  const auto p = fresh_fault_run("fsize.db");
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
   const pid_t pid = ::fork();
@@ -191,7 +191,7 @@ TEST(RunStoreFaults, FileSizeLimitInAChildGivesClearErrorAndKeepsCommittedSample
       RunStoreOptions o;
       o.on_commit = [&](std::uint64_t n) { reported = n; };
       RunStoreWriter w(p, o);
-      w.open(six_counts(), info());
+      w.open(six_counts(), fault_info());
       for (std::uint64_t i = 0; i < 1'000'000; ++i) w.write(frame(i));
     } catch (const std::runtime_error& e) {
       msg = e.what();
@@ -234,7 +234,7 @@ TEST(RunStoreFaults, FileSizeLimitInAChildGivesClearErrorAndKeepsCommittedSample
     RunStoreOptions o;
     o.on_commit = [&](std::uint64_t n) { say(std::to_string(n)); };
     RunStoreWriter w(p, o);
-    w.open(six_counts(), info());
+    w.open(six_counts(), fault_info());
     say("open");
     for (std::uint64_t i = 0;; ++i) w.write(frame(i));
   } catch (...) {
@@ -250,7 +250,7 @@ TEST(RunStoreFaults, KillNineAtRandomMomentsLosesNothingCommitted) {
   const char* env = std::getenv("MEMSNAV_RUN_STORE_KILL_TRIALS");
   const int trials = env ? std::max(1, std::atoi(env)) : 6;
   for (int trial = 0; trial < trials; ++trial) {
-    const auto p = fresh("kill-" + std::to_string(trial) + ".db");
+    const auto p = fresh_fault_run("kill-" + std::to_string(trial) + ".db");
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
     const pid_t pid = ::fork();
@@ -303,7 +303,7 @@ bool is_creation_temp(const fs::path& p) { return p.filename().string().find(".d
 void create_runs_forever(const fs::path& dir) {
   for (std::uint64_t i = 0;; ++i) {
     RunStoreWriter w(dir / ("run-" + std::to_string(i) + ".db"));
-    w.open(six_counts(), info());
+    w.open(six_counts(), fault_info());
     w.write(frame(0));
     w.close();
   }
@@ -317,7 +317,7 @@ TEST(RunStoreFaults, KillNineWhileCreatingLeavesNoRunOrAValidOne) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     RunStoreWriter w(probe);
-    w.open(six_counts(), info());
+    w.open(six_counts(), fault_info());
     w.write(frame(0));
     w.close();
   }
@@ -362,7 +362,7 @@ TEST(RunStoreFaults, KillNineWhileCreatingLeavesNoRunOrAValidOne) {
     EXPECT_FALSE(fs::exists(run)) << run << " exists beside its temporary";
     {
       RunStoreWriter w(run);
-      w.open(six_counts(), info());
+      w.open(six_counts(), fault_info());
       w.write(frame(0));
       w.close();
     }
@@ -388,7 +388,7 @@ TEST(RunStoreFaults, LeftoverTemporariesOfDeadProcessesGoAndOthersStay) {
                               "r.db.creating-1.0", "other.db.creating-" + d + ".0", "r.db.creating-x.0"})
     std::ofstream(dir / n) << "left by a kill";
   RunStoreWriter w(dir / "r.db");
-  w.open(six_counts(), info());
+  w.open(six_counts(), fault_info());
   w.write(frame(0));
   w.close();
   EXPECT_TRUE(verify_run(dir / "r.db").ok);

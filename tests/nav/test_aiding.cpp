@@ -12,13 +12,14 @@
 #include "memsnav/nav/aiding.hpp"
 #include "memsnav/nav/ins.hpp"
 #include "memsnav/nav/strapdown.hpp"
+#include "memsnav/core/units.hpp"
 
 using namespace memsnav::nav;
 using aiding::wrap_angle;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using memsnav::units::kPi;
 
 Eigen::Quaterniond ypr(double yaw, double pitch, double roll) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *

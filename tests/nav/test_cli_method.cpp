@@ -16,12 +16,12 @@ using memsnav::test::run_memsnav;
 using memsnav::test::Streams;
 
 namespace {
-const fs::path kGolden = fs::path(MEMSNAV_SOURCE_DIR) / "tests/legacy/data/golden";
+const fs::path kGoldenRun = fs::path(MEMSNAV_SOURCE_DIR) / "tests/legacy/data/golden";
 }
 
 TEST(CliMethod, ProcessPlanarWritesItsTrackAndLegacyIsUnchanged) {
   const memsnav::test::ScratchDir d("nav-process");
-  auto r = run_memsnav("process '" + kGolden.string() + "' --method planar --out '" + (d / "p").string() + "' --json",
+  auto r = run_memsnav("process '" + kGoldenRun.string() + "' --method planar --out '" + (d / "p").string() + "' --json",
                        Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -36,7 +36,7 @@ TEST(CliMethod, ProcessPlanarWritesItsTrackAndLegacyIsUnchanged) {
   std::size_t rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 60U);
-  r = run_memsnav("process '" + kGolden.string() + "' --out '" + (d / "l").string() + "' --json", Streams::stdout_only);
+  r = run_memsnav("process '" + kGoldenRun.string() + "' --out '" + (d / "l").string() + "' --json", Streams::stdout_only);
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto l = nlohmann::json::parse(r.out);
   EXPECT_EQ(l["method"], "legacy");
@@ -46,7 +46,7 @@ TEST(CliMethod, ProcessPlanarWritesItsTrackAndLegacyIsUnchanged) {
   // only by half the first and last samples' rotation.
   EXPECT_NEAR(l["heading_deg"].get<double>(), j["heading_deg"].get<double>(), 5.0);
   // Text mode names the method and the track.
-  r = run_memsnav("process '" + kGolden.string() + "' --method planar --out '" + (d / "t").string() + "'");
+  r = run_memsnav("process '" + kGoldenRun.string() + "' --method planar --out '" + (d / "t").string() + "'");
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("Trajectory written to"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(60 samples, method planar)"), std::string::npos) << r.out;
@@ -54,7 +54,7 @@ TEST(CliMethod, ProcessPlanarWritesItsTrackAndLegacyIsUnchanged) {
 
 TEST(CliMethod, ProcessUnknownMethodIsAUsageErrorListingTheNavigators) {
   const memsnav::test::ScratchDir d("nav-nosuch");
-  const auto r = run_memsnav("process '" + kGolden.string() + "' --method nosuch --out '" + (d / "o").string() + "'");
+  const auto r = run_memsnav("process '" + kGoldenRun.string() + "' --method nosuch --out '" + (d / "o").string() + "'");
   EXPECT_EQ(r.rc, 64) << r.out;
   EXPECT_EQ(r.out.rfind("--method: ", 0), 0u) << r.out;
   EXPECT_NE(r.out.find("legacy, planar"), std::string::npos) << r.out;

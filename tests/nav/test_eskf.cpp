@@ -18,14 +18,15 @@
 #include <Eigen/Eigenvalues>
 
 #include "memsnav/nav/eskf.hpp"
+#include "memsnav/core/units.hpp"
 
 using namespace memsnav;
 using namespace memsnav::nav::ins;
 
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr double kPi = std::numbers::pi;
+using memsnav::units::kStandardGravity;
+using memsnav::units::kPi;
 
 nav::ImuNoise sim_noise() {
   nav::ImuNoise n;
@@ -82,7 +83,7 @@ NeesRun simulate(std::uint64_t seed, double seconds, double rate_hz, bool zupt, 
   est.b_a.setZero();
   est.b_g.setZero();
   est.P = P0;
-  Eskf f(noise, kG);
+  Eskf f(noise, kStandardGravity);
   f.initialize(est);
   IncrementBuilder truth_inc;
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
@@ -102,7 +103,7 @@ NeesRun simulate(std::uint64_t seed, double seconds, double rate_hz, bool zupt, 
     }
     const double ph = still ? 0.0 : std::sin(2.0 * kPi * (tau - still_s) / swing_s);
     const Eigen::Vector3d w_true = amp_w * ph;
-    const Eigen::Vector3d f_true = truth.q_nb.conjugate() * (amp_a * ph - gravity_n(kG));
+    const Eigen::Vector3d f_true = truth.q_nb.conjugate() * (amp_a * ph - gravity_n(kStandardGravity));
     nav::ImuSample perfect;
     perfect.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     perfect.w_ib_b = w_true;
@@ -112,7 +113,7 @@ NeesRun simulate(std::uint64_t seed, double seconds, double rate_hz, bool zupt, 
     if (inc) {
       // The raw (uncorrected) increments of the truth: trapezoid of the perfect rates.
       const Eigen::Vector3d dth = 0.5 * (dth_prev_true + w_true) * dt, dv = 0.5 * (dv_prev_true + f_true) * dt;
-      strapdown_step(truth, *inc, kG);
+      strapdown_step(truth, *inc, kStandardGravity);
       Eigen::Vector3d na, ng;
       for (int i = 0; i < 3; ++i) {
         na[i] = n01(rng);
@@ -211,7 +212,7 @@ TEST(Eskf, UpdatesHaveTheDocumentedLayout) {
 TEST(Eskf, CovarianceStaysSymmetricPositiveDefiniteOverAMillionSteps) {
   // 1e6 steps at 200 Hz (83 min) of foot-like motion, ZUPT+ZARU at every still sample.
   const nav::ImuNoise noise = sim_noise();
-  Eskf f(noise, kG);
+  Eskf f(noise, kStandardGravity);
   InsState x;
   x.P = initial_covariance(InitialSigmas{});
   f.initialize(x);
@@ -223,7 +224,7 @@ TEST(Eskf, CovarianceStaysSymmetricPositiveDefiniteOverAMillionSteps) {
     const bool still = tau < 0.5;
     nav::ImuSample s;
     s.t_ns = static_cast<std::int64_t>(k) * 5'000'000LL;
-    s.f_ib_b = Eigen::Vector3d(0, 0, -kG) + (still ? 0.01 : 3.0) * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    s.f_ib_b = Eigen::Vector3d(0, 0, -kStandardGravity) + (still ? 0.01 : 3.0) * Eigen::Vector3d(u(rng), u(rng), u(rng));
     s.w_ib_b = (still ? 0.001 : 3.0) * Eigen::Vector3d(u(rng), u(rng), u(rng));
     f.propagate(s);
     if (still && k > 0) f.update(zupt_zaru_update(f.state(), s.w_ib_b, 0.01, 1e-3));

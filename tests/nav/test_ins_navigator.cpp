@@ -14,22 +14,16 @@
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/core/units.hpp"
+#include "nav_test_util.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
 
 namespace {
+using memsnav::test::imu_sample;
 
-constexpr double kG = 9.80665;
-
-nav::ImuSample imu(std::int64_t t_ns, const Eigen::Vector3d& w, const Eigen::Vector3d& f) {
-  nav::ImuSample s;
-  s.t_ns = t_ns;
-  s.w_ib_b = w;
-  s.f_ib_b = f;
-  s.present = nav::kImuAxes;
-  return s;
-}
+using memsnav::units::kStandardGravity;
 
 // Every sample of a source through a navigator; positions per sample.
 std::vector<Eigen::Vector3d> navigate(const std::string& spec, nav::Navigator& n, double* stance = nullptr) {
@@ -90,11 +84,11 @@ TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
   // ZUPT filter stays within a millimetre and every sample after alignment is still.
   nav::InsNavigator n(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);
   const Eigen::Quaterniond q = nav::ins::quaternion_from_euler(0.1, -0.2, 0.0);
-  const Eigen::Vector3d f_b = -(q.conjugate() * Eigen::Vector3d(0, 0, kG));
+  const Eigen::Vector3d f_b = -(q.conjugate() * Eigen::Vector3d(0, 0, kStandardGravity));
   const Eigen::Vector3d bias(0.01, -0.005, 0.002);
   std::size_t still = 0, total = 0;
   for (int k = 0; k < 600; ++k) {
-    n.push(imu(k * 5'000'000LL, bias, f_b));
+    n.push(imu_sample(k * 5'000'000LL, bias, f_b));
     if (n.aligned()) {
       ++total;
       still += n.state().still ? 1U : 0U;
@@ -114,7 +108,7 @@ TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
   EXPECT_GE(still + 10, total);  // all but the detector's first window
   EXPECT_LT((n.ins_state().b_g - bias).norm(), 1e-6);
   EXPECT_EQ(st.samples, 600U);
-  EXPECT_THROW(n.push(imu(599 * 5'000'000LL, bias, f_b)), std::invalid_argument);
+  EXPECT_THROW(n.push(imu_sample(599 * 5'000'000LL, bias, f_b)), std::invalid_argument);
 }
 
 TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
@@ -131,15 +125,15 @@ TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
     return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 2.0;
   };
   for (int stride = 0; stride < 11; ++stride) {
-    for (int i = 0; i < 100; ++i, ++k) v.push_back(imu(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()), Eigen::Vector3d(0.02 * noise(), 0.02 * noise(), -kG)));
+    for (int i = 0; i < 100; ++i, ++k) v.push_back(imu_sample(k * 5'000'000LL, 1e-3 * Eigen::Vector3d(noise(), noise(), noise()), Eigen::Vector3d(0.02 * noise(), 0.02 * noise(), -kStandardGravity)));
     if (stride == 10) break;
     for (int i = 1; i <= 120; ++i, ++k) {
       // The foot pitches up and back: pitch rate W sin, pitch W T/(2 pi) (1 - cos) (0.57 rad at most).
       const double ph = 2.0 * std::numbers::pi * i / 120.0, W = 3.0;
       const double a = A * std::sin(ph), pitch = W * T / (2.0 * std::numbers::pi) * (1.0 - std::cos(ph));
       const Eigen::Vector3d f_b = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).inverse() *
-                                  Eigen::Vector3d(a, 0.0, -kG);
-      v.push_back(imu(k * 5'000'000LL, Eigen::Vector3d(0.0, W * std::sin(ph), 0.0) + 1e-3 * Eigen::Vector3d(noise(), noise(), noise()),
+                                  Eigen::Vector3d(a, 0.0, -kStandardGravity);
+      v.push_back(imu_sample(k * 5'000'000LL, Eigen::Vector3d(0.0, W * std::sin(ph), 0.0) + 1e-3 * Eigen::Vector3d(noise(), noise(), noise()),
                       f_b + 0.02 * Eigen::Vector3d(noise(), noise(), 0.0)));
     }
   }
@@ -153,7 +147,7 @@ TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
   // recalibrate(): the bias covariance is reopened at the next still sample.
   const double before = z.ins_state().P(nav::ins::kGyroBias, nav::ins::kGyroBias);
   z.recalibrate();
-  z.push(imu(k * 5'000'000LL + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG)));
+  z.push(imu_sample(k * 5'000'000LL + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kStandardGravity)));
   EXPECT_GT(z.ins_state().P(nav::ins::kGyroBias, nav::ins::kGyroBias), before);
   // External still events drive ZUPTs in the free INS.
   nav::InsNavigator f(nav::NavConfig{}, nav::InsNavigator::Mode::free);
@@ -161,7 +155,7 @@ TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
   for (const auto& s : v) f.push(s);
   EXPECT_EQ(f.zupt_count(), 0U);
   f.still_start(v.back().t_ns);
-  f.push(imu(v.back().t_ns + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG)));
+  f.push(imu_sample(v.back().t_ns + 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kStandardGravity)));
   EXPECT_EQ(f.zupt_count(), 1U);
   EXPECT_TRUE(f.state().still);
 }

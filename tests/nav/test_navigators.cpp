@@ -13,21 +13,14 @@
 #include "memsnav/nav/legacy_navigator.hpp"
 #include "memsnav/nav/navigator.hpp"
 #include "memsnav/nav/planar_navigator.hpp"
+#include "nav_test_util.hpp"
 
 using namespace memsnav;
 
 namespace {
+using memsnav::test::planar_sample;
 
-constexpr double kPi = std::numbers::pi;
-
-nav::ImuSample sample(std::int64_t t_ns, double fx, double fy, double wz) {
-  nav::ImuSample s;
-  s.t_ns = t_ns;
-  s.f_ib_b = Eigen::Vector3d(fx, fy, 0.0);
-  s.w_ib_b = Eigen::Vector3d(0.0, 0.0, wz);
-  s.present = nav::kPlanarAxes;
-  return s;
-}
+using memsnav::units::kPi;
 
 std::unique_ptr<nav::Navigator> planar() { return nav::make_navigator("planar", nav::NavConfig{}); }
 
@@ -58,7 +51,7 @@ TEST(PlanarNavigator, StraightLineUnderConstantAcceleration) {
   // x = a t^2 / 2 = 4 m, v = 2 m/s, y = 0, heading 0.
   auto n = planar();
   n->reset(nav::NavInit{});
-  for (int i = 0; i <= 400; ++i) n->push(sample(i * 10'000'000LL, 0.5, 0.0, 0.0));
+  for (int i = 0; i <= 400; ++i) n->push(planar_sample(i * 10'000'000LL, 0.5, 0.0, 0.0));
   const auto st = n->state();
   EXPECT_NEAR(st.p_nb_n.x(), 4.0, 1e-9);
   EXPECT_NEAR(st.v_nb_n.x(), 2.0, 1e-12);
@@ -75,14 +68,14 @@ TEST(PlanarNavigator, RotationThenForwardGoesToTheRight) {
   n->reset(nav::NavInit{});
   const double r = units::deg_to_rad(45.0);
   std::int64_t t = 0;
-  for (int i = 0; i <= 200; ++i, t += 10'000'000) n->push(sample(t, 0.0, 0.0, r));
-  n->push(sample(t, 0.0, 0.0, 0.0));  // rate steps to 0: trapezoid adds half a step of rate
+  for (int i = 0; i <= 200; ++i, t += 10'000'000) n->push(planar_sample(t, 0.0, 0.0, r));
+  n->push(planar_sample(t, 0.0, 0.0, 0.0));  // rate steps to 0: trapezoid adds half a step of rate
   t += 10'000'000;
   EXPECT_NEAR(n->state().psi_nb, kPi / 2.0 + 0.5 * r * 0.01, 1e-12);
   EXPECT_NEAR(n->heading_deg(), 90.0 + 0.5 * 45.0 * 0.01, 1e-9);
   EXPECT_EQ(n->state().p_nb_n.norm(), 0.0);
   const double psi = n->state().psi_nb;
-  for (int i = 0; i < 100; ++i, t += 10'000'000) n->push(sample(t, 1.0, 0.0, 0.0));
+  for (int i = 0; i < 100; ++i, t += 10'000'000) n->push(planar_sample(t, 1.0, 0.0, 0.0));
   const auto st = n->state();
   EXPECT_GT(st.p_nb_n.y(), 0.4);
   EXPECT_NEAR(st.p_nb_n.x() / st.p_nb_n.y(), std::cos(psi) / std::sin(psi), 1e-9);
@@ -94,7 +87,7 @@ TEST(PlanarNavigator, StillPeriodHoldsVelocityAtZeroAndResetStartsFromInit) {
   init.p_nb_n = Eigen::Vector3d(1.0, 2.0, 0.0);
   init.psi_nb = kPi;  // facing back along -x
   n->reset(init);
-  for (int i = 0; i <= 100; ++i) n->push(sample(i * 10'000'000LL, 1.0, 0.0, 0.0));
+  for (int i = 0; i <= 100; ++i) n->push(planar_sample(i * 10'000'000LL, 1.0, 0.0, 0.0));
   auto st = n->state();
   EXPECT_NEAR(st.p_nb_n.x(), 1.0 - 0.5, 1e-9);  // x = 1 - a t^2 / 2 with t = 1 s
   EXPECT_NEAR(st.p_nb_n.y(), 2.0, 1e-9);
@@ -102,12 +95,12 @@ TEST(PlanarNavigator, StillPeriodHoldsVelocityAtZeroAndResetStartsFromInit) {
   EXPECT_TRUE(n->state().still);
   EXPECT_EQ(n->state().v_nb_n.norm(), 0.0);
   const Eigen::Vector3d held = n->state().p_nb_n;
-  for (int i = 101; i <= 150; ++i) n->push(sample(i * 10'000'000LL, 0.01, 0.0, 0.0));  // noise while still
+  for (int i = 101; i <= 150; ++i) n->push(planar_sample(i * 10'000'000LL, 0.01, 0.0, 0.0));  // noise while still
   EXPECT_EQ(n->state().p_nb_n, held);
   n->still_end(0);
   EXPECT_FALSE(n->state().still);
   EXPECT_FALSE(n->recalibrate());  // the run's calibration does it
-  EXPECT_THROW(n->push(sample(0, 0, 0, 0)), std::invalid_argument);  // time going back
+  EXPECT_THROW(n->push(planar_sample(0, 0, 0, 0)), std::invalid_argument);  // time going back
 }
 
 TEST(LegacyNavigator, EqualsThePipelineBitForBitOnTheGoldenData) {
@@ -163,7 +156,7 @@ TEST(LegacyNavigator, ResetAtAnotherPoseComposesTheSegment) {
   n->reset(init);
   ref->reset(nav::NavInit{});
   for (int i = 0; i < 10; ++i) {
-    nav::ImuSample s = sample(i * 165'000'000LL, 0, 0, 0);
+    nav::ImuSample s = planar_sample(i * 165'000'000LL, 0, 0, 0);
     s.acc_counts = Eigen::Vector3d(10.0, 0.0, 0.0);  // 10 counts forward (zero calibration)
     s.gyro_counts = Eigen::Vector3d(0.0, 0.0, 0.0);
     n->push(s);
@@ -175,6 +168,6 @@ TEST(LegacyNavigator, ResetAtAnotherPoseComposesTheSegment) {
   EXPECT_NEAR(a.p_nb_n.x(), 1.0, 1e-12);
   EXPECT_NEAR(a.p_nb_n.y(), -1.0 + b.p_nb_n.x(), 1e-12);
   EXPECT_NEAR(n->heading_deg(), 90.0, 1e-12);
-  nav::ImuSample no_counts = sample(10 * 165'000'000LL, 1, 0, 0);
+  nav::ImuSample no_counts = planar_sample(10 * 165'000'000LL, 1, 0, 0);
   EXPECT_THROW(n->push(no_counts), std::invalid_argument);
 }

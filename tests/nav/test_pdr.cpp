@@ -11,15 +11,16 @@
 
 #include "memsnav/nav/navigator.hpp"
 #include "memsnav/nav/pdr.hpp"
+#include "memsnav/core/units.hpp"
 
 using namespace memsnav;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kG = 9.80665;
+using memsnav::units::kPi;
+using memsnav::units::kStandardGravity;
 
-struct Walk {
+struct PdrWalk {
   double rate_hz = 100.0;
   double still_s = 3.0;      // at the start (bias re-estimation)
   double walk_s = 20.0;
@@ -31,13 +32,13 @@ struct Walk {
   bool three_d = true;
 };
 
-double heading_true(const Walk& w, double tw) {
+double heading_true(const PdrWalk& w, double tw) {
   if (tw < w.turn_start_s) return 0.0;
   if (tw > w.turn_start_s + w.turn_s) return w.turn_rad;
   return w.turn_rad * (tw - w.turn_start_s) / w.turn_s;
 }
 
-std::vector<nav::ImuSample> make_walk(const Walk& w) {
+std::vector<nav::ImuSample> make_walk(const PdrWalk& w) {
   std::vector<nav::ImuSample> out;
   const int n = static_cast<int>((w.still_s + w.walk_s + 2.0) * w.rate_hz);
   const Eigen::Matrix3d R_bn = Eigen::AngleAxisd(w.pitch_rad, Eigen::Vector3d::UnitY()).toRotationMatrix().transpose();
@@ -52,7 +53,7 @@ std::vector<nav::ImuSample> make_walk(const Walk& w) {
     if (w.three_d) {
       // Level frame: vertical bounce on top of gravity (z down), rotation about the vertical; the
       // unit is pitched in that frame.
-      s.f_ib_b = R_bn * Eigen::Vector3d(0.0, 0.0, -kG + osc);
+      s.f_ib_b = R_bn * Eigen::Vector3d(0.0, 0.0, -kStandardGravity + osc);
       s.w_ib_b = R_bn * Eigen::Vector3d(0.0, 0.0, r) + Eigen::Vector3d(0.0, 0.0, w.gyro_bias_radps);
       s.present = nav::kAccX | nav::kAccY | nav::kAccZ | nav::kGyroX | nav::kGyroY | nav::kGyroZ;
     } else {
@@ -78,7 +79,7 @@ nav::NavConfig config() {
 }
 
 // Expected end point: one Weinberg step at each peak of the oscillation, along the true heading.
-Eigen::Vector2d expected_end(const Walk& w, double length) {
+Eigen::Vector2d expected_end(const PdrWalk& w, double length) {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   for (double tw = 0.25 / w.step_hz; tw < w.walk_s; tw += 1.0 / w.step_hz) {
     const double psi = heading_true(w, tw);
@@ -109,7 +110,7 @@ TEST(Weinberg, LengthAndCalibrationFromOneWalk) {
 }
 
 TEST(Pdr, CountsStepsAndTurnsOnAPitchedThreeDUnit) {
-  Walk w;
+  PdrWalk w;
   w.pitch_rad = kPi / 6.0;  // 30 deg: the body z rate is only cos(30) of the yaw rate
   const auto v = make_walk(w);
   nav::PdrNavigator n(config());
@@ -125,7 +126,7 @@ TEST(Pdr, CountsStepsAndTurnsOnAPitchedThreeDUnit) {
 }
 
 TEST(Pdr, PlanarUnitAndCalibratedK) {
-  Walk w;
+  PdrWalk w;
   w.three_d = false;
   const auto v = make_walk(w);
   nav::PdrNavigator n(config());

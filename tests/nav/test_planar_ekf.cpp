@@ -17,20 +17,13 @@
 #include "memsnav/sim/rng.hpp"
 #include "memsnav/sim/testbed_sim.hpp"
 #include "memsnav/sim/trajectory.hpp"
+#include "nav_test_util.hpp"
 
 using namespace memsnav;
 namespace pl = memsnav::nav::planar;
 
 namespace {
-
-nav::ImuSample sample(std::int64_t t_ns, double fx, double fy, double wz) {
-  nav::ImuSample s;
-  s.t_ns = t_ns;
-  s.f_ib_b = Eigen::Vector3d(fx, fy, 0.0);
-  s.w_ib_b = Eigen::Vector3d(0.0, 0.0, wz);
-  s.present = nav::kPlanarAxes;
-  return s;
-}
+using memsnav::test::planar_sample;
 
 // Wilson-Hilferty quantile of chi-square with nu degrees of freedom at standard-normal z.
 double chi2_quantile(double nu, double z) {
@@ -118,11 +111,11 @@ TEST(PlanarEkf, ZaruEstimatesTheGyroBiasAtAStop) {
   const double bias = 0.004;     // rad/s left by the calibration
   int k = 0;
   // Until the detector has seen enough to call the stop, the bias turns the heading.
-  for (; k < 1000 && !n.state().still; ++k) n.push(sample(k * 10'000'000LL, 0.0, 0.0, bias));
+  for (; k < 1000 && !n.state().still; ++k) n.push(planar_sample(k * 10'000'000LL, 0.0, 0.0, bias));
   ASSERT_TRUE(n.state().still) << "no stop detected in 10 s of rest";
   const double psi_at_stop = n.state().psi_nb;
   const int end = k + 300;
-  for (; k < end; ++k) n.push(sample(k * 10'000'000LL, 0.0, 0.0, bias));
+  for (; k < end; ++k) n.push(planar_sample(k * 10'000'000LL, 0.0, 0.0, bias));
   EXPECT_NEAR(n.filter().b_g, bias, 2e-4);
   EXPECT_TRUE(n.state().still);
   // Heading hold: once still, the bias does not turn the unit (3 s at 0.004 rad/s would be 0.012 rad).
@@ -139,26 +132,26 @@ TEST(PlanarEkf, StillEventsZeroTheVelocityAndSpikesAreRemoved) {
   const std::int64_t dt = 10'000'000;
   // 1 s at 0.2 m/s^2 from rest: the detector's 2-axis statistic would call a constant force still, the
   // filter does not; then 1 s at -0.2 m/s^2 back to rest.
-  for (int k = 0; k < 100; ++k, t += dt) n.push(sample(t, 0.2, 0.0, 0.0));
+  for (int k = 0; k < 100; ++k, t += dt) n.push(planar_sample(t, 0.2, 0.0, 0.0));
   EXPECT_FALSE(n.state().still);
   EXPECT_NEAR(n.state().v_nb_n.x(), 0.2, 0.01);
-  for (int k = 0; k < 100; ++k, t += dt) n.push(sample(t, -0.2, 0.0, 0.0));
+  for (int k = 0; k < 100; ++k, t += dt) n.push(planar_sample(t, -0.2, 0.0, 0.0));
   EXPECT_NEAR(n.state().p_nb_n.x(), 0.2, 0.01);
   // The operator signals the stop: the zero-velocity updates hold the unit.
   n.still_start(t);
-  for (int k = 0; k < 50; ++k, t += dt) n.push(sample(t, 0.0, 0.0, 0.0));
+  for (int k = 0; k < 50; ++k, t += dt) n.push(planar_sample(t, 0.0, 0.0, 0.0));
   EXPECT_TRUE(n.state().still);
   EXPECT_NEAR(n.state().v_nb_n.norm(), 0.0, 1e-3);
   const Eigen::Vector3d p_stop = n.state().p_nb_n;
   // One 0.4 m/s^2 spike inside the stop does not move the unit (median of three).
-  n.push(sample(t, 0.4, -0.4, 0.03));
+  n.push(planar_sample(t, 0.4, -0.4, 0.03));
   t += dt;
-  for (int k = 0; k < 20; ++k, t += dt) n.push(sample(t, 0.0, 0.0, 0.0));
+  for (int k = 0; k < 20; ++k, t += dt) n.push(planar_sample(t, 0.0, 0.0, 0.0));
   EXPECT_NEAR((n.state().p_nb_n - p_stop).norm(), 0.0, 1e-4);
   n.still_end(t);
-  for (int k = 0; k < 5; ++k, t += dt) n.push(sample(t, 0.5, 0.0, 0.0));
+  for (int k = 0; k < 5; ++k, t += dt) n.push(planar_sample(t, 0.5, 0.0, 0.0));
   EXPECT_FALSE(n.state().still);
-  EXPECT_THROW(n.push(sample(t - dt, 0.0, 0.0, 0.0)), std::invalid_argument);
+  EXPECT_THROW(n.push(planar_sample(t - dt, 0.0, 0.0, 0.0)), std::invalid_argument);
 }
 
 TEST(PlanarEkf, CovarianceStaysSymmetricPositiveDefiniteOverLongRuns) {
@@ -180,7 +173,7 @@ TEST(PlanarEkf, CovarianceStaysSymmetricPositiveDefiniteOverLongRuns) {
     const bool tail = k >= 240'000;
     const double fx = (tail || ph < 10.0) ? 0.3 * sn : 0.0;
     const double wz = (tail || (ph >= 10.0 && ph < 20.0)) ? 0.2 * sn : 0.0;
-    n.push(sample(t, fx + 0.01 * nd(eng), 0.01 * nd(eng), wz + 0.001 * nd(eng)));
+    n.push(planar_sample(t, fx + 0.01 * nd(eng), 0.01 * nd(eng), wz + 0.001 * nd(eng)));
     if (k % 97 == 0 || k > 360'000 - 3) {
       ok = pl::symmetric_positive_definite(n.filter().P);
       max_var = std::max(max_var, n.filter().P.diagonal().maxCoeff());

@@ -6,23 +6,17 @@
 #include <numbers>
 
 #include "memsnav/nav/strapdown.hpp"
+#include "memsnav/core/units.hpp"
+#include "nav_test_util.hpp"
 
 using namespace memsnav;
 using namespace memsnav::nav::ins;
 
 namespace {
+using memsnav::test::imu_sample;
 
-constexpr double kG = 9.80665;
-constexpr double kPi = std::numbers::pi;
-
-nav::ImuSample imu(std::int64_t t_ns, const Eigen::Vector3d& w, const Eigen::Vector3d& f) {
-  nav::ImuSample s;
-  s.t_ns = t_ns;
-  s.w_ib_b = w;
-  s.f_ib_b = f;
-  s.present = nav::kAccX | nav::kAccY | nav::kAccZ | nav::kGyroX | nav::kGyroY | nav::kGyroZ;
-  return s;
-}
+using memsnav::units::kStandardGravity;
+using memsnav::units::kPi;
 
 // Rotation in place at constant rate w_b (rad/s) from q0: R_nb(t) = R0 exp(t [w x]); the accelerometer
 // reads f_b = -R_bn g_n. Returns the state after `seconds` at `rate_hz`.
@@ -35,16 +29,16 @@ InsState spin(const Eigen::Quaterniond& q0, const Eigen::Vector3d& w_b, double s
   for (int k = 0; k <= n; ++k) {
     const double t = k / rate_hz;
     const Eigen::Quaterniond q_true = q0 * rotation_vector_to_quaternion(w_b * t);
-    const Eigen::Vector3d f_b = -(q_true.conjugate() * gravity_n(kG));
-    auto s = imu(static_cast<std::int64_t>(std::llround(t * 1e9)), w_b, f_b);
+    const Eigen::Vector3d f_b = -(q_true.conjugate() * gravity_n(kStandardGravity));
+    auto s = imu_sample(static_cast<std::int64_t>(std::llround(t * 1e9)), w_b, f_b);
     if (increments && k > 0) {
       // Exact increments of the interval: angle w dt; velocity the integral of f_b over it (Simpson).
       const double t0 = (k - 1) / rate_hz, tm = t0 + 0.5 / rate_hz;
-      const auto fb = [&](double tt) { return Eigen::Vector3d(-((q0 * rotation_vector_to_quaternion(w_b * tt)).conjugate() * gravity_n(kG))); };
+      const auto fb = [&](double tt) { return Eigen::Vector3d(-((q0 * rotation_vector_to_quaternion(w_b * tt)).conjugate() * gravity_n(kStandardGravity))); };
       s.dtheta_b = w_b / rate_hz;
       s.dv_b = (fb(t0) + 4.0 * fb(tm) + fb(t)) / 6.0 / rate_hz;
     }
-    if (const auto inc = b.push(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())) strapdown_step(x, *inc, kG);
+    if (const auto inc = b.push(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())) strapdown_step(x, *inc, kStandardGravity);
   }
   return x;
 }
@@ -75,14 +69,14 @@ TEST(Strapdown, StraightLineAccelerationPitchedUnit) {
   // Pitched 0.2 rad, accelerating 1 m/s^2 along n x for 5 s: x = a t^2 / 2 = 12.5 m, exact (trapezoid).
   const Eigen::Quaterniond q = quaternion_from_euler(0.0, 0.2, 0.0);
   const Eigen::Vector3d a_n(1.0, 0.0, 0.0);
-  const Eigen::Vector3d f_b = q.conjugate() * (a_n - gravity_n(kG));
+  const Eigen::Vector3d f_b = q.conjugate() * (a_n - gravity_n(kStandardGravity));
   InsState x;
   x.q_nb = q;
   IncrementBuilder b;
   for (int k = 0; k <= 500; ++k)
-    if (const auto inc = b.push(imu(k * 10'000'000LL, Eigen::Vector3d::Zero(), f_b), Eigen::Vector3d::Zero(),
+    if (const auto inc = b.push(imu_sample(k * 10'000'000LL, Eigen::Vector3d::Zero(), f_b), Eigen::Vector3d::Zero(),
                                 Eigen::Vector3d::Zero()))
-      strapdown_step(x, *inc, kG);
+      strapdown_step(x, *inc, kStandardGravity);
   EXPECT_NEAR(x.p_nb_n.x(), 12.5, 1e-9);
   EXPECT_NEAR(x.v_nb_n.x(), 5.0, 1e-10);
   EXPECT_NEAR(x.p_nb_n.z(), 0.0, 1e-9);
@@ -95,9 +89,9 @@ TEST(Strapdown, ClockwiseTurnIsPositiveYawAndBiasIsRemoved) {
   IncrementBuilder b;
   const Eigen::Vector3d bias(0.0, 0.0, 0.01);
   for (int k = 0; k <= 200; ++k)
-    if (const auto inc = b.push(imu(k * 10'000'000LL, Eigen::Vector3d(0, 0, 0.5) + bias, Eigen::Vector3d(0, 0, -kG)),
+    if (const auto inc = b.push(imu_sample(k * 10'000'000LL, Eigen::Vector3d(0, 0, 0.5) + bias, Eigen::Vector3d(0, 0, -kStandardGravity)),
                                 Eigen::Vector3d::Zero(), bias))
-      strapdown_step(x, *inc, kG);
+      strapdown_step(x, *inc, kStandardGravity);
   EXPECT_NEAR(yaw_of(x.q_nb), 1.0, 1e-12);
   EXPECT_NEAR(yaw_of(quaternion_from_euler(0.1, -0.3, -2.0)), -2.0, 1e-12);
 }
@@ -123,14 +117,14 @@ TEST(Strapdown, ConingCorrectionReducesAttitudeError) {
   const int n = static_cast<int>(T * rate);
   for (int k = 0; k <= n; ++k) {
     const double t1 = k / rate, t0 = (k - 1) / rate;
-    auto s = imu(static_cast<std::int64_t>(std::llround(t1 * 1e9)), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG));
+    auto s = imu_sample(static_cast<std::int64_t>(std::llround(t1 * 1e9)), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kStandardGravity));
     if (k > 0) {
       const Eigen::Vector3d dth(a * (std::sin(W * t1) - std::sin(W * t0)), -a * (std::cos(W * t1) - std::cos(W * t0)), 0.0);
       s.dtheta_b = dth;
-      s.dv_b = Eigen::Vector3d(0, 0, -kG / rate);
+      s.dv_b = Eigen::Vector3d(0, 0, -kStandardGravity / rate);
       plain = plain * rotation_vector_to_quaternion(dth);
     }
-    if (const auto inc = b.push(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())) strapdown_step(x, *inc, kG);
+    if (const auto inc = b.push(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())) strapdown_step(x, *inc, kStandardGravity);
   }
   const Eigen::Quaterniond q_true = exact(T);
   const double err_corr = q_true.angularDistance(x.q_nb), err_plain = q_true.angularDistance(plain);
@@ -140,14 +134,14 @@ TEST(Strapdown, ConingCorrectionReducesAttitudeError) {
 TEST(Strapdown, AlignmentRollPitchBiasAndMagnetometerHeading) {
   const double roll = 0.2, pitch = -0.1, yaw = 0.7;
   const Eigen::Quaterniond q = quaternion_from_euler(roll, pitch, yaw);
-  const Eigen::Vector3d f_b = -(q.conjugate() * gravity_n(kG));
+  const Eigen::Vector3d f_b = -(q.conjugate() * gravity_n(kStandardGravity));
   // Field: north and 60 deg down, in n = NED.
   const Eigen::Vector3d m_n(20e-6, 0.0, 34.6e-6);
   Aligner al(0.5);
   Aligner no_mag(0.5);
   bool done = false;
   for (int k = 0; !done; ++k) {
-    auto s = imu(k * 5'000'000LL, Eigen::Vector3d(0.01, -0.02, 0.003), f_b);
+    auto s = imu_sample(k * 5'000'000LL, Eigen::Vector3d(0.01, -0.02, 0.003), f_b);
     no_mag.push(s);
     s.m_b = q.conjugate() * m_n;
     done = al.push(s);
@@ -168,15 +162,15 @@ TEST(Strapdown, AlignmentRollPitchBiasAndMagnetometerHeading) {
 TEST(Strapdown, AlignmentStopsAtTheFirstMovingSample) {
   Aligner al(1.0);
   int k = 0;
-  for (; k < 40; ++k) ASSERT_FALSE(al.push(imu(k * 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kG))));
-  EXPECT_TRUE(al.push(imu(k * 5'000'000LL, Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d(0, 0, -kG))));
+  for (; k < 40; ++k) ASSERT_FALSE(al.push(imu_sample(k * 5'000'000LL, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -kStandardGravity))));
+  EXPECT_TRUE(al.push(imu_sample(k * 5'000'000LL, Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d(0, 0, -kStandardGravity))));
   EXPECT_EQ(al.samples(), 40U);
 }
 
 TEST(Strapdown, TimeMustIncrease) {
   IncrementBuilder b;
-  b.push(imu(10, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-  EXPECT_THROW(b.push(imu(10, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(),
+  b.push(imu_sample(10, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  EXPECT_THROW(b.push(imu_sample(10, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(),
                       Eigen::Vector3d::Zero()),
                std::invalid_argument);
 }

@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "memsnav/nav/zero_velocity.hpp"
+#include "memsnav/core/units.hpp"
 
 using namespace memsnav;
 
 namespace {
 
-constexpr double kG = 9.80665;
+using memsnav::units::kStandardGravity;
 constexpr double kRate = 200.0;
 constexpr nav::AxisMask kAll = nav::kAccX | nav::kAccY | nav::kAccZ | nav::kGyroX | nav::kGyroY | nav::kGyroZ;
 
@@ -36,7 +37,7 @@ std::vector<nav::ImuSample> gait(double still_s, double swing_s, double amp, int
       s.present = kAll;
       const bool swing = i >= ns;
       const double ph = swing ? std::sin(std::numbers::pi * (i - ns) / nw) : 0.0;
-      s.f_ib_b = Eigen::Vector3d(amp * ph, 0.3 * amp * ph, -kG + 0.5 * amp * ph * ph);
+      s.f_ib_b = Eigen::Vector3d(amp * ph, 0.3 * amp * ph, -kStandardGravity + 0.5 * amp * ph * ph);
       s.w_ib_b = Eigen::Vector3d(0.2 * amp * ph, 0.5 * amp * ph, 0.05 * amp * ph);
       for (int a = 0; a < 3; ++a) {
         s.f_ib_b[a] += sa * n01(rng);
@@ -71,7 +72,7 @@ TEST(ZeroVelocity, ShoeStatisticOfPureNoiseIsAboutItsDegreesOfFreedom) {
   // (the acc term loses ~1 dof per W to the gravity direction fit).
   std::vector<bool> truth;
   const auto v = gait(10.0, 0.0, 0.0, 1, 1, &truth);
-  const auto d = nav::detect_zero_velocity(v, cfg("shoe", 100.0), nav::ImuNoise{}, kG, kRate, kAll);
+  const auto d = nav::detect_zero_velocity(v, cfg("shoe", 100.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
   double mean = 0.0;
   std::size_t n = 0;
   for (const auto& x : d)
@@ -91,7 +92,7 @@ TEST(ZeroVelocity, EveryKindSeparatesStanceFromSwing) {
   const auto v = gait(0.4, 0.6, 20.0, 10, 2, &truth);
   for (const char* k : {"shoe", "ared", "amv", "mag", "adaptive"}) {
     const double thr = std::string(k) == "adaptive" ? 0.0 : 200.0;
-    const auto d = nav::detect_zero_velocity(v, cfg(k, thr), nav::ImuNoise{}, kG, kRate, kAll);
+    const auto d = nav::detect_zero_velocity(v, cfg(k, thr), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
     // amv sees only the change of acceleration: the slow ends of each swing look still.
     EXPECT_GT(agreement(d, truth), std::string(k) == "amv" ? 0.85 : 0.9) << k;
   }
@@ -106,19 +107,19 @@ TEST(ZeroVelocity, PlanarSubsetOfAxes) {
     s.f_ib_b.z() = 0.0;
     s.w_ib_b.x() = s.w_ib_b.y() = 0.0;
   }
-  const auto d = nav::detect_zero_velocity(v, cfg("shoe", 50.0), nav::ImuNoise{}, kG, kRate, nav::kPlanarAxes);
+  const auto d = nav::detect_zero_velocity(v, cfg("shoe", 50.0), nav::ImuNoise{}, kStandardGravity, kRate, nav::kPlanarAxes);
   EXPECT_GT(agreement(d, truth), 0.9);
-  const auto m = nav::detect_zero_velocity(v, cfg("mag", 50.0), nav::ImuNoise{}, kG, kRate, nav::kPlanarAxes);
+  const auto m = nav::detect_zero_velocity(v, cfg("mag", 50.0), nav::ImuNoise{}, kStandardGravity, kRate, nav::kPlanarAxes);
   EXPECT_GT(agreement(m, truth), 0.8);
 }
 
 TEST(ZeroVelocity, CausalDecisionIgnoresTheFuture) {
   std::vector<bool> truth;
   auto v = gait(0.4, 0.6, 20.0, 6, 4, &truth);
-  const auto a = nav::detect_zero_velocity(v, cfg("adaptive", 0.0), nav::ImuNoise{}, kG, kRate, kAll);
+  const auto a = nav::detect_zero_velocity(v, cfg("adaptive", 0.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
   const std::size_t cut = v.size() / 2;
   for (std::size_t i = cut; i < v.size(); ++i) v[i].f_ib_b *= 3.0;  // change the future only
-  const auto b = nav::detect_zero_velocity(v, cfg("adaptive", 0.0), nav::ImuNoise{}, kG, kRate, kAll);
+  const auto b = nav::detect_zero_velocity(v, cfg("adaptive", 0.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
   for (std::size_t i = 0; i < cut; ++i) {
     ASSERT_EQ(a[i].still, b[i].still) << i;
     ASSERT_EQ(a[i].statistic, b[i].statistic) << i;
@@ -132,13 +133,13 @@ TEST(ZeroVelocity, AdaptiveServesSlowWalkAndRunWithOneSetting) {
   const auto walk = gait(0.5, 0.7, 8.0, 12, 5, &tw, 0.02, 0.002);
   const auto run = gait(0.15, 0.45, 40.0, 20, 6, &tr, 0.2, 0.02);
   nav::DetectorConfig a = cfg("adaptive", 0.0);
-  const double aw = agreement(nav::detect_zero_velocity(walk, a, nav::ImuNoise{}, kG, kRate, kAll), tw);
-  const double ar = agreement(nav::detect_zero_velocity(run, a, nav::ImuNoise{}, kG, kRate, kAll), tr);
+  const double aw = agreement(nav::detect_zero_velocity(walk, a, nav::ImuNoise{}, kStandardGravity, kRate, kAll), tw);
+  const double ar = agreement(nav::detect_zero_velocity(run, a, nav::ImuNoise{}, kStandardGravity, kRate, kAll), tr);
   EXPECT_GT(aw, 0.9);
   EXPECT_GT(ar, 0.85);
   // The fixed threshold tuned for the walk loses most of the run's stances.
   const double thr_walk = 30.0;
-  const double fr = agreement(nav::detect_zero_velocity(run, cfg("shoe", thr_walk), nav::ImuNoise{}, kG, kRate, kAll), tr);
+  const double fr = agreement(nav::detect_zero_velocity(run, cfg("shoe", thr_walk), nav::ImuNoise{}, kStandardGravity, kRate, kAll), tr);
   EXPECT_LT(fr, ar);
 }
 
@@ -147,13 +148,13 @@ TEST(ZeroVelocity, MinimumStanceAndHysteresis) {
   const auto v = gait(0.3, 0.5, 20.0, 6, 7, &truth);
   nav::DetectorConfig c = cfg("shoe", 200.0);
   c.min_still_s = 0.5;  // longer than every stance: nothing is still
-  const auto d = nav::detect_zero_velocity(v, c, nav::ImuNoise{}, kG, kRate, kAll);
+  const auto d = nav::detect_zero_velocity(v, c, nav::ImuNoise{}, kStandardGravity, kRate, kAll);
   std::size_t still = 0;
   for (const auto& x : d) still += x.still ? 1U : 0U;
   EXPECT_EQ(still, 0U);
   c.min_still_s = 0.1;
   c.hysteresis = 3.0;
-  const auto h = nav::detect_zero_velocity(v, c, nav::ImuNoise{}, kG, kRate, kAll);
+  const auto h = nav::detect_zero_velocity(v, c, nav::ImuNoise{}, kStandardGravity, kRate, kAll);
   // 0.1 s of each 0.3 s stance is spent waiting: at most 1 - 0.1/0.8 = 0.875 agreement.
   EXPECT_GT(agreement(h, truth), 0.8);
   EXPECT_FALSE(h[static_cast<std::size_t>(0.05 * kRate)].still);
@@ -162,13 +163,13 @@ TEST(ZeroVelocity, MinimumStanceAndHysteresis) {
 
 TEST(ZeroVelocity, BadConfigurationThrows) {
   const nav::ImuNoise n;
-  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("nosuch", 1.0), n, kG, kRate, kAll), std::invalid_argument);
+  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("nosuch", 1.0), n, kStandardGravity, kRate, kAll), std::invalid_argument);
   nav::DetectorConfig w = cfg("shoe", 1.0);
   w.window = 1;
-  EXPECT_THROW(nav::ZeroVelocityDetector(w, n, kG, kRate, kAll), std::invalid_argument);
-  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("shoe", 1.0), n, kG, 0.0, kAll), std::invalid_argument);
-  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("ared", 1.0), n, kG, kRate, nav::kAccX | nav::kAccY), std::invalid_argument);
-  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("adaptive", 1.5), n, kG, kRate, kAll), std::invalid_argument);
+  EXPECT_THROW(nav::ZeroVelocityDetector(w, n, kStandardGravity, kRate, kAll), std::invalid_argument);
+  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("shoe", 1.0), n, kStandardGravity, 0.0, kAll), std::invalid_argument);
+  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("ared", 1.0), n, kStandardGravity, kRate, nav::kAccX | nav::kAccY), std::invalid_argument);
+  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("adaptive", 1.5), n, kStandardGravity, kRate, kAll), std::invalid_argument);
   EXPECT_EQ(nav::parse_detector_kind("amv"), nav::DetectorKind::amv);
   EXPECT_EQ(nav::detector_kind_name(nav::DetectorKind::mag), "mag");
 }

@@ -21,6 +21,7 @@
 #include "memsnav/io/legacy_source.hpp"
 #include "memsnav/io/source_factory.hpp"
 #include "scratch.hpp"
+#include "cli_run.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
@@ -35,7 +36,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-fs::path bundled() { return fs::path(MEMSNAV_SOURCE_DIR) / "data" / "sample-run.csv"; }
+using memsnav::test::sample_run_csv;
 
 std::set<std::string> names_in(const fs::path& d) {
   std::set<std::string> s;
@@ -47,7 +48,7 @@ app::RunSessionOptions options(const fs::path& runs) {
   app::RunSessionOptions o;
   o.config.calibration_points = 50;
   o.runs_dir = runs;
-  o.source_spec = "csv:" + bundled().string();
+  o.source_spec = "csv:" + sample_run_csv().string();
   o.testbed = "testbed-2007";
   o.version = "test";
   o.legacy_files = true;  // these tests read the report's files; run.db is written either way
@@ -62,7 +63,7 @@ nlohmann::json read_json(const fs::path& p) {
 // The bundled recording with row `bad_row` (1-based over data rows) replaced by a row with an
 // out-of-range count.
 fs::path corrupted_copy(const fs::path& dir, std::size_t bad_row) {
-  std::ifstream in(bundled());
+  std::ifstream in(sample_run_csv());
   std::ostringstream out;
   std::string line;
   std::size_t row = 0;
@@ -86,7 +87,7 @@ fs::path corrupted_copy(const fs::path& dir, std::size_t bad_row) {
 
 TEST(RunSession, BundledRunFolderHasEverythingAndReproduces) {
   const auto runs = fresh_dir("full");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   std::size_t progress_calls = 0;
   std::vector<run::State> states;
@@ -160,7 +161,7 @@ TEST(RunSession, BundledRunFolderHasEverythingAndReproduces) {
 
 TEST(RunSession, SamplesLimitStopsGathering) {
   const auto runs = fresh_dir("limit");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   o.config.samples = 30;
   const auto r = app::execute_run(src, o);
@@ -192,7 +193,7 @@ TEST(RunSession, SourceFailingMidRunLeavesNothing) {
 TEST(RunSession, SourceTooShortToCalibrateLeavesNothing) {
   const auto runs = fresh_dir("short");
   const auto dir = fresh_dir("short-src");
-  std::ifstream in(bundled());
+  std::ifstream in(sample_run_csv());
   std::ofstream out(dir / "short.csv");
   std::string line;
   for (int i = 0; i < 6 + 1 + 70 && std::getline(in, line); ++i) out << line << "\n";
@@ -209,14 +210,14 @@ TEST(RunSession, SourceTooShortToCalibrateLeavesNothing) {
 
 TEST(RunSession, ExplicitOutFolderAndRefusalToOverwrite) {
   const auto base = fresh_dir("out");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(base / "unused");
   o.out = base / "myrun";
   const auto r = app::execute_run(src, o);
   EXPECT_EQ(r.folder, base / "myrun");
   EXPECT_TRUE(fs::exists(base / "myrun" / "run.json"));
   EXPECT_FALSE(fs::exists(base / "myrun.partial"));
-  io::CsvRecordingSource src2(bundled());
+  io::CsvRecordingSource src2(sample_run_csv());
   try {
     app::execute_run(src2, o);  // not empty any more
     FAIL() << "expected RequestError";
@@ -228,7 +229,7 @@ TEST(RunSession, ExplicitOutFolderAndRefusalToOverwrite) {
 
 TEST(RunSession, PlanarMethodStoresItsTrackAndReproducesIt) {
   const auto runs = fresh_dir("planar");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   o.config.method = "planar";
   const auto r = app::execute_run(src, o);
@@ -240,7 +241,7 @@ TEST(RunSession, PlanarMethodStoresItsTrackAndReproducesIt) {
   EXPECT_FALSE(fs::exists(r.folder / "xposition.txt"));
   EXPECT_EQ(r.position.samples, 120U);
   // A different integrator from the legacy one on the same data (the legacy result is X = 4.4598 m).
-  io::CsvRecordingSource src2(bundled());
+  io::CsvRecordingSource src2(sample_run_csv());
   const auto legacy = app::execute_run(src2, options(fresh_dir("planar-legacy")));
   EXPECT_GT(std::fabs(r.position.x_m - legacy.position.x_m), 1e-3);
   EXPECT_DOUBLE_EQ(std::round(r.position.heading_deg), std::round(legacy.position.heading_deg));
@@ -267,7 +268,7 @@ TEST(RunSession, PlanarMethodStoresItsTrackAndReproducesIt) {
 // A device-like source: the bundled recording, then nothing but timeouts (a blocked device read).
 class StallingSource : public Source {
  public:
-  StallingSource() : inner_(bundled()) {}
+  StallingSource() : inner_(sample_run_csv()) {}
   const Layout& layout() const override { return inner_.layout(); }
   const RecordingInfo& info() const override { return inner_.info(); }
   bool next(Frame& out) override { return inner_.next(out); }
@@ -302,7 +303,7 @@ TEST(RunSession, CtrlCIsNoticedWhileTheSourceTimesOut) {
 
 TEST(RunSession, UnknownMethodNamesTheRequestField) {
   const auto runs = fresh_dir("nosuch");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   o.config.method = "nosuch";
   try {
@@ -318,7 +319,7 @@ TEST(RunSession, UnknownMethodNamesTheRequestField) {
 TEST(RunSession, FirstInterruptStopsSecondAborts) {
   const auto runs = fresh_dir("sigint");
   {
-    io::CsvRecordingSource src(bundled());
+    io::CsvRecordingSource src(sample_run_csv());
     int calls = 0;
     app::RunSessionHooks h;
     h.interrupts = [&] { return ++calls > 140 ? 1 : 0; };  // Ctrl-C after 140 frames
@@ -327,7 +328,7 @@ TEST(RunSession, FirstInterruptStopsSecondAborts) {
     EXPECT_EQ(r.manifest["state_log"][4]["event"], "stop");
   }
   const auto runs2 = fresh_dir("sigint2");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   int calls = 0;
   app::RunSessionHooks h;
   h.interrupts = [&] {
@@ -338,7 +339,7 @@ TEST(RunSession, FirstInterruptStopsSecondAborts) {
   EXPECT_TRUE(names_in(runs2).empty());
   // Ctrl-C during the first calibration: nothing to process, nothing stored.
   const auto runs3 = fresh_dir("sigint3");
-  io::CsvRecordingSource src3(bundled());
+  io::CsvRecordingSource src3(sample_run_csv());
   calls = 0;
   h.interrupts = [&] { return ++calls > 30 ? 1 : 0; };
   EXPECT_THROW(app::execute_run(src3, options(runs3), h), app::RunAborted);
@@ -347,7 +348,7 @@ TEST(RunSession, FirstInterruptStopsSecondAborts) {
 
 TEST(RunSession, RecalibrationWritesSegmentsThatReproduceTheComposedResult) {
   const auto runs = fresh_dir("recal");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   o.config.calibration_points = 5;
   o.recalibrate_every = 40;
@@ -370,7 +371,7 @@ TEST(RunSession, RecalibrationWritesSegmentsThatReproduceTheComposedResult) {
 
 TEST(RunSession, StartDelayDropsFramesInTheCommunicatingState) {
   const auto runs = fresh_dir("delay");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   auto o = options(runs);
   o.start_delay_s = 0.9;  // 0, 0.165, ..., 0.825 dropped (6 frames), Start at 0.99 s
   const auto r = app::execute_run(src, o);
@@ -425,7 +426,7 @@ TEST(LegacySource, ReplaysAFolderAndReportsBadCounts) {
 TEST(LegacySource, RunOnALegacyFolder) {
   // A run folder's legacy files are themselves a legacy recording: replay them as a source.
   const auto runs = fresh_dir("legacy-run-a");
-  io::CsvRecordingSource src(bundled());
+  io::CsvRecordingSource src(sample_run_csv());
   const auto first = app::execute_run(src, options(runs));
   auto leg = io::open_source("legacy:" + first.folder.string(), io::SourceOptions{});
   auto o = options(fresh_dir("legacy-run-b"));
@@ -438,9 +439,9 @@ TEST(LegacySource, RunOnALegacyFolder) {
 TEST(SourceFactory, SchemesPathsAndRegistration) {
   io::SourceOptions so;
   so.seed = 77;
-  auto csv = io::open_source(bundled().string(), so);  // bare file -> csv
+  auto csv = io::open_source(sample_run_csv().string(), so);  // bare file -> csv
   EXPECT_NE(dynamic_cast<io::CsvRecordingSource*>(csv.get()), nullptr);
-  auto csv2 = io::open_source("csv:" + bundled().string(), so);
+  auto csv2 = io::open_source("csv:" + sample_run_csv().string(), so);
   EXPECT_NE(dynamic_cast<io::CsvRecordingSource*>(csv2.get()), nullptr);
   try {
     io::open_source("nosuch:thing", so);
@@ -457,7 +458,7 @@ TEST(SourceFactory, SchemesPathsAndRegistration) {
   io::register_source_scheme("fake-test", [&](const std::string& rest, const io::SourceOptions& o) {
     got_rest = rest;
     got_seed = o.seed;
-    return std::unique_ptr<Source>(std::make_unique<io::CsvRecordingSource>(bundled()));
+    return std::unique_ptr<Source>(std::make_unique<io::CsvRecordingSource>(sample_run_csv()));
   });
   auto fake = io::open_source("fake-test:stationary", so);
   EXPECT_EQ(got_rest, "stationary");

@@ -14,12 +14,7 @@
 #include "scratch.hpp"
 
 namespace {
-// stdout of `memsnav ARGS` (stderr dropped); rc gets the exit status.
-std::string run(const std::string& args, int& rc) {
-  const auto r = memsnav::test::run_memsnav(args, memsnav::test::Streams::stdout_only);
-  rc = r.rc;
-  return r.out;
-}
+using memsnav::test::stdout_of;
 }  // namespace
 
 TEST(PsdCli, LegacyWhiteNoiseGivesTwoSigmaSquaredOverFs) {
@@ -32,14 +27,14 @@ TEST(PsdCli, LegacyWhiteNoiseGivesTwoSigmaSquaredOverFs) {
     for (int i = 0; i < 50000; ++i) f << nd(rng) << "\n";
   }
   int rc = 0;
-  const auto j = nlohmann::json::parse(run("psd " + path.string() + " --rate 50 --json", rc));
+  const auto j = nlohmann::json::parse(stdout_of("psd " + path.string() + " --rate 50 --json", rc));
   EXPECT_EQ(rc, 0);
   EXPECT_NEAR(j["density"].get<double>(), 0.02 * std::sqrt(2.0 / 50.0), 0.03 * 0.02 * std::sqrt(2.0 / 50.0));
   EXPECT_NEAR(j["psd_integral"].get<double>(), 0.02 * 0.02, 0.03 * 0.02 * 0.02);
   // No rate, no time column: an error naming the fix.
-  run("psd " + path.string(), rc);
+  stdout_of("psd " + path.string(), rc);
   EXPECT_EQ(rc, 2);
-  run("psd " + path.string() + " --rate 50 --band 30,40", rc);  // above Nyquist
+  stdout_of("psd " + path.string() + " --rate 50 --band 30,40", rc);  // above Nyquist
   EXPECT_EQ(rc, 2);
 }
 
@@ -47,7 +42,7 @@ TEST(PsdCli, Mpu6050BurstyTimestampsUseTheMeanInterval) {
   const std::string f = std::string(MEMSNAV_SHARED_DATA_DIR) + "/mpu6050-set2/unmoved-with-x-pointing-forward-10min/mpu6050.csv";
   if (!std::filesystem::exists(f)) GTEST_FAIL() << "shared data missing: " << f;
   int rc = 0;
-  const auto j = nlohmann::json::parse(run("psd " + f + " --channel gyro_z_dps --profile adxrs150 --json", rc));
+  const auto j = nlohmann::json::parse(stdout_of("psd " + f + " --channel gyro_z_dps --profile adxrs150 --json", rc));
   EXPECT_EQ(rc, 0);
   // SOURCE.txt: mean dt about 0.0100 s, median about 0.002 s.
   EXPECT_NEAR(j["rate_hz"].get<double>(), 99.3, 0.5);
@@ -55,7 +50,7 @@ TEST(PsdCli, Mpu6050BurstyTimestampsUseTheMeanInterval) {
   EXPECT_EQ(j["channel"], "gyro_z_dps");
   EXPECT_GT(j["density_display"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(j["datasheet_density"].get<double>(), 0.05 * M_PI / 180.0);
-  run("psd " + f + " --channel no_such_column", rc);
+  stdout_of("psd " + f + " --channel no_such_column", rc);
   EXPECT_EQ(rc, 2);
 }
 

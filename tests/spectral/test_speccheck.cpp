@@ -45,12 +45,7 @@ const sc::CheckLine& find(const std::vector<sc::CheckLine>& v, const std::string
   throw std::runtime_error("line not found: " + test + " " + dev + " " + axis + " " + cond);
 }
 
-// stdout of `memsnav ARGS` (stderr dropped); rc gets the exit status.
-std::string run(const std::string& args, int& rc) {
-  const auto r = memsnav::test::run_memsnav(args, memsnav::test::Streams::stdout_only);
-  rc = r.rc;
-  return r.out;
-}
+using memsnav::test::stdout_of;
 
 fs::path tmpdir(const std::string& name) {
   static const memsnav::test::ScratchDir root("speccheck");
@@ -180,16 +175,16 @@ TEST(SpecCheckYaml, ErrorsNameLineAndKey) {
 
 TEST(SpecCheckCli, ReportMeasurementsExitOneWithJson) {
   int rc = 0;
-  const std::string out = run("spec-check --measurements " + kReport + " --json", rc);
+  const std::string out = stdout_of("spec-check --measurements " + kReport + " --json", rc);
   EXPECT_EQ(rc, 1);
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["summary"]["fail"], 1);
   EXPECT_FALSE(j["all_pass"].get<bool>());
-  const std::string table = run("spec-check --measurements " + kReport, rc);
+  const std::string table = stdout_of("spec-check --measurements " + kReport, rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(table.find("FAIL"), std::string::npos);
   EXPECT_NE(table.find("1 FAIL"), std::string::npos);
-  run("spec-check --measurements /nonexistent.yaml", rc);
+  stdout_of("spec-check --measurements /nonexistent.yaml", rc);
   EXPECT_EQ(rc, 2);
 }
 
@@ -282,7 +277,7 @@ TEST(SpecCheckRecordings, LowSensitivityFailsAndBadInputsAreNamed) {
   write_rec(d / "px.csv", u, 1, 0, 0, 500, 2);
   write_rec(d / "mx.csv", u, -1, 0, 0, 500, 3);
   int rc = 0;
-  const std::string out = run("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() + " --plus-g x=" +
+  const std::string out = stdout_of("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() + " --plus-g x=" +
                                   (d / "px.csv").string() + " --minus-g x=" + (d / "mx.csv").string() + " --json",
                               rc);
   EXPECT_EQ(rc, 1);
@@ -300,7 +295,7 @@ TEST(SpecCheckRecordings, LowSensitivityFailsAndBadInputsAreNamed) {
     std::ofstream f(d / "broken.csv");
     f << "t_s,acc_x_counts,acc_y_counts,gyro_z_counts\n0,512,512,512\n0.165,51x,512,512\n";
   }
-  run("spec-check --testbed testbed-2007 --zero-g " + (d / "broken.csv").string(), rc);
+  stdout_of("spec-check --testbed testbed-2007 --zero-g " + (d / "broken.csv").string(), rc);
   EXPECT_EQ(rc, 2);
   {
     std::ofstream f(d / "dup.csv");
@@ -345,7 +340,7 @@ TEST(SpecCheckRecordings, ClippedSamplesAreCountedPerRecordingInTextAndJson) {
   const std::string args = "spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string() + " --still " +
                            (d / "still.csv").string();
   int rc = 0;
-  const auto j = nlohmann::json::parse(run(args + " --json", rc));
+  const auto j = nlohmann::json::parse(stdout_of(args + " --json", rc));
   ASSERT_TRUE(j.contains("clipped_samples")) << j.dump();
   EXPECT_EQ(j["clipped_samples"], 3);
   ASSERT_EQ(j["recordings"].size(), 2u);
@@ -360,12 +355,12 @@ TEST(SpecCheckRecordings, ClippedSamplesAreCountedPerRecordingInTextAndJson) {
     EXPECT_EQ(r["clipped"]["first"][0]["index"], 10);
     EXPECT_NEAR(r["clipped"]["first"][2]["t_s"].get<double>(), 0.165 * 200, 1e-9);
   }
-  const std::string text = run(args, rc);
+  const std::string text = stdout_of(args, rc);
   EXPECT_NE(text.find("still.csv: 3 of 400 samples clipped (acc_y_counts 3), first at t = 1.65 s (sample 11"),
             std::string::npos) << text;
   EXPECT_EQ(text.find("zero.csv:"), std::string::npos) << text;
   // No clipped sample: said so, with what was read.
-  const std::string clean = run("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string(), rc);
+  const std::string clean = stdout_of("spec-check --testbed testbed-2007 --zero-g " + (d / "zero.csv").string(), rc);
   EXPECT_NE(clean.find("Clipped samples: none (400 samples in 1 recording(s))"), std::string::npos) << clean;
   fs::remove_all(d);
 }

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -64,5 +65,18 @@ inline CmdResult run_memsnav(const std::string& args, Streams streams = Streams:
   o.streams = streams;
   return run_memsnav(args, o);
 }
+
+/// stdout of `memsnav ARGS` (stderr dropped); rc gets the exit status.
+inline std::string stdout_of(const std::string& args, int& rc) {
+  const auto r = run_memsnav(args, Streams::stdout_only);
+  rc = r.rc;
+  return r.out;
+}
+
+/// The bundled recording of the report's test bed (data/sample-run.csv in the source tree).
+inline std::filesystem::path sample_run_csv() { return std::filesystem::path(MEMSNAV_SOURCE_DIR) / "data" / "sample-run.csv"; }
+
+/// The shared real IMU data (../shared/data), as a string for building command lines.
+inline const std::string kSharedDataDir = MEMSNAV_SHARED_DATA_DIR;
 
 }  // namespace memsnav::test

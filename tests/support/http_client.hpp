@@ -11,6 +11,8 @@
 #include <cctype>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace memsnav::test {
 
 struct HttpReply {
@@ -73,6 +75,13 @@ inline HttpReply http_request(int port, const std::string& method, const std::st
   r.headers = all.substr(0, head_end + 2);
   r.body = all.substr(head_end + 4);
   return r;
+}
+
+/// GET `path` with the session cookie; the parsed JSON body, or a null json when the status is not 200
+/// or the body is not JSON.
+inline nlohmann::json get_json(int port, const std::string& path, const std::string& cookie) {
+  const auto r = http_request(port, "GET", path, cookie);
+  return r.status == 200 ? nlohmann::json::parse(r.body, nullptr, false) : nlohmann::json();
 }
 
 }  // namespace memsnav::test

@@ -23,6 +23,10 @@
 
 namespace memsnav::test {
 
+/// The broker logins of the incident tests: the command post and three units (name -> password).
+inline const std::map<std::string, std::string> kIncidentLogins = {
+    {"command-post", "cp-secret"}, {"E1", "e1-pw"}, {"E2", "e2-pw"}, {"E3", "e3-pw"}};
+
 /// A TCP port on 127.0.0.1 that was free a moment ago.
 inline int free_loopback_port() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
