@@ -149,7 +149,7 @@ namespace {
 // The state messages of one `record --publish` run with `method`, as the command post received them.
 std::vector<json> record_states(const std::string& method, const std::string& name) {
   memsnav::test::ScratchDir dir{name};
-  memsnav::test::MosquittoBroker broker{dir.path(), kUsers};
+  memsnav::test::MosquittoBroker broker{dir.path(), kIncidentLogins};
   Listener cp(broker.url());
   EXPECT_TRUE(wait_for([&] { return cp.connected(); }, 10s)) << broker.log();
   std::this_thread::sleep_for(200ms);  // the subscription is sent from on_connect
