@@ -22,7 +22,7 @@ add_library(memsnav_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/src/sim/testbed_sim.cpp ${PROJECT_SOURCE_DIR}/src/sim/trajectory.cpp
   ${_io}/atomic_file.cpp ${_io}/calib_readers.cpp ${_io}/calibration_file.cpp ${_io}/channels.cpp
   ${_io}/data_dir.cpp ${_io}/legacy_folder.cpp ${_io}/line_reader.cpp ${_io}/parse.cpp
-  ${_io}/profile_yaml.cpp ${_io}/scenario_yaml.cpp ${_io}/sink.cpp ${_io}/sources.cpp
+  ${_io}/profile_yaml.cpp ${_io}/scenario_yaml.cpp ${_io}/sink.cpp ${_io}/sources.cpp ${_io}/yaml_util.cpp
   ${_io}/speccheck_measurements.cpp ${_io}/table_reader.cpp ${_io}/channel_map.cpp ${_io}/reference.cpp
   ${_io}/rtklib_pos.cpp ${_io}/nav_config.cpp
   ${_io}/formats/csv.cpp ${_io}/formats/imu_tk.cpp ${_io}/formats/legacy.cpp ${_io}/formats/sim_source.cpp
