@@ -44,8 +44,13 @@ std::string mcu_sim_exe() { return (std::filesystem::path(MEMSNAV_EXE).parent_pa
 // memsnav-mcu-sim as a child process; its stdout is read without blocking.
 class McuSim {
  public:
-  explicit McuSim(std::vector<std::string> args) {
-    args.insert(args.begin(), mcu_sim_exe());
+  explicit McuSim(const std::vector<std::string>& options) {
+    // Built by push_back: g++ 12 at -O3 reports a false -Wnull-dereference inside vector::insert of a
+    // string at the front (the same GCC bug as in cmake/memsnav_options.cmake).
+    std::vector<std::string> args;
+    args.reserve(options.size() + 1);
+    args.push_back(mcu_sim_exe());
+    for (const auto& o : options) args.push_back(o);
     int fds[2];
     if (pipe(fds) != 0) return;
     posix_spawn_file_actions_t fa;
