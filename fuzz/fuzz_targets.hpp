@@ -37,6 +37,7 @@
 #include "memsnav/io/rtklib_pos.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/telemetry.hpp"
+#include "memsnav/io/users.hpp"
 #include "memsnav/core/serial_protocol.hpp"
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
@@ -370,6 +371,18 @@ inline Outcome reference_csv(std::string_view bytes) {
   });
 }
 
+/// The command post's users file (io::UsersFile::parse). An accepted file must take a new user through
+/// io::store_user_line (appended, or its line replaced) and read back with that user's password right.
+inline Outcome users_file(std::string_view bytes) {
+  return run([&] {
+    const auto path = scratch_file(bytes, "users");
+    (void)io::UsersFile::load(path);
+    (void)io::store_user_line(path, io::password_line("fz", "pw", io::kMinPasswordIterations), true);
+    if (!io::UsersFile::load(path).check("fz", "pw"))
+      throw std::logic_error("users file: the user just stored does not check");
+  });
+}
+
 /// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
 /// tests/io/fuzz_regressions/<name>/).
 inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
@@ -383,7 +396,7 @@ inline const std::map<std::string, std::function<Outcome(std::string_view)>>& ta
       {"rtklib_pos", rtklib_pos},         {"run_store", run_store},
       {"serial_stream", serial_stream},   {"telemetry", telemetry},
       {"nav_config", nav_config},         {"rtk_tag", rtk_tag},
-      {"reference_csv", reference_csv}};
+      {"reference_csv", reference_csv},   {"users_file", users_file}};
   return t;
 }
 

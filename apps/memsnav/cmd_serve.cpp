@@ -99,7 +99,7 @@ const memsnav::cli::Registrar reg_user{"user-add", [](CLI::App& root) {
   auto file = std::make_shared<std::string>();
   cmd->add_option("FILE", *file, "users file (created when absent)")->required();
   cmd->add_option("NAME", q->name, "user name; refused when already in the file, unless --replace")->required();
-  cmd->add_option("--iterations", q->iterations, "PBKDF2-SHA256 iterations (default 200000)");
+  cmd->add_option("--iterations", q->iterations, "PBKDF2-SHA256 iterations, 1000 .. 10000000 (default 200000)");
   cmd->add_flag("--replace", q->replace, "NAME exists: replace its password (the line is rewritten in place)");
   cmd->callback([q, file] {
     q->file = *file;

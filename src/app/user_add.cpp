@@ -9,7 +9,8 @@ namespace memsnav::app {
 
 UserAddResult user_add(const UserAddRequest& q) {
   if (q.password.empty()) throw RequestError("password", "empty password");
-  if (q.iterations < 1000) throw RequestError("iterations", "PBKDF2 iterations below 1000");
+  if (q.iterations < io::kMinPasswordIterations || q.iterations > io::kMaxPasswordIterations)
+    throw RequestError("iterations", "PBKDF2 iterations outside 1000 .. 10000000");
   std::string line;
   try {
     line = io::password_line(q.name, q.password, q.iterations);

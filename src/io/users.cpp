@@ -72,7 +72,8 @@ std::string random_hex(std::size_t bytes) { return to_hex(random_bytes(bytes)); 
 std::string password_line(const std::string& name, const std::string& password, int iterations) {
   if (!valid_user_name(name)) throw std::invalid_argument("user name must be 1-64 characters without ':' or spaces");
   if (password.empty()) throw std::invalid_argument("empty password");
-  if (iterations < 1000) throw std::invalid_argument("PBKDF2 iterations below 1000");
+  if (iterations < kMinPasswordIterations || iterations > kMaxPasswordIterations)
+    throw std::invalid_argument("PBKDF2 iterations outside 1000 .. 10000000");
   const auto salt = random_bytes(16);
   return name + ":pbkdf2-sha256:" + std::to_string(iterations) + ":" + to_hex(salt) + ":" +
          to_hex(pbkdf2(password, salt, iterations, 32));
@@ -107,9 +108,13 @@ UsersFile UsersFile::parse(const std::string& text, const std::string& file) {
     } catch (const std::exception&) {
       throw InputError(file, n, "iterations", "not an integer");
     }
-    if (u.iterations < 1000) throw InputError(file, n, "iterations", "below 1000");
-    if (!from_hex(parts[3], u.salt)) throw InputError(file, n, "salt", "not hex");
-    if (!from_hex(parts[4], u.hash) || u.hash.size() < 16) throw InputError(file, n, "hash", "not a hex hash");
+    if (u.iterations < kMinPasswordIterations) throw InputError(file, n, "iterations", "below 1000");
+    if (u.iterations > kMaxPasswordIterations)
+      throw InputError(file, n, "iterations", "above 10000000 (a login would take minutes)");
+    if (!from_hex(parts[3], u.salt) || u.salt.size() < 8 || u.salt.size() > 64)
+      throw InputError(file, n, "salt", "not 8 .. 64 bytes of hex");
+    if (!from_hex(parts[4], u.hash) || u.hash.size() < 16 || u.hash.size() > 64)
+      throw InputError(file, n, "hash", "not a hex hash of 16 .. 64 bytes");
     for (const auto& other : f.users_)
       if (other.name == u.name) throw InputError(file, n, "name", "user '" + u.name + "' listed twice");
     f.users_.push_back(std::move(u));

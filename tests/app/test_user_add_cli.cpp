@@ -94,4 +94,32 @@ TEST(UserAddCli, BadNameEmptyPasswordAndBrokenFileAreRefused) {
   EXPECT_EQ(slurp(users), "not a users line\n");
 }
 
+TEST(UserAddCli, WorkFactorSaltAndHashOutsideTheirBoundsAreRefusedNamingLineAndField) {
+  // A mistyped iteration count of 2e9 would make every login of `memsnav serve` take about half an hour.
+  const memsnav::test::ScratchDir d("user-add-cli-bounds");
+  const fs::path pw = d / "pw";
+  std::ofstream(pw) << "s3cret\n";
+  const std::string salt16(32, 'a'), hash32(64, 'b');
+  const struct {
+    std::string line, field;
+  } cases[] = {{"chief:pbkdf2-sha256:2000000000:" + salt16 + ":" + hash32, "iterations"},
+               {"chief:pbkdf2-sha256:1000:abcd:" + hash32, "salt"},
+               {"chief:pbkdf2-sha256:1000:" + salt16 + ":" + std::string(1000, 'c'), "hash"}};
+  for (const auto& c : cases) {
+    const fs::path users = d / ("users-" + c.field);
+    std::ofstream(users) << "# command post\n" << c.line << "\n";
+    const auto r = user_add(users, "crew", pw);
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.out.find(users.string() + ":2"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(c.field), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(users), "# command post\n" + c.line + "\n");  // untouched
+  }
+  const fs::path fresh = d / "users-new";
+  const auto big = run_memsnav("user-add '" + fresh.string() + "' crew --iterations 20000000",
+                               {Streams::merged, "", pw.string()});
+  EXPECT_EQ(big.rc, 64) << big.out;
+  EXPECT_NE(big.out.find("--iterations"), std::string::npos) << big.out;
+  EXPECT_FALSE(fs::exists(fresh));
+}
+
 }  // namespace

@@ -12,9 +12,14 @@ namespace memsnav::io {
 
 /// Default work factor of new hashes (about 0.1 s on a laptop core; a login is rare, a guess is costly).
 inline constexpr int kPasswordIterations = 200'000;
+/// Bounds on a users-file line: iterations 1000 .. 10 million (one login check at the upper bound takes
+/// seconds; above it a mistyped file would block the server's login for minutes), salt 8 .. 64 bytes,
+/// hash 16 .. 64 bytes.
+inline constexpr int kMinPasswordIterations = 1'000;
+inline constexpr int kMaxPasswordIterations = 10'000'000;
 
 /// One users-file line for name/password with a fresh random salt. std::invalid_argument for a name
-/// with ':' or whitespace, an empty password, or iterations < 1000.
+/// with ':' or whitespace, an empty password, or iterations outside kMin/kMaxPasswordIterations.
 std::string password_line(const std::string& name, const std::string& password,
                           int iterations = kPasswordIterations);
 
