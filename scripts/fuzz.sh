@@ -4,7 +4,7 @@
 # Prints per target the executions run and the crashes found; fails on any crash, hang (-timeout), memory
 # blow-up (-rss_limit_mb) or sanitizer report. Findings are left in build/fuzz/artifacts/<target>/.
 # Usage: scripts/fuzz.sh [TARGET...]   (default: every target)
-#   env: FUZZ_SECONDS=20 (per target), FUZZ_SEED=1, FUZZ_MAX_LEN=8192 (bytes), JOBS=N (build),
+#   env: FUZZ_SECONDS=20 (per target), FUZZ_SEED=1, FUZZ_MAX_LEN=8192 (bytes), JOBS=N (build, and targets run at a time),
 #        MEMSNAV_SHARED_DATA_DIR (default ../shared/data; seeds from it are skipped when it is missing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -117,23 +117,33 @@ done
 # ---- run ----
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-export TMPDIR=$ROOT/$BUILD/tmp  # the targets' scratch files
+# JOBS targets at a time (each libFuzzer process is single-threaded), each with its own scratch folder.
+run_target() {
+  local t=$1 art=$BUILD/artifacts/$1 log=$BUILD/logs/$1.log rc=0
+  rm -rf "$art" "$BUILD/tmp/$t"; mkdir -p "$art" "$BUILD/logs" "$CORPUS/$t" "$BUILD/tmp/$t"
+  TMPDIR=$ROOT/$BUILD/tmp/$t "$BUILD/bin/fuzz_$t" "$CORPUS/$t" -seed="$SEED" -max_total_time="$SECONDS_EACH" \
+      -max_len="$MAX_LEN" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$art/" >"$log" 2>&1 || rc=$?
+  echo "$rc" >"$BUILD/logs/$t.rc"
+}
+for t in "${TARGETS[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+  run_target "$t" &
+done
+wait
 failed=()
 printf '%-18s %12s %9s %8s  %s\n' target executions exec/s crashes status
 for t in "${TARGETS[@]}"; do
-  art=$BUILD/artifacts/$t; log=$BUILD/logs/$t.log
-  rm -rf "$art" "$TMPDIR"; mkdir -p "$art" "$BUILD/logs" "$CORPUS/$t" "$TMPDIR"
-  rc=0
-  "$BUILD/bin/fuzz_$t" "$CORPUS/$t" -seed="$SEED" -max_total_time="$SECONDS_EACH" -max_len="$MAX_LEN" -timeout=10 \
-      -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/" >"$log" 2>&1 || rc=$?
+  log=$BUILD/logs/$t.log
+  rc=$(cat "$BUILD/logs/$t.rc" 2>/dev/null || echo "?")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-  crashes=$(find "$art" -type f | wc -l)
+  crashes=$(find "$BUILD/artifacts/$t" -type f | wc -l)
   status=ok
-  if [ "$rc" -ne 0 ] || [ "$crashes" -gt 0 ]; then status="FAILED (exit $rc, see $log)"; failed+=("$t"); fi
+  if [ "$rc" != 0 ] || [ "$crashes" -gt 0 ]; then status="FAILED (exit $rc, see $log)"; failed+=("$t"); fi
   printf '%-18s %12s %9s %8s  %s\n' "$t" "${execs:-?}" "${speed:-?}" "$crashes" "$status"
 done
-rm -rf "$TMPDIR"
+rm -rf "$BUILD/tmp"
 echo "== fuzz: ${#TARGETS[@]} targets, ${SECONDS_EACH} s each, done in $((SECONDS - start)) s"
 if [ ${#failed[@]} -gt 0 ]; then
   for t in "${failed[@]}"; do
