@@ -15,6 +15,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 if(MEMSNAV_WARNINGS_AS_ERRORS)
   target_compile_options(memsnav_warnings INTERFACE -Werror)
+  # g++ 12's -Wmaybe-uninitialized depends on inlining decisions, and those on the length of the
+  # source path baked into string literals (__FILE__ in GoogleTest's assertions): the same commit built
+  # warning-free under /work/ciclone and failed under /check/work/main (std::optional<Eigen::Vector3d>
+  # copied into a std::vector, tests/nav/test_saturation.cpp). It stays a printed warning, but a
+  # build's success must not depend on where it was checked out.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(memsnav_warnings INTERFACE -Wno-error=maybe-uninitialized)
+  endif()
 endif()
 
 add_library(memsnav_sanitize INTERFACE)

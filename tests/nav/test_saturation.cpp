@@ -64,7 +64,8 @@ TEST(Saturation, NoStanceDecisionWithinWindowPlusHoldOff) {
   EXPECT_TRUE(saturation::zupt_allowed(g, 111 * ms, 0.05, cfg));
   EXPECT_EQ(g.clipped_samples, 1U);
   EXPECT_EQ(g.samples, 3U);
-  const std::vector<ImuSample> w{sample(0), sample(1, false, true), sample(2)};
+  std::vector<ImuSample> w(3);
+  for (int i = 0; i < 3; ++i) w[static_cast<std::size_t>(i)] = sample(i, false, i == 1);
   EXPECT_TRUE(saturation::window_clipped(w));
   EXPECT_FALSE(saturation::window_clipped(std::span(w).first(1)));
 }
