@@ -30,10 +30,13 @@ for u in command-post "${UNITS[@]}"; do
   mosquitto_passwd -b "$DIR/passwd" "$u" "$p"
 done
 cat >"$DIR/acl" <<EOF
-# a unit writes only under its own name; the command post reads everything
+# a unit writes only under its own name and reads only its own resend requests; the command post reads
+# everything and asks units to resend (docs/telemetry.md)
 pattern write memsnav/v1/+/%u/#
+pattern read memsnav/v1/+/%u/resend
 user command-post
 topic read memsnav/v1/#
+topic write memsnav/v1/+/+/resend
 EOF
 cat >"$DIR/mosquitto.conf" <<EOF
 listener $MQTT_PORT 127.0.0.1

@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <system_error>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -24,9 +26,42 @@ std::string first_line(const std::filesystem::path& p) {
   return line;
 }
 
+// The run store as the unit's archive: writes every message as an event, reads them back by seq.
+void use_run_store(io::UnitPublisher::Options& o, io::RunStoreWriter& store) {
+  o.on_produced = [&store](const io::ProducedMessage& m) {
+    const char* channel = m.channel == io::telemetry::Channel::event ? "event" : "state";
+    try {
+      store.add_event(io::RunEvent{m.t_ns, kTelemetryRunEvent,
+                                   std::string(R"({"channel":")") + channel + R"(","payload":)" + m.payload +
+                                       R"(,"seq":)" + std::to_string(m.seq) + "}"});
+    } catch (const std::exception&) {
+      // the run store already closed or failed: the message stays in the in-memory history only
+    }
+  };
+  o.archive = [path = store.path()](std::uint64_t from, std::uint64_t to)
+      -> std::optional<std::vector<io::ProducedMessage>> {
+    std::vector<io::RunEvent> events;
+    try {
+      events = io::read_run_events(path, kTelemetryRunEvent, from, to);
+    } catch (const std::exception&) {
+      return std::nullopt;  // not readable now (not "gone": the server asks again)
+    }
+    std::vector<io::ProducedMessage> out;
+    for (const auto& e : events) {
+      const auto j = nlohmann::json::parse(e.detail_json, nullptr, false);
+      if (!j.is_object() || !j.contains("payload") || !j["payload"].is_object() || !j.value("seq", nlohmann::json()).is_number_unsigned())
+        continue;
+      const auto channel = j.value("channel", "") == "event" ? io::telemetry::Channel::event : io::telemetry::Channel::state;
+      out.push_back({j["seq"].get<std::uint64_t>(), channel, e.t_ns, j["payload"].dump()});
+    }
+    return out;
+  };
+}
+
 }  // namespace
 
-std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& q, const std::string& method) {
+std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& q, const std::string& method,
+                                                  io::RunStoreWriter* run_store) {
   namespace tm = io::telemetry;
   if (!tm::valid_name(q.unit))
     throw RequestError("publish.unit", "'" + q.unit + "' is not a unit name (1-64 of A-Z a-z 0-9 _ . -)");
@@ -54,6 +89,8 @@ std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& q, const
   o.unit = q.unit;
   o.navigator = method == "none" ? "" : method;
   o.rate_hz = q.rate_hz;
+  o.history_capacity = run_store ? kHistoryMessagesWithRunStore : kHistoryMessages;
+  if (run_store) use_run_store(o, *run_store);
   return std::make_unique<io::UnitPublisher>(url, m, o);
 }
 

@@ -153,7 +153,7 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
   // Telemetry after the store in every hook: a sample is in the run before it is on the wire.
   std::unique_ptr<io::UnitPublisher> publisher;
   if (q.publish) {
-    publisher = detail::open_publisher(*q.publish, method);
+    publisher = detail::open_publisher(*q.publish, method, &store);
     detail::attach_publisher(h, *publisher);
     store.set_meta("publish", q.publish->broker_url + " unit " + q.publish->unit + " incident " + q.publish->incident);
   }

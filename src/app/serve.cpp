@@ -190,6 +190,10 @@ class Ingest {
       : core_(core), clock_(std::move(clock)), monitor_(core.request.limits), journal_(core.request.db) {
     for (const auto& a : core_.store.alarms(true)) alarm_ids_[{a.unit, a.kind}] = a.id;
     for (const auto& u : core_.store.units()) {
+      std::vector<tel::SeqRange> given_up;
+      for (const auto& g : core_.store.gaps(u.name)) given_up.push_back(g.range);
+      planner_.seed(u.name, core_.store.seq_ranges(u.name), given_up);
+      planner_.status(u.name, u.online, std::nullopt);
       std::set<std::string> active;
       for (const auto& [key, id] : alarm_ids_)
         if (key.first == u.name) active.insert(key.second);
@@ -204,6 +208,11 @@ class Ingest {
     run_batch(false);
     journal_.open();
     journaling_ = true;
+  }
+
+  /// How resend requests go out (the broker client; set before it starts). Until then none are made.
+  void set_publisher(std::function<bool(const std::string& topic, const std::string& payload)> publish) {
+    publish_ = std::move(publish);
   }
 
   void enqueue(const std::string& topic, const std::string& payload) {
@@ -229,6 +238,7 @@ class Ingest {
     core_.store.begin();
     for (const auto& m : batch) handle(m);
     apply(monitor_.tick(clock_()));
+    request_resends();
     core_.store.commit();
     if (journaled) journal_.clear(file);
   }
@@ -245,6 +255,38 @@ class Ingest {
     ++c.reasons[std::string(tel::reject_name(reason))];
   }
 
+  // Asks units for the seqs missing from the store (serve_resend.hpp), rate-limited by the planner;
+  // records what it gives up. Only while the broker is connected: a request made offline would be lost
+  // and still count as an attempt.
+  void request_resends() {
+    if (publish_ && core_.broker_connected) {
+      const std::int64_t now =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+      std::vector<detail::ResendPlanner::Request> given_up;
+      const auto requests = planner_.due(now, given_up);
+      for (const auto& g : given_up)
+        for (const auto& r : g.ranges) give_up(g.unit, r, "no_answer");
+      for (const auto& q : requests) {
+        if (!publish_(tel::topic(core_.request.incident, q.unit, tel::Channel::resend),
+                      tel::encode(tel::ResendRequest{q.unit, q.ranges, clock_()})))
+          continue;
+        std::lock_guard<std::mutex> lock(core_.counters_mu);
+        ++core_.counters.resend_requests;
+      }
+    }
+    auto view = planner_.view();
+    std::lock_guard<std::mutex> lock(core_.resend_mu);
+    core_.resend.swap(view);
+  }
+
+  void give_up(const std::string& unit, const tel::SeqRange& r, const char* reason) {
+    core_.store.record_gap({unit, r, reason, clock_()});
+    nlohmann::json j = {{"unit", unit}, {"from", r.from}, {"to", r.to}, {"reason", reason}};
+    core_.hub.push("gap", j.dump());
+    std::lock_guard<std::mutex> lock(core_.counters_mu);
+    core_.counters.gap_seqs += r.size();
+  }
+
   void accepted() {
     std::lock_guard<std::mutex> lock(core_.counters_mu);
     ++core_.counters.accepted;
@@ -258,6 +300,7 @@ class Ingest {
     }
     if (in.state) {
       const bool backfilled = raw.recv_ns - in.state->wall_ns > 2'000'000'000;
+      planner_.stored(in.state->unit, in.state->seq);
       if (core_.store.add_state(*in.state, raw.recv_ns, backfilled)) {
         accepted();
         core_.hub.push("state", detail::state_json({*in.state, raw.recv_ns, backfilled}));
@@ -266,6 +309,7 @@ class Ingest {
       }
       apply(monitor_.on_state(*in.state, raw.recv_ns));
     } else if (in.event) {
+      planner_.stored(in.event->unit, in.event->seq);
       if (core_.store.add_event(*in.event, raw.recv_ns)) {
         accepted();
         nlohmann::json j = {{"unit", in.event->unit}, {"seq", in.event->seq}, {"t_ns", in.event->t_ns},
@@ -282,7 +326,11 @@ class Ingest {
                           {"recv_ns", raw.recv_ns}};
       core_.hub.push("status", j.dump());
       apply(monitor_.on_status(*in.status, raw.recv_ns));
+      planner_.status(in.status->unit, in.status->online, in.status->last_seq);
+    } else if (in.gone) {
+      for (const auto& r : planner_.gone(in.gone->unit, in.gone->ranges)) give_up(in.gone->unit, r, "gone");
     }
+    // in.resend: the server's own request, back through its subscription; nothing to do.
   }
 
   void apply(const std::vector<AlarmChange>& changes) {
@@ -311,6 +359,8 @@ class Ingest {
   std::vector<RawMessage> queue_;
   Journal journal_;
   bool journaling_ = false;
+  detail::ResendPlanner planner_;
+  std::function<bool(const std::string&, const std::string&)> publish_;
 };
 
 void check_request(const ServeRequest& r) {
@@ -363,6 +413,9 @@ ServeResult serve(const ServeRequest& request) {
   cb.on_message = [&](const std::string& t, const std::string& p) { ingest.enqueue(t, p); };
   io::MqttClient client(url, mqtt, cb);
   client_ptr = &client;
+  ingest.set_publisher([&client](const std::string& topic, const std::string& payload) {
+    return client.publish(topic, payload, 1, false).has_value();
+  });
 
   detail::HttpFrontEnd http(core);
   const int port = http.start();

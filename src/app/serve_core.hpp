@@ -17,6 +17,7 @@
 #include "memsnav/app/serve.hpp"
 #include "memsnav/io/incident_store.hpp"
 #include "memsnav/io/users.hpp"
+#include "serve_resend.hpp"
 
 namespace memsnav::app::detail {
 
@@ -66,6 +67,8 @@ struct ServeCore {
   std::atomic<std::uint64_t> overflow{0};  ///< messages dropped because ingest fell behind
   std::atomic<bool> broker_connected{false};
   std::atomic<int> broker_refused{-1};
+  std::mutex resend_mu;
+  std::map<std::string, ResendPlanner::View> resend;  ///< per unit, after every batch (the API's "missing")
 };
 
 /// JSON of one stored state (the /api/units "latest" and the SSE "state" frame).

@@ -91,12 +91,27 @@ struct HttpFrontEnd::Impl {
   }
 
   json units_json() {
+    std::map<std::string, ResendPlanner::View> resend;
+    {
+      std::lock_guard<std::mutex> lock(core.resend_mu);
+      resend = core.resend;
+    }
     json units = json::array();
     for (const auto& u : core.store.units()) {
       json j = {{"name", u.name}, {"online", u.online}, {"status_reason", u.status_reason},
                 {"first_recv_ns", u.first_recv_ns}, {"last_recv_ns", u.last_recv_ns}, {"samples", u.samples},
                 {"events", u.events}, {"last_seq", u.last_seq}, {"alarms", json::array()}};
       if (u.latest) j["latest"] = state_obj(*u.latest);
+      // Seqs not in the store: being asked for (missing) and given up (gaps, docs/telemetry.md "Resend").
+      j["missing"] = 0;
+      j["resend_requests"] = 0;
+      if (const auto it = resend.find(u.name); it != resend.end()) {
+        j["missing"] = it->second.missing;
+        j["resend_requests"] = it->second.requests;
+      }
+      j["gaps"] = json::array();
+      for (const auto& g : core.store.gaps(u.name))
+        j["gaps"].push_back({{"from", g.range.from}, {"to", g.range.to}, {"reason", g.reason}, {"recorded_ns", g.recorded_ns}});
       units.push_back(std::move(j));
     }
     json alarms = json::array();
@@ -156,7 +171,8 @@ struct HttpFrontEnd::Impl {
             {"rejected", core.counters.rejected}, {"alarms_raised", core.counters.alarms_raised},
             {"overflow", core.overflow.load()}, {"stored_states", core.store.total_states()},
             {"rejections_total", reasons}, {"broker_connected", core.broker_connected.load()},
-            {"broker_refused_rc", core.broker_refused.load()}};
+            {"broker_refused_rc", core.broker_refused.load()}, {"resend_requests", core.counters.resend_requests},
+            {"gap_seqs", core.counters.gap_seqs}};
   }
 
   void events(httplib::Response& res) {

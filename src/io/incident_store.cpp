@@ -34,6 +34,9 @@ CREATE TABLE IF NOT EXISTS alarms (
   cleared_ns INTEGER, detail TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS rejections (
   reason TEXT NOT NULL, unit TEXT NOT NULL, count INTEGER NOT NULL, PRIMARY KEY (reason, unit));
+CREATE TABLE IF NOT EXISTS gaps (
+  unit TEXT NOT NULL, from_seq INTEGER NOT NULL, to_seq INTEGER NOT NULL, reason TEXT NOT NULL,
+  recorded_ns INTEGER NOT NULL, PRIMARY KEY (unit, from_seq));
 )sql";
 
 class Stmt {
@@ -256,6 +259,38 @@ void IncidentStore::count_rejection(telemetry::Reject reason, const std::string&
          "INSERT INTO rejections(reason, unit, count) VALUES (?, ?, 1) "
          "ON CONFLICT(reason, unit) DO UPDATE SET count = count + 1");
   q.bind(1, std::string(telemetry::reject_name(reason))).bind(2, unit).step();
+}
+
+void IncidentStore::record_gap(const GapRecord& g) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  Stmt q(impl_->db, "INSERT OR IGNORE INTO gaps(unit, from_seq, to_seq, reason, recorded_ns) VALUES (?, ?, ?, ?, ?)");
+  q.bind(1, g.unit).bind(2, static_cast<std::int64_t>(g.range.from)).bind(3, static_cast<std::int64_t>(g.range.to));
+  q.bind(4, g.reason).bind(5, g.recorded_ns).step();
+}
+
+std::vector<telemetry::SeqRange> IncidentStore::seq_ranges(const std::string& unit) const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  // Gaps and islands: consecutive seqs share seq - row_number().
+  Stmt q(impl_->db,
+         "SELECT min(seq), max(seq) FROM (SELECT seq, seq - row_number() OVER (ORDER BY seq) AS island FROM "
+         "(SELECT seq FROM samples WHERE unit = ?1 UNION SELECT seq FROM events WHERE unit = ?1)) "
+         "GROUP BY island ORDER BY 1");
+  q.bind(1, unit);
+  std::vector<telemetry::SeqRange> out;
+  while (q.step()) out.push_back({static_cast<std::uint64_t>(q.i64(0)), static_cast<std::uint64_t>(q.i64(1))});
+  return out;
+}
+
+std::vector<GapRecord> IncidentStore::gaps(const std::string& unit) const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  Stmt q(impl_->db,
+         "SELECT unit, from_seq, to_seq, reason, recorded_ns FROM gaps WHERE (?1 = '' OR unit = ?1) ORDER BY unit, from_seq");
+  q.bind(1, unit);
+  std::vector<GapRecord> out;
+  while (q.step())
+    out.push_back({q.text(0), {static_cast<std::uint64_t>(q.i64(1)), static_cast<std::uint64_t>(q.i64(2))}, q.text(3),
+                   q.i64(4)});
+  return out;
 }
 
 std::vector<UnitRecord> IncidentStore::units() const {

@@ -7,11 +7,13 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
+#include <vector>
 
 #include "memsnav/core/error.hpp"
 
@@ -189,14 +191,18 @@ struct UnitPublisher::Impl {
     std::optional<int> mid;
     Clock::time_point sent_at{};
   };
+  struct Kept {
+    std::string topic, payload;
+  };
 
   Options options;
-  std::string state_topic, event_topic, status_topic;
+  std::string state_topic, event_topic, status_topic, resend_topic, gone_topic;
   std::unique_ptr<MqttClient> client;
   mutable std::mutex mu;
   std::condition_variable acked;
   std::map<std::uint64_t, Entry> pending;        // seq -> message, not yet acknowledged
   std::unordered_map<int, std::uint64_t> by_mid; // libmosquitto message id -> seq
+  std::map<std::uint64_t, Kept> history;         // seq -> acknowledged message (history_capacity)
   std::uint64_t next_seq = 1;
   std::optional<std::int64_t> last_state_t_ns;
   std::optional<bool> last_still;
@@ -205,6 +211,12 @@ struct UnitPublisher::Impl {
   Clock::time_point last_resend_scan{};
 
   std::int64_t wall() const { return options.wall_clock_ns ? options.wall_clock_ns() : system_wall_ns(); }
+
+  // The status message with the highest seq produced so far (lock held).
+  std::string status_payload(bool online, const char* reason) const {
+    telemetry::StatusMessage m{options.unit, online, wall(), reason, next_seq - 1};
+    return telemetry::encode(m);
+  }
 
   // Sends one entry (lock held). A failed send leaves it without mid: sent at the next connect.
   void send(std::uint64_t seq, Entry& e) {
@@ -218,8 +230,8 @@ struct UnitPublisher::Impl {
     std::lock_guard<std::mutex> lock(mu);
     if (ever_connected) ++counters.reconnects;
     ever_connected = true;
-    client->publish(status_topic, telemetry::encode(telemetry::StatusMessage{options.unit, true, wall(), "connect"}),
-                    1, true);
+    client->subscribe(resend_topic, 1);  // a clean session: renewed at every connect
+    client->publish(status_topic, status_payload(true, "connect"), 1, true);
     // Backfill: every unacknowledged message, in seq order, at once. Also those the library already
     // held (with a mid): a clean-session reconnect need not retransmit them, and waiting for the
     // resend timeout would leave the command post blind for resend_after_s. The server drops the
@@ -233,11 +245,100 @@ struct UnitPublisher::Impl {
   void published_cb(int mid) {
     std::lock_guard<std::mutex> lock(mu);
     const auto it = by_mid.find(mid);
-    if (it == by_mid.end()) return;  // the status message, or a superseded resend
-    pending.erase(it->second);
+    if (it == by_mid.end()) return;  // the status message, a resend answer, or a superseded resend
+    const auto p = pending.find(it->second);
+    if (p != pending.end()) {
+      if (options.history_capacity > 0) {
+        history[p->first] = Kept{std::move(p->second.topic), std::move(p->second.payload)};
+        while (history.size() > options.history_capacity) history.erase(history.begin());
+      }
+      pending.erase(p);
+    }
     by_mid.erase(it);
     ++counters.acknowledged;
     acked.notify_all();
+  }
+
+  static void add_seq(std::vector<telemetry::SeqRange>& out, std::uint64_t seq) {
+    if (!out.empty() && out.back().to + 1 == seq) out.back().to = seq;
+    else out.push_back({seq, seq});
+  }
+
+  // What a resend request asks for that is in memory (lock held): re-published at once. The rest is
+  // returned for the archive. Seqs not produced yet are ignored (the server never asks for them).
+  std::vector<telemetry::SeqRange> answer_from_memory(const std::vector<telemetry::SeqRange>& ranges) {
+    std::vector<telemetry::SeqRange> rest;
+    std::uint64_t budget = telemetry::kMaxResendSeqs;
+    for (const auto& r : ranges) {
+      for (std::uint64_t seq = r.from; seq <= r.to && seq < next_seq && budget > 0; ++seq, --budget) {
+        if (const auto p = pending.find(seq); p != pending.end()) {
+          send(seq, p->second);
+          ++counters.answered;
+        } else if (const auto h = history.find(seq); h != history.end()) {
+          if (client->publish(h->second.topic, h->second.payload, 1, false)) ++counters.answered;
+        } else {
+          add_seq(rest, seq);
+        }
+      }
+    }
+    return rest;
+  }
+
+  // The archive's answer for one range (no lock held): re-published; what it lacks is gone.
+  void answer_from_archive(const telemetry::SeqRange& r, std::vector<telemetry::SeqRange>& gone) {
+    if (!options.archive) {
+      for (std::uint64_t seq = r.from; seq <= r.to; ++seq) add_seq(gone, seq);
+      return;
+    }
+    std::optional<std::vector<ProducedMessage>> got;
+    try {
+      got = options.archive(r.from, r.to);
+    } catch (const std::exception&) {
+      got.reset();
+    }
+    if (!got) return;  // not readable now: not reported gone, the server asks again
+    std::map<std::uint64_t, const ProducedMessage*> found;
+    for (const auto& m : *got)
+      if (m.seq >= r.from && m.seq <= r.to && (m.channel == telemetry::Channel::state || m.channel == telemetry::Channel::event))
+        found.emplace(m.seq, &m);
+    std::uint64_t sent = 0;
+    for (std::uint64_t seq = r.from; seq <= r.to; ++seq) {
+      const auto it = found.find(seq);
+      if (it == found.end()) {
+        add_seq(gone, seq);
+        continue;
+      }
+      const auto& m = *it->second;
+      if (client->publish(m.channel == telemetry::Channel::event ? event_topic : state_topic, m.payload, 1, false)) ++sent;
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    counters.answered += sent;
+  }
+
+  // A resend request from the server (network thread).
+  void resend_cb(const std::string& topic, const std::string& payload) {
+    if (topic != resend_topic) return;
+    const auto req = telemetry::decode_resend(payload, options.unit);
+    if (!req) return;
+    std::vector<telemetry::SeqRange> rest;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      ++counters.resend_requests;
+      rest = answer_from_memory(req.value->ranges);
+    }
+    std::vector<telemetry::SeqRange> gone;
+    for (const auto& r : rest) answer_from_archive(r, gone);
+    std::uint64_t n_gone = 0;
+    for (std::size_t i = 0; i < gone.size(); i += telemetry::kMaxResendRanges) {
+      telemetry::GoneMessage g{options.unit, {}, wall()};
+      for (std::size_t k = i; k < std::min(gone.size(), i + telemetry::kMaxResendRanges); ++k) {
+        g.ranges.push_back(gone[k]);
+        n_gone += gone[k].size();
+      }
+      client->publish(gone_topic, telemetry::encode(g), 1, false);
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    counters.gone += n_gone;
   }
 
   // Messages sent long ago and not acknowledged while connected are sent again (lock held).
@@ -273,6 +374,18 @@ struct UnitPublisher::Impl {
     resend_stale();
     return seq;
   }
+
+  // A message given its seq (lock held); the copy for on_produced when one is set.
+  ProducedMessage produce(telemetry::Channel channel, std::int64_t t_ns, std::string payload) {
+    ProducedMessage out{0, channel, t_ns, options.on_produced ? payload : std::string()};
+    const bool event = channel == telemetry::Channel::event;
+    out.seq = enqueue(event ? event_topic : state_topic, std::move(payload), event);
+    return out;
+  }
+
+  void produced(const ProducedMessage& m) const {
+    if (options.on_produced && m.seq > 0) options.on_produced(m);
+  }
 };
 
 UnitPublisher::UnitPublisher(BrokerUrl broker, MqttOptions mqtt, Options options) : impl_(std::make_unique<Impl>()) {
@@ -286,12 +399,15 @@ UnitPublisher::UnitPublisher(BrokerUrl broker, MqttOptions mqtt, Options options
   s.state_topic = telemetry::topic(s.options.incident, s.options.unit, telemetry::Channel::state);
   s.event_topic = telemetry::topic(s.options.incident, s.options.unit, telemetry::Channel::event);
   s.status_topic = telemetry::topic(s.options.incident, s.options.unit, telemetry::Channel::status);
-  mqtt.will = MqttWill{s.status_topic, telemetry::encode(telemetry::StatusMessage{s.options.unit, false, 0, "will"}), true};
+  s.resend_topic = telemetry::topic(s.options.incident, s.options.unit, telemetry::Channel::resend);
+  s.gone_topic = telemetry::topic(s.options.incident, s.options.unit, telemetry::Channel::gone);
+  mqtt.will = MqttWill{s.status_topic, telemetry::encode(telemetry::StatusMessage{s.options.unit, false, 0, "will", {}}), true};
   if (mqtt.client_id.empty()) mqtt.client_id = "memsnav-" + s.options.incident + "-" + s.options.unit;
   if (mqtt.username.empty()) mqtt.username = s.options.unit;
   MqttClient::Callbacks cb;
   cb.on_connect = [&s] { s.connected_cb(); };
   cb.on_publish = [&s](int mid) { s.published_cb(mid); };
+  cb.on_message = [&s](const std::string& topic, const std::string& payload) { s.resend_cb(topic, payload); };
   cb.on_disconnect = [&s](int) {
     std::lock_guard<std::mutex> lock(s.mu);
     s.acked.notify_all();
@@ -304,46 +420,56 @@ UnitPublisher::~UnitPublisher() { impl_->client->stop(); }
 
 std::uint64_t UnitPublisher::on_state(const UnitTelemetryState& st) {
   Impl& s = *impl_;
-  std::lock_guard<std::mutex> lock(s.mu);
-  const bool still_changed = !s.last_still || *s.last_still != st.still;
-  if (s.last_state_t_ns && !still_changed && s.options.rate_hz > 0 &&
-      static_cast<double>(st.t_ns - *s.last_state_t_ns) < 1e9 / s.options.rate_hz * 0.999) {
-    ++s.counters.skipped;
-    return 0;
+  ProducedMessage out;
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    const bool still_changed = !s.last_still || *s.last_still != st.still;
+    if (s.last_state_t_ns && !still_changed && s.options.rate_hz > 0 &&
+        static_cast<double>(st.t_ns - *s.last_state_t_ns) < 1e9 / s.options.rate_hz * 0.999) {
+      ++s.counters.skipped;
+      return 0;
+    }
+    telemetry::StateMessage m;
+    m.unit = s.options.unit;
+    m.seq = s.next_seq;
+    m.t_ns = st.t_ns;
+    m.wall_ns = s.wall();
+    for (int i = 0; i < 3; ++i) {
+      m.p_nb_n[i] = st.p_nb_n[i];
+      m.v_nb_n[i] = st.v_nb_n[i];
+      m.cov_xy_m2[i] = st.cov_xy_m2[i];
+    }
+    m.heading_deg = st.heading_deg;
+    m.still = st.still;
+    m.battery_frac = st.battery_frac;
+    m.link_dbm = st.link_dbm;
+    m.navigator = s.options.navigator;
+    std::string payload;
+    try {
+      payload = telemetry::encode(m);
+    } catch (const std::invalid_argument&) {  // a diverged (NaN) state is not put on the wire
+      ++s.counters.skipped;
+      return 0;
+    }
+    s.last_state_t_ns = st.t_ns;
+    s.last_still = st.still;
+    out = s.produce(telemetry::Channel::state, st.t_ns, std::move(payload));
   }
-  telemetry::StateMessage m;
-  m.unit = s.options.unit;
-  m.seq = s.next_seq;
-  m.t_ns = st.t_ns;
-  m.wall_ns = s.wall();
-  for (int i = 0; i < 3; ++i) {
-    m.p_nb_n[i] = st.p_nb_n[i];
-    m.v_nb_n[i] = st.v_nb_n[i];
-    m.cov_xy_m2[i] = st.cov_xy_m2[i];
-  }
-  m.heading_deg = st.heading_deg;
-  m.still = st.still;
-  m.battery_frac = st.battery_frac;
-  m.link_dbm = st.link_dbm;
-  m.navigator = s.options.navigator;
-  std::string payload;
-  try {
-    payload = telemetry::encode(m);
-  } catch (const std::invalid_argument&) {  // a diverged (NaN) state is not put on the wire
-    ++s.counters.skipped;
-    return 0;
-  }
-  s.last_state_t_ns = st.t_ns;
-  s.last_still = st.still;
-  return s.enqueue(s.state_topic, std::move(payload), false);
+  s.produced(out);
+  return out.seq;
 }
 
 std::uint64_t UnitPublisher::on_event(std::int64_t t_ns, const std::string& kind, const nlohmann::json& detail) {
   Impl& s = *impl_;
-  std::lock_guard<std::mutex> lock(s.mu);
-  telemetry::EventMessage m{s.options.unit, s.next_seq, t_ns, s.wall(), kind, detail};
-  std::string payload = telemetry::encode(m);  // std::invalid_argument for an unknown kind: a caller bug
-  return s.enqueue(s.event_topic, std::move(payload), true);
+  ProducedMessage out;
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    telemetry::EventMessage m{s.options.unit, s.next_seq, t_ns, s.wall(), kind, detail};
+    std::string payload = telemetry::encode(m);  // std::invalid_argument for an unknown kind: a caller bug
+    out = s.produce(telemetry::Channel::event, t_ns, std::move(payload));
+  }
+  s.produced(out);
+  return out.seq;
 }
 
 bool UnitPublisher::flush(std::chrono::milliseconds timeout) {
@@ -365,8 +491,7 @@ void UnitPublisher::stop(std::chrono::milliseconds linger) {
   flush(linger);
   {
     std::lock_guard<std::mutex> lock(s.mu);
-    s.client->publish(s.status_topic, telemetry::encode(telemetry::StatusMessage{s.options.unit, false, s.wall(), "stop"}),
-                      1, true);
+    s.client->publish(s.status_topic, s.status_payload(false, "stop"), 1, true);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let the status leave before DISCONNECT
   s.client->stop();
@@ -376,6 +501,7 @@ UnitPublisher::Counters UnitPublisher::counters() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   Counters c = impl_->counters;
   c.pending = impl_->pending.size();
+  c.history = impl_->history.size();
   return c;
 }
 

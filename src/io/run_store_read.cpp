@@ -7,9 +7,12 @@
 // every version from 1 to kRunStoreSchemaVersion through check_schema(), which knows what each version
 // has; later versions only add (tables, columns with defaults, meta keys), so code for version N reads
 // version M < N by leaving out what M lacks. Files are never migrated in place on reading.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -348,6 +351,28 @@ std::vector<RunEvent> read_run_events(const std::filesystem::path& path) {
   std::vector<RunEvent> out;
   try {
     Stmt q(db, "SELECT t_ns, kind, detail FROM events ORDER BY t_ns, id");
+    while (q.step()) out.push_back({q.int64(0), q.text(1), q.text(2)});
+  } catch (const DbError& e) {
+    throw InputError(path.string(), 0, "", std::string("cannot read the events: SQLite: ") + e.what());
+  }
+  return out;
+}
+
+std::vector<RunEvent> read_run_events(const std::filesystem::path& path, const std::string& kind, std::uint64_t from_seq,
+                                      std::uint64_t to_seq) {
+  constexpr auto kMaxI64 = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+  Schema schema;
+  Db db = open_run(path, schema);
+  std::vector<RunEvent> out;
+  try {
+    // json_extract (SQLite's JSON functions): a scan of the run's events, a few thousand per hour.
+    Stmt q(db,
+           "SELECT t_ns, kind, detail FROM events WHERE kind = ?1 AND json_valid(detail) AND "
+           "json_type(detail, '$.seq') = 'integer' AND json_extract(detail, '$.seq') BETWEEN ?2 AND ?3 "
+           "ORDER BY json_extract(detail, '$.seq'), id");
+    q.bind(1, kind);
+    q.bind(2, static_cast<std::int64_t>(std::min<std::uint64_t>(from_seq, kMaxI64)));
+    q.bind(3, static_cast<std::int64_t>(std::min<std::uint64_t>(to_seq, kMaxI64)));
     while (q.step()) out.push_back({q.int64(0), q.text(1), q.text(2)});
   } catch (const DbError& e) {
     throw InputError(path.string(), 0, "", std::string("cannot read the events: SQLite: ") + e.what());

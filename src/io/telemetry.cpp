@@ -54,14 +54,6 @@ std::int64_t get_int(const json& j, const char* key) {
   return v.get<std::int64_t>();
 }
 
-std::uint64_t get_seq(const json& j) {
-  const json& v = need(j, "seq");
-  if (!v.is_number_unsigned()) throw Refusal{v.is_number_integer() ? Reject::bad_value : Reject::bad_type, "seq"};
-  const auto s = v.get<std::uint64_t>();
-  if (s == 0 || s > (std::uint64_t{1} << 53)) throw Refusal{Reject::bad_value, "seq"};  // 1-based, exact in JS
-  return s;
-}
-
 std::string get_string(const json& j, const char* key) {
   const json& v = need(j, key);
   if (!v.is_string()) throw Refusal{Reject::bad_type, key};
@@ -83,6 +75,42 @@ void get_vec3(const json& j, const char* key, double out[3]) {
     if (!std::isfinite(out[i])) throw Refusal{Reject::not_finite, key};
   }
 }
+
+constexpr std::uint64_t kMaxSeq = std::uint64_t{1} << 53;  // 1-based, exact in JavaScript
+
+std::uint64_t seq_value(const json& v, const char* key) {
+  if (!v.is_number_unsigned()) throw Refusal{v.is_number_integer() ? Reject::bad_value : Reject::bad_type, key};
+  const auto s = v.get<std::uint64_t>();
+  if (s == 0 || s > kMaxSeq) throw Refusal{Reject::bad_value, key};
+  return s;
+}
+
+std::vector<SeqRange> get_ranges(const json& j) {
+  const json& v = need(j, "ranges");
+  if (!v.is_array()) throw Refusal{Reject::bad_type, "ranges"};
+  if (v.empty() || v.size() > kMaxResendRanges) throw Refusal{Reject::bad_value, "ranges"};
+  std::vector<SeqRange> out;
+  for (const auto& r : v) {
+    if (!r.is_array() || r.size() != 2) throw Refusal{Reject::bad_type, "ranges"};
+    SeqRange q{seq_value(r[0], "ranges"), seq_value(r[1], "ranges")};
+    if (q.from > q.to) throw Refusal{Reject::bad_value, "ranges"};
+    out.push_back(q);
+  }
+  return out;
+}
+
+json ranges_json(const std::vector<SeqRange>& ranges) {
+  if (ranges.empty() || ranges.size() > kMaxResendRanges)
+    throw std::invalid_argument("telemetry: 1.." + std::to_string(kMaxResendRanges) + " seq ranges per message");
+  json out = json::array();
+  for (const auto& r : ranges) {
+    if (r.from == 0 || r.from > r.to || r.to > kMaxSeq) throw std::invalid_argument("telemetry: bad seq range");
+    out.push_back({r.from, r.to});
+  }
+  return out;
+}
+
+std::uint64_t get_seq(const json& j) { return seq_value(need(j, "seq"), "seq"); }
 
 // Size, JSON object, schema and unit: the common head of every decoder.
 json open_payload(std::string_view payload, std::string_view topic_unit) {
@@ -126,6 +154,8 @@ std::string_view channel_name(Channel c) {
     case Channel::state: return "state";
     case Channel::event: return "event";
     case Channel::status: return "status";
+    case Channel::resend: return "resend";
+    case Channel::gone: return "gone";
   }
   return "state";
 }
@@ -180,6 +210,8 @@ std::optional<Topic> parse_topic(std::string_view t) {
   if (parts[2] == "state") out.channel = Channel::state;
   else if (parts[2] == "event") out.channel = Channel::event;
   else if (parts[2] == "status") out.channel = Channel::status;
+  else if (parts[2] == "resend") out.channel = Channel::resend;
+  else if (parts[2] == "gone") out.channel = Channel::gone;
   else return std::nullopt;
   return out;
 }
@@ -243,7 +275,23 @@ std::string encode(const StatusMessage& m) {
   json j = {{"schema", kSchemaVersion}, {"unit", m.unit}, {"status", m.online ? "online" : "offline"},
             {"wall_ns", m.wall_ns}};
   if (!m.reason.empty()) j["reason"] = m.reason;
+  if (m.last_seq) {
+    if (*m.last_seq > kMaxSeq) throw std::invalid_argument("telemetry: last_seq above 2^53");
+    j["last_seq"] = *m.last_seq;
+  }
   return j.dump();
+}
+
+std::string encode(const ResendRequest& m) {
+  check_name(m.unit, "unit");
+  return json{{"schema", kSchemaVersion}, {"unit", m.unit}, {"ranges", ranges_json(m.ranges)}, {"wall_ns", m.wall_ns}}
+      .dump();
+}
+
+std::string encode(const GoneMessage& m) {
+  check_name(m.unit, "unit");
+  return json{{"schema", kSchemaVersion}, {"unit", m.unit}, {"ranges", ranges_json(m.ranges)}, {"wall_ns", m.wall_ns}}
+      .dump();
 }
 
 Decoded<StateMessage> decode_state(std::string_view payload, std::string_view topic_unit) {
@@ -306,7 +354,27 @@ Decoded<StatusMessage> decode_status(std::string_view payload, std::string_view 
       m.reason = get_string(j, "reason");
       if (m.reason.size() > kMaxNameLength) throw Refusal{Reject::bad_value, "reason"};
     }
+    if (j.contains("last_seq")) {
+      const json& v = j.at("last_seq");
+      if (!v.is_number_unsigned()) throw Refusal{v.is_number_integer() ? Reject::bad_value : Reject::bad_type, "last_seq"};
+      m.last_seq = v.get<std::uint64_t>();
+      if (*m.last_seq > kMaxSeq) throw Refusal{Reject::bad_value, "last_seq"};
+    }
     return m;
+  });
+}
+
+Decoded<ResendRequest> decode_resend(std::string_view payload, std::string_view topic_unit) {
+  return guarded<ResendRequest>([&] {
+    const json j = open_payload(payload, topic_unit);
+    return ResendRequest{get_string(j, "unit"), get_ranges(j), get_int(j, "wall_ns")};
+  });
+}
+
+Decoded<GoneMessage> decode_gone(std::string_view payload, std::string_view topic_unit) {
+  return guarded<GoneMessage>([&] {
+    const json j = open_payload(payload, topic_unit);
+    return GoneMessage{get_string(j, "unit"), get_ranges(j), get_int(j, "wall_ns")};
   });
 }
 
@@ -339,6 +407,8 @@ Incoming decode(std::string_view topic_text, std::string_view payload, std::stri
     case Channel::state: take(decode_state(payload, t->unit), in.state); break;
     case Channel::event: take(decode_event(payload, t->unit), in.event); break;
     case Channel::status: take(decode_status(payload, t->unit), in.status); break;
+    case Channel::resend: take(decode_resend(payload, t->unit), in.resend); break;
+    case Channel::gone: take(decode_gone(payload, t->unit), in.gone); break;
   }
   return in;
 }

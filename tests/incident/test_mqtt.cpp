@@ -98,7 +98,7 @@ TEST(UnitPublisher, PublishesRateLimitedStatesAndEventsAcknowledged) {
   const auto url = io::parse_broker_url(broker.url());
   Collector cp(url, "cp-test-1");
   ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s)) << broker.log();
-  io::UnitPublisher pub(url, unit_login("E1"), {"fire7", "E1", "planar", 10.0, 1000, 10.0, {}});
+  io::UnitPublisher pub(url, unit_login("E1"), {"fire7", "E1", "planar", 10.0, 1000, 10.0, {}, 0, {}, {}});
   ASSERT_TRUE(wait_for([&] { return pub.connected(); }, 5s));
   EXPECT_EQ(pub.on_event(0, "start"), 1u);
   for (int i = 0; i < 200; ++i) pub.on_state(state_at(i * 0.01));  // 2 s of data at 100 Hz -> 20 at 10 Hz
@@ -150,7 +150,7 @@ TEST(UnitPublisher, LastWillAnnouncesADeadUnit) {
   const auto url = io::parse_broker_url(broker.url());
   // A unit process that dies without disconnecting, forked before the collector's network thread exists.
   memsnav::test::ForkedChild unit([&] {
-    io::UnitPublisher pub(url, unit_login("E2"), {"fire7", "E2", "", 0.0, 100, 10.0, {}});
+    io::UnitPublisher pub(url, unit_login("E2"), {"fire7", "E2", "", 0.0, 100, 10.0, {}, 0, {}, {}});
     for (int i = 0; i < 1000; ++i) std::this_thread::sleep_for(10ms);
   });
   Collector cp(url, "cp-test-3");
@@ -179,7 +179,7 @@ TEST(UnitPublisher, BackfillsAfterBrokerOutageWithoutGaps) {
   ASSERT_TRUE(wait_for([&] { return cp.subscribed.load(); }, 5s));
   std::this_thread::sleep_for(1200ms);  // the broker autosaves the persistent session (autosave_interval 1)
   io::MqttOptions login = unit_login("E1");
-  io::UnitPublisher pub(url, login, {"fire7", "E1", "", 0.0, 10000, 10.0, {}});
+  io::UnitPublisher pub(url, login, {"fire7", "E1", "", 0.0, 10000, 10.0, {}, 0, {}, {}});
   ASSERT_TRUE(wait_for([&] { return pub.connected(); }, 5s));
   int n = 0;
   for (; n < 50; ++n) pub.on_state(state_at(n * 0.1));

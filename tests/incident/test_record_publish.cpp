@@ -19,6 +19,7 @@
 
 #include "cli_run.hpp"
 #include "memsnav/io/mqtt.hpp"
+#include "memsnav/io/run_store.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
 #include "wait_for.hpp"
@@ -126,6 +127,21 @@ TEST(RecordPublish, EveryProducedMessageArrivesOnceInOrder) {
   EXPECT_TRUE(vj["ok"].get<bool>());
   EXPECT_TRUE(vj["complete"].get<bool>());
   EXPECT_GT(vj["samples"].get<std::uint64_t>(), 200U);
+
+  // ... and every telemetry message as it was sent, read back by seq (what a resend request is answered
+  // from once the message left the unit's memory: docs/telemetry.md, "Resend").
+  std::map<std::uint64_t, std::string> sent;
+  for (const auto& [topic, payload] : cp.messages())
+    if (topic.find("/status") == std::string::npos) sent[json::parse(payload).at("seq").get<std::uint64_t>()] = payload;
+  const auto kept = io::read_run_events(db, "telemetry", 1, produced);
+  ASSERT_EQ(kept.size(), produced);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const auto d = json::parse(kept[i].detail_json);
+    EXPECT_EQ(d.at("seq").get<std::uint64_t>(), i + 1);
+    EXPECT_EQ(d.at("payload").dump(), sent[i + 1]) << "seq " << i + 1;
+    EXPECT_EQ(d.at("channel").get<std::string>(), sent[i + 1].find("\"kind\"") != std::string::npos ? "event" : "state");
+  }
+  EXPECT_EQ(io::read_run_events(db, "telemetry", produced + 1, produced + 100).size(), 0U);
 }
 
 TEST(RecordPublish, BadPublishOptionsAreUsageErrors) {

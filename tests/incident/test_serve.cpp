@@ -308,7 +308,7 @@ TEST(Serve, TlsOnBrokerAndHttps) {
   io::MqttOptions o;
   o.password = kIncidentLogins.at("E1");
   o.ca_file = broker.cert_file();
-  io::UnitPublisher e1(io::parse_broker_url(req.broker), o, {"fire7", "E1", "", 0.0, 100, 10.0, {}});
+  io::UnitPublisher e1(io::parse_broker_url(req.broker), o, {"fire7", "E1", "", 0.0, 100, 10.0, {}, 0, {}, {}});
   ASSERT_TRUE(wait_for([&] { return e1.connected(); }, 8s)) << broker.log();
   walk_and_stand(e1, 1.0, 0.0);
   EXPECT_TRUE(e1.flush(5s));

@@ -129,7 +129,7 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
   for (const std::string name : {"E1", "E2", "E3"}) {
     io::MqttOptions o;
     o.password = kIncidentLogins.at(name);
-    io::UnitPublisher p(io::parse_broker_url(broker.url()), o, {"fire7", name, "planar", 0.0, 1000, 10.0, {}});
+    io::UnitPublisher p(io::parse_broker_url(broker.url()), o, {"fire7", name, "planar", 0.0, 1000, 10.0, {}, 0, {}, {}});
     const double dir_deg = name == "E1" ? 0 : name == "E2" ? 60 : 120;
     for (int i = 0; i < 40; ++i) {
       io::UnitTelemetryState s;

@@ -1,7 +1,7 @@
 #pragma once
 // A real mosquitto broker for tests: a free loopback port, a generated config with a password per user
-// (mosquitto_passwd) and the telemetry ACL of docs/telemetry.md (a unit writes only under its own name,
-// "command-post" reads everything). Started in the constructor, killed in the destructor; kill() and
+// (mosquitto_passwd) and the telemetry ACL of docs/telemetry.md (a unit writes only under its own name
+// and reads only its own resend requests, "command-post" reads everything and writes resend requests). Started in the constructor, killed in the destructor; kill() and
 // start() again simulate a broker outage on the same port.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -75,7 +75,9 @@ class MosquittoBroker {
       first = false;
     }
     std::ofstream(dir_ / "acl") << "pattern write memsnav/v1/+/%u/#\n"
-                                   "user command-post\ntopic read memsnav/v1/#\n";
+                                   "pattern read memsnav/v1/+/%u/resend\n"
+                                   "user command-post\ntopic read memsnav/v1/#\n"
+                                   "topic write memsnav/v1/+/+/resend\n";
     std::ofstream(dir_ / "mosquitto.conf")
         << "listener " << port_ << " 127.0.0.1\nallow_anonymous false\npassword_file " << pw.string()
         << "\nacl_file " << (dir_ / "acl").string() << "\npersistence true\npersistence_location " << dir_.string()

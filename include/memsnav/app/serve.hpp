@@ -5,7 +5,8 @@
 //   GET  /                      the page (embedded at build time from web/; no login needed, no data in it)
 //   POST /login                 {"user","password"} (JSON or form) -> session cookie; 401 otherwise
 //   POST /logout
-//   GET  /api/units             every unit: status, last contact, latest state, active alarms   (login)
+//   GET  /api/units             every unit: status, last contact, latest state, active alarms,
+//                               missing seqs being asked for, gaps given up                      (login)
 //   GET  /api/units/NAME/track  the unit's states in seq order (?after=SEQ&limit=N)              (login)
 //   GET  /api/alarms            every alarm raised and cleared                                   (login)
 //   GET  /api/stats             accepted / duplicate / refused messages by reason                (login)
@@ -52,6 +53,8 @@ struct ServeResult {
   std::uint64_t rejected = 0;     ///< refused, by reason in `reasons`
   std::map<std::string, std::uint64_t> reasons;
   std::uint64_t alarms_raised = 0;
+  std::uint64_t resend_requests = 0;  ///< resend requests published to units (docs/telemetry.md, "Resend")
+  std::uint64_t gap_seqs = 0;         ///< seqs given up: the unit said gone, or never answered
 };
 
 /// Runs the server until should_stop(). RequestError for a bad request field (broker URL, incident name,

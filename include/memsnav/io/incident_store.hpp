@@ -39,6 +39,15 @@ struct AlarmRecord {
   std::string detail;                   ///< human-readable reason
 };
 
+/// Seqs of a unit the server gave up on (docs/telemetry.md, "Resend"): the unit said it no longer has
+/// them ("gone"), or it never answered the resend requests ("no_answer").
+struct GapRecord {
+  std::string unit;
+  telemetry::SeqRange range;
+  std::string reason;                   ///< "gone" | "no_answer"
+  std::int64_t recorded_ns = 0;         ///< server wall clock, ns since 1970 UTC
+};
+
 struct UnitRecord {
   std::string name;
   bool online = false;
@@ -76,6 +85,8 @@ class IncidentStore {
   void clear_alarm(std::int64_t id, std::int64_t cleared_ns);
   /// Adds one to the counter of (reason, unit) (unit "" when the topic named none).
   void count_rejection(telemetry::Reject reason, const std::string& unit);
+  /// Records seqs given up (a range already recorded from the same first seq is kept as it was).
+  void record_gap(const GapRecord& gap);
 
   std::vector<UnitRecord> units() const;
   /// States of a unit with seq > after_seq, in seq order, at most limit.
@@ -88,6 +99,10 @@ class IncidentStore {
   /// Total refused messages per reason name (only reasons with a count).
   std::vector<std::pair<std::string, std::uint64_t>> rejections() const;
   std::uint64_t total_states() const;
+  /// The seqs stored for a unit (states and events) as maximal runs of consecutive seqs, ascending.
+  std::vector<telemetry::SeqRange> seq_ranges(const std::string& unit) const;
+  /// Gaps given up (every unit when unit is ""), by unit and first seq.
+  std::vector<GapRecord> gaps(const std::string& unit = "") const;
   const std::string& incident() const;
   const std::filesystem::path& path() const;
 

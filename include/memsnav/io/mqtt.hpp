@@ -4,7 +4,9 @@
 // optional TLS, last will, automatic reconnect with back-off; callbacks arrive on that thread.
 // UnitPublisher turns navigator states and events into telemetry messages with a per-unit seq, keeps
 // every message until the broker acknowledged it (QoS 1 PUBACK) and re-publishes what was not
-// acknowledged after an outage, with the original seq (the server deduplicates on unit+seq).
+// acknowledged after an outage, with the original seq (the server deduplicates on unit+seq), and
+// answers the server's resend requests for seqs it lost (docs/telemetry.md, "Resend") from a bounded
+// history of acknowledged messages and from an archive (the run store for record --publish).
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "memsnav/io/telemetry.hpp"
 
@@ -94,6 +97,14 @@ struct UnitTelemetryState {
   std::optional<double> link_dbm;
 };
 
+/// One state or event message as the unit produced it (what a resend repeats).
+struct ProducedMessage {
+  std::uint64_t seq = 0;
+  telemetry::Channel channel = telemetry::Channel::state;  ///< state or event
+  std::int64_t t_ns = 0;     ///< data time, ns
+  std::string payload;       ///< the encoded message (telemetry::encode)
+};
+
 /// Publishes one unit's telemetry. on_state() may be called at the navigator's rate: states closer than
 /// 1/rate_hz in data time to the last one published are skipped (still changes always go out).
 class UnitPublisher {
@@ -107,6 +118,16 @@ class UnitPublisher {
     double resend_after_s = 10.0;
     /// Wall clock, ns since 1970 UTC (tests inject one).
     std::function<std::int64_t()> wall_clock_ns;
+    /// Acknowledged messages kept in memory to answer resend requests, messages (0 = none; oldest
+    /// dropped first). Unacknowledged ones are always kept (backfill_capacity).
+    std::size_t history_capacity = 0;
+    /// Called with every message given a seq, on the thread of on_state/on_event, after the lock is
+    /// released: the unit's own persistent record (record --publish writes it into the run store).
+    std::function<void(const ProducedMessage&)> on_produced;
+    /// Looks up messages with seq in [from, to] that are no longer in memory (on the MQTT network
+    /// thread). nullopt: the archive could not be read now (the seqs are not reported gone, the server
+    /// asks again); a seq missing from a returned vector is reported gone.
+    std::function<std::optional<std::vector<ProducedMessage>>(std::uint64_t from, std::uint64_t to)> archive;
   };
   struct Counters {
     std::uint64_t produced = 0;      ///< messages given a seq
@@ -116,9 +137,14 @@ class UnitPublisher {
     std::uint64_t skipped = 0;       ///< states skipped by the rate limit or because not finite
     std::size_t pending = 0;         ///< not yet acknowledged
     std::uint64_t reconnects = 0;    ///< connections made after the first
+    std::uint64_t resend_requests = 0;  ///< resend requests received from the server
+    std::uint64_t answered = 0;      ///< messages re-published for them (memory or archive)
+    std::uint64_t gone = 0;          ///< seqs reported gone (not kept anywhere)
+    std::size_t history = 0;         ///< acknowledged messages kept in memory now
   };
 
-  /// Connects (last will = offline status) and publishes the online status when connected.
+  /// Connects (last will = offline status), subscribes to its resend channel and publishes the online
+  /// status (with last_seq) when connected.
   /// InputError for invalid names; the broker need not be reachable yet.
   UnitPublisher(BrokerUrl broker, MqttOptions mqtt, Options options);
   ~UnitPublisher();  ///< stop() with no wait
@@ -131,7 +157,8 @@ class UnitPublisher {
   std::uint64_t on_event(std::int64_t t_ns, const std::string& kind, const nlohmann::json& detail = nlohmann::json::object());
   /// Waits until every message is acknowledged or timeout passes; true when nothing is pending.
   bool flush(std::chrono::milliseconds timeout);
-  /// Publishes the offline status (reason "stop"), waits up to linger for acknowledgements, disconnects.
+  /// Waits up to linger for acknowledgements, publishes the offline status (reason "stop", last_seq),
+  /// disconnects. Resend requests are answered until then.
   void stop(std::chrono::milliseconds linger = std::chrono::milliseconds(2000));
   Counters counters() const;
   bool connected() const;

@@ -99,6 +99,11 @@ RunSummary verify_run(const std::filesystem::path& path);
 
 /// The events of a run, in time order. InputError for a file that is not a run.
 std::vector<RunEvent> read_run_events(const std::filesystem::path& path);
+/// The events of one kind whose detail holds an integer "seq" in [from_seq, to_seq], in seq order (the
+/// telemetry messages a unit recorded, read back to answer a resend request: docs/telemetry.md). Works
+/// on a run still being written (committed events only). InputError for a file that is not a run.
+std::vector<RunEvent> read_run_events(const std::filesystem::path& path, const std::string& kind,
+                                      std::uint64_t from_seq, std::uint64_t to_seq);
 
 /// Source over a run's samples ("rundb:FILE"): layout and info from the run's metadata. InputError
 /// naming the file for anything that is not a readable run. No test-bed bits or profile check.

@@ -1,6 +1,6 @@
 #pragma once
 // Telemetry payloads between body-worn units and the incident-command server (docs/telemetry.md).
-// Topic layout: memsnav/v1/<incident>/<unit>/{state,event,status}. Payloads are JSON objects with
+// Topic layout: memsnav/v1/<incident>/<unit>/{state,event,status,resend,gone}. Payloads are JSON objects with
 // "schema": 1. Encoding and decoding are pure (no broker, no clock): a unit encodes what its navigator
 // produced, the server decodes what arrives and rejects anything malformed with a typed reason that it
 // counts (it never throws on bad input and never stores a partly valid message).
@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -24,7 +25,9 @@ inline constexpr std::size_t kMaxPayloadBytes = 4096;
 /// Longest incident or unit name, characters ([A-Za-z0-9_.-], not starting with '.').
 inline constexpr std::size_t kMaxNameLength = 64;
 
-enum class Channel { state, event, status };
+/// state, event, status: unit -> server. resend: server -> unit (send these seqs again); gone: unit ->
+/// server (the seqs asked for that the unit no longer has). docs/telemetry.md, "Resend".
+enum class Channel { state, event, status, resend, gone };
 std::string_view channel_name(Channel c);
 
 /// Why a message was refused. Every value is counted by the server under reject_name().
@@ -102,6 +105,35 @@ struct StatusMessage {
   bool online = false;
   std::int64_t wall_ns = 0;         ///< ns since 1970 UTC; 0 in a last will (written at connect time)
   std::string reason;               ///< "connect", "stop", "will" (broker-published), ...
+  /// The highest seq the unit has produced when it sent this (0: none yet); absent in a last will and
+  /// from units older than the resend protocol. Lets the server see a gap at the end of the stream.
+  std::optional<std::uint64_t> last_seq;
+};
+
+/// A closed range of seqs, 1 <= from <= to.
+struct SeqRange {
+  std::uint64_t from = 0, to = 0;
+  std::uint64_t size() const { return to - from + 1; }
+  bool operator==(const SeqRange&) const = default;
+};
+/// Most ranges in one resend or gone message, and most seqs a unit answers per resend request.
+inline constexpr std::size_t kMaxResendRanges = 64;
+inline constexpr std::uint64_t kMaxResendSeqs = 5000;
+
+/// Server -> unit (channel "resend" of the unit, QoS 1, not retained): publish these seqs again as
+/// normal state/event messages (same seq; the server drops what it already has).
+struct ResendRequest {
+  std::string unit;                 ///< the unit asked (the topic's unit)
+  std::vector<SeqRange> ranges;     ///< 1..kMaxResendRanges ranges
+  std::int64_t wall_ns = 0;         ///< server wall clock, ns since 1970 UTC
+};
+
+/// Unit -> server (channel "gone", QoS 1): seqs of a resend request that the unit cannot send (no
+/// longer kept, or never produced). The server records them as known gaps and stops asking.
+struct GoneMessage {
+  std::string unit;
+  std::vector<SeqRange> ranges;     ///< 1..kMaxResendRanges ranges
+  std::int64_t wall_ns = 0;         ///< unit wall clock, ns since 1970 UTC
 };
 
 /// Encoders: a compact JSON object. std::invalid_argument for a value the decoder would refuse (NaN,
@@ -109,6 +141,8 @@ struct StatusMessage {
 std::string encode(const StateMessage& m);
 std::string encode(const EventMessage& m);
 std::string encode(const StatusMessage& m);
+std::string encode(const ResendRequest& m);
+std::string encode(const GoneMessage& m);
 
 /// A decoded message or the reason it was refused (detail names the key).
 template <class T>
@@ -124,6 +158,9 @@ struct Decoded {
 Decoded<StateMessage> decode_state(std::string_view payload, std::string_view topic_unit);
 Decoded<EventMessage> decode_event(std::string_view payload, std::string_view topic_unit);
 Decoded<StatusMessage> decode_status(std::string_view payload, std::string_view topic_unit);
+/// Ranges: an array of 1..kMaxResendRanges [from, to] pairs of seqs (1..2^53, from <= to).
+Decoded<ResendRequest> decode_resend(std::string_view payload, std::string_view topic_unit);
+Decoded<GoneMessage> decode_gone(std::string_view payload, std::string_view topic_unit);
 
 /// A message that arrived on any channel of an incident, decoded by its topic.
 struct Incoming {
@@ -131,6 +168,8 @@ struct Incoming {
   std::optional<StateMessage> state;
   std::optional<EventMessage> event;
   std::optional<StatusMessage> status;
+  std::optional<ResendRequest> resend;
+  std::optional<GoneMessage> gone;
   Reject reason = Reject::none;
   std::string detail;
   std::string unit_hint;  ///< the topic's unit when the topic parsed (for per-unit reject counters)
