@@ -135,6 +135,8 @@ std::vector<ResendPlanner::Request> ResendPlanner::due(std::int64_t now_ns, std:
       }
       given_up.push_back(std::move(g));
       u.attempts = 0;
+      u.missing = u.have.holes(top, u.given_up, tel::kMaxResendRanges, tel::kMaxResendSeqs, ask);
+      u.first.assign(ask.begin(), ask.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(ask.size(), 16)));
       continue;
     }
     out.push_back({name, ask});

@@ -1,9 +1,11 @@
 // The broker SIGKILLed and restarted mid-incident (issue 11, faults): units reconnect and backfill, and
 // the command post's store ends with every message the units produced. A real mosquitto (passwords, the
-// ACL of docs/telemetry.md, persistence with autosave_interval 1), app::serve in-process, three
-// UnitPublisher units publishing fast from one thread; each trial is a fresh incident. What the broker
-// had acknowledged to a unit (PUBACK) but not yet delivered to the server dies with it: those seqs come
-// back only through the server's resend requests for the gaps it sees (docs/telemetry.md, "Resend").
+// ACL of docs/telemetry.md, persistence with autosave_interval 1), `memsnav serve` as a child process,
+// three UnitPublisher units publishing fast from one thread; each trial is a fresh incident. The kill
+// comes while the command post lags (SIGSTOPped for 0.3 s, as a busy or swapping laptop would): the
+// broker has acknowledged (PUBACK) to the units what it holds for the server, and those messages die
+// with it. They come back only through the server's resend requests for the gaps it sees
+// (docs/telemetry.md, "Resend"); before that protocol every trial lost some (see the report printed).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -18,18 +20,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "child_process.hpp"
 #include "http_client.hpp"
-#include "memsnav/app/serve.hpp"
 #include "memsnav/io/incident_store.hpp"
 #include "memsnav/io/mqtt.hpp"
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
-#include "serve_runner.hpp"
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
-namespace app = memsnav::app;
 using memsnav::test::get_json;
 using memsnav::test::http_request;
 using memsnav::test::kIncidentLogins;
@@ -47,17 +47,6 @@ struct TrialResult {
   std::size_t duplicates = 0;  // stored more than once (impossible by the store's key, checked anyway)
 };
 
-app::ServeRequest serve_request(const memsnav::test::MosquittoBroker& broker, const memsnav::test::ScratchDir& dir) {
-  app::ServeRequest r;
-  r.broker = broker.url();
-  r.incident = "fire7";
-  r.db = dir / "incident.db";
-  r.users = dir / "users";
-  r.http_port = 0;
-  r.mqtt_password = "cp-secret";
-  return r;
-}
-
 // Stored seqs (states and events) of a unit; counts a seq seen twice in `duplicates`.
 std::set<std::uint64_t> stored_seqs(const io::IncidentStore& store, const std::string& unit, std::size_t& duplicates) {
   std::set<std::uint64_t> out;
@@ -68,15 +57,22 @@ std::set<std::uint64_t> stored_seqs(const io::IncidentStore& store, const std::s
   return out;
 }
 
-// One incident: units publish at ~200 Hz each; the broker is SIGKILLed, stays down briefly, restarts
-// on the same port and persistence file; the units go on publishing, then stop producing and stay
-// connected (a live unit can answer resend requests) until the store is complete or `settle` passed.
+// One incident: units publish at ~200 Hz each; the server freezes, the broker is SIGKILLed, the server
+// thaws, the broker restarts on the same port and persistence file; the units go on publishing, then stop
+// producing and stay connected (a live unit answers resend requests) until the store is complete or
+// `settle` passed.
 TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
   memsnav::test::ScratchDir dir("broker-kill");
   std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
+  std::ofstream(dir / "cp.pw") << kIncidentLogins.at("command-post") << "\n";
   memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
-  memsnav::test::ServeRunner srv(serve_request(broker, dir));
-  const int port = srv.port();
+  const int port = memsnav::test::free_loopback_port();
+  const auto db = dir / "incident.db";
+  memsnav::test::ChildProcess serve({"serve", "--broker", broker.url(), "--http", "127.0.0.1:" + std::to_string(port),
+                                     "--db", db.string(), "--incident", "fire7", "--users", (dir / "users").string(),
+                                     "--mqtt-password-file", (dir / "cp.pw").string()},
+                                    dir / "serve.log");
+  EXPECT_TRUE(wait_for([&] { return memsnav::test::port_open(port); }, 10s));
   const auto login = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
   const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
   EXPECT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s));
@@ -112,9 +108,14 @@ TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
       std::this_thread::sleep_for(5ms);
     }
   });
-  // Kill while the stream runs at full pace, after at least one autosave of the server's session.
-  std::this_thread::sleep_for(1500ms + 100ms * trial);
+  // Kill while the stream runs at full pace, after at least one autosave of the server's session, with
+  // the server frozen: the broker queues for it (20 in flight, the rest in memory) and acknowledges the
+  // units all the same.
+  std::this_thread::sleep_for(1200ms + 100ms * trial);
+  serve.signal(SIGSTOP);
+  std::this_thread::sleep_for(300ms);
   broker.kill();
+  serve.signal(SIGCONT);
   std::this_thread::sleep_for(300ms);
   broker.start();
   std::this_thread::sleep_for(1500ms);
@@ -135,12 +136,13 @@ TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
     return done == kUnits.size();
   };
   wait_for(complete, settle);
-  const auto served = srv.stop();
+  const auto stats = get_json(port, "/api/stats", cookie);
+  EXPECT_EQ(serve.terminate(10s), 0) << "a clean stop";
   std::uint64_t answered = 0;
   for (const auto& u : units) answered += u->counters().answered;
   for (auto& u : units) u->stop(100ms);
 
-  const io::IncidentStore store(dir / "incident.db", "fire7");
+  const io::IncidentStore store(db, "fire7");
   for (const auto& name : kUnits) {
     const auto seqs = stored_seqs(store, name, r.duplicates);
     std::string gaps;
@@ -156,8 +158,8 @@ TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
   std::printf("[ broker-kill ] trial %d: %llu messages per unit, %zu missing over %zu units, %zu duplicates; "
               "%llu resend requests, %llu messages re-sent on request, %llu duplicates dropped\n",
               trial, static_cast<unsigned long long>(r.produced), r.missing, kUnits.size(), r.duplicates,
-              static_cast<unsigned long long>(served.resend_requests), static_cast<unsigned long long>(answered),
-              static_cast<unsigned long long>(served.duplicates));
+              static_cast<unsigned long long>(stats.value("resend_requests", 0ULL)),
+              static_cast<unsigned long long>(answered), static_cast<unsigned long long>(stats.value("duplicates", 0ULL)));
   return r;
 }
 

@@ -124,10 +124,10 @@ TEST(AlarmMonitor, Rules) {
   feed(mon.on_state(state("E1", 304, false), 6 * s));
   EXPECT_EQ(mon.active("E1").count("lost_contact"), 0u);
   // A clean stop is not lost contact; a last will is.
-  mon.on_status({"E1", false, 0, "stop"}, 7 * s);
+  mon.on_status({"E1", false, 0, "stop", {}}, 7 * s);
   EXPECT_TRUE(mon.tick(60 * s).empty());
-  mon.on_status({"E2", true, 0, "connect"}, 7 * s);
-  const auto will = mon.on_status({"E2", false, 0, "will"}, 8 * s);
+  mon.on_status({"E2", true, 0, "connect", {}}, 7 * s);
+  const auto will = mon.on_status({"E2", false, 0, "will", {}}, 8 * s);
   ASSERT_EQ(will.size(), 1u);
   EXPECT_EQ(will[0].kind, "lost_contact");
   // A unit's own alarm event.

@@ -268,11 +268,7 @@ TEST(ResendUnit, AnswersFromHistoryThenArchiveAndSaysGone) {
   EXPECT_EQ(unit.counters().resend_requests, 1u);
 
   // Without the archive's rows (a unit that lost them): "gone", as ranges.
-  {
-    store.close();
-    std::lock_guard<std::mutex> lock(cp.mu);
-    cp.gone.clear();
-  }
+  cp.clear();
   opt.history_capacity = 0;
   opt.archive = {};
   opt.on_produced = {};

@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "child_process.hpp"
 #include "http_client.hpp"
 #include "memsnav/io/mqtt.hpp"
 #include "memsnav/io/users.hpp"
@@ -37,6 +38,7 @@
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
+using memsnav::test::ChildProcess;
 using memsnav::test::get_json;
 using memsnav::test::http_request;
 using memsnav::test::wait_for;
@@ -51,44 +53,6 @@ std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
-
-// `memsnav ARGS` as a child process, output appended to `log`. Between fork and exec the child only
-// calls async-signal-safe functions on memory prepared before the fork.
-class ChildProcess {
- public:
-  ChildProcess(std::vector<std::string> args, const std::filesystem::path& log) : args_(std::move(args)) {
-    exe_ = MEMSNAV_EXE;
-    argv_.push_back(exe_.data());
-    for (auto& a : args_) argv_.push_back(a.data());
-    argv_.push_back(nullptr);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd < 0) throw std::runtime_error("cannot open " + log.string());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-      ::execv(argv_[0], argv_.data());
-      ::_exit(127);
-    }
-    ::close(fd);
-    if (pid_ < 0) throw std::runtime_error("fork failed");
-  }
-  ~ChildProcess() { kill(); }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  void kill() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  std::string exe_;
-  std::vector<std::string> args_;
-  std::vector<char*> argv_;
-  pid_t pid_ = -1;
-};
 
 std::string login(int port) {
   const auto r = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");

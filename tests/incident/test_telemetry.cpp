@@ -99,7 +99,7 @@ TEST(Telemetry, EventAndStatusRoundTrip) {
   ASSERT_TRUE(de);
   EXPECT_EQ(de.value->kind, "alarm");
   EXPECT_EQ(de.value->detail["alarm"], "man_down");
-  tel::StatusMessage st{"E2", false, 0, "will"};
+  tel::StatusMessage st{"E2", false, 0, "will", {}};
   const auto ds = tel::decode_status(tel::encode(st), "E2");
   ASSERT_TRUE(ds);
   EXPECT_FALSE(ds.value->online);
