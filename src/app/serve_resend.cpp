@@ -2,7 +2,9 @@
 #include "serve_resend.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <iterator>
+#include <limits>
 
 namespace memsnav::app::detail {
 
@@ -127,7 +129,10 @@ std::vector<ResendPlanner::Request> ResendPlanner::due(std::int64_t now_ns, std:
     if (u.last_request && now_ns - *u.last_request < policy_.retry_ns) continue;
     if (u.attempts > 0 && u.missing < u.missing_at_request) u.attempts = 0;  // the last request helped
     if (u.attempts >= policy_.max_attempts) {
+      // Whole holes, not the capped request: a bogus tail (a seq far beyond the unit's real counter)
+      // is given up at once instead of 5000 seqs per round.
       Request g{name, {}};
+      (void)u.have.holes(top, u.given_up, tel::kMaxResendRanges, std::numeric_limits<std::uint64_t>::max(), ask);
       for (const auto& r : ask) {
         u.given_up.insert(r);
         u.given_up_seqs += r.size();

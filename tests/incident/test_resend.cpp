@@ -136,6 +136,12 @@ TEST(ResendPlanner, AsksAfterGraceRetriesAndGivesUp) {
   EXPECT_EQ(p.view().at("E1").missing, 0u);
   EXPECT_EQ(p.view().at("E1").given_up, 3u);
   EXPECT_TRUE(p.due(60 * kS, given_up).empty());
+  // A bogus tail (a seq far beyond what the unit produced) is given up whole once unanswered.
+  p.stored("E1", 1'000'000);
+  given_up.clear();
+  for (std::int64_t t = 61; t < 100 && given_up.empty(); t += 2) (void)p.due(t * kS, given_up);
+  ASSERT_EQ(given_up.size(), 1u);
+  EXPECT_EQ(given_up[0].ranges, (std::vector<tel::SeqRange>{{10, 999'999}}));
   // A planner seeded from the store at a restart knows what is stored and what was given up.
   ResendPlanner q(ResendPolicy{0, kS, 3});
   q.seed("E2", {{1, 10}, {20, 30}}, {{11, 15}});
