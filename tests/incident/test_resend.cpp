@@ -1,11 +1,13 @@
 // The resend protocol (docs/telemetry.md, "Resend"): its messages, the server's planner (which seqs it
 // asks for, when, and when it gives up), and a unit answering through a real mosquitto with the ACL of
 // the docs (the command post may write a unit's resend topic, the unit reads only its own) from its
-// in-memory history, from an archive that is a real run store, and with "gone" for what it lacks.
+// in-memory history, from an archive that is a real run store, and with "gone" for what it lacks; and
+// `serve` turning "gone" into known gaps in its store and API.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -15,11 +17,16 @@
 #include <nlohmann/json.hpp>
 
 #include "../../src/app/serve_resend.hpp"
+#include "http_client.hpp"
+#include "memsnav/app/serve.hpp"
+#include "memsnav/io/incident_store.hpp"
 #include "memsnav/io/mqtt.hpp"
 #include "memsnav/io/run_store.hpp"
 #include "memsnav/io/telemetry.hpp"
+#include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "serve_runner.hpp"
 #include "wait_for.hpp"
 
 namespace io = memsnav::io;
@@ -288,4 +295,78 @@ TEST(ResendUnit, AnswersFromHistoryThenArchiveAndSaysGone) {
   ASSERT_TRUE(wait_for([&] { return cp.gone_ranges().size() == 2; }, 10s));
   EXPECT_EQ(cp.gone_ranges(), (std::vector<tel::SeqRange>{{2, 4}, {7, 7}}));
   EXPECT_EQ(bare.counters().gone, 4u);
+}
+
+TEST(ResendServe, GoneSeqsBecomeKnownGapsInTheStoreAndApi) {
+  memsnav::test::ScratchDir dir("resend-serve");
+  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
+  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
+  memsnav::app::ServeRequest req;
+  req.broker = broker.url();
+  req.incident = "fire7";
+  req.db = dir / "incident.db";
+  req.users = dir / "users";
+  req.http_port = 0;
+  req.mqtt_password = kIncidentLogins.at("command-post");
+  memsnav::test::ServeRunner srv(req);
+  const auto login = memsnav::test::http_request(srv.port(), "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
+  const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
+  ASSERT_TRUE(wait_for([&] { return memsnav::test::get_json(srv.port(), "/api/stats", cookie).value("broker_connected", false); }, 10s));
+
+  // A unit by hand that has lost seqs 3, 4, 6 and 7: it sends 1, 2 and 5, announces 7 as its last, and
+  // answers every resend request with "gone" (a hole in the middle and one at the end).
+  std::atomic<int> asked{0};
+  io::MqttOptions o;
+  o.username = "E2";
+  o.password = kIncidentLogins.at("E2");
+  io::MqttClient* self = nullptr;
+  io::MqttClient::Callbacks cb;
+  std::atomic<bool> subscribed{false};
+  cb.on_connect = [&] { subscribed = self->subscribe(tel::topic("fire7", "E2", tel::Channel::resend), 1); };
+  cb.on_message = [&](const std::string& t, const std::string& p) {
+    const auto in = tel::decode(t, p, "fire7");
+    if (!in.resend) return;
+    ++asked;
+    self->publish(tel::topic("fire7", "E2", tel::Channel::gone), tel::encode(tel::GoneMessage{"E2", in.resend->ranges, 0}), 1, false);
+  };
+  io::MqttClient unit(io::parse_broker_url(broker.url()), o, cb);
+  self = &unit;
+  unit.start();
+  ASSERT_TRUE(wait_for([&] { return subscribed.load(); }, 10s));
+  for (const std::uint64_t seq : {1, 2, 5}) {
+    tel::StateMessage m;
+    m.unit = "E2";
+    m.seq = seq;
+    ASSERT_TRUE(unit.publish(tel::topic("fire7", "E2", tel::Channel::state), tel::encode(m), 1, false));
+  }
+  ASSERT_TRUE(unit.publish(tel::topic("fire7", "E2", tel::Channel::status),
+                           tel::encode(tel::StatusMessage{"E2", true, 0, "connect", 7}), 1, false));
+
+  json units;
+  ASSERT_TRUE(wait_for([&] {
+    units = memsnav::test::get_json(srv.port(), "/api/units", cookie);
+    return units["units"].size() == 1 && units["units"][0]["gaps"].size() == 2;
+  }, 15s)) << units.dump();
+  const auto& u = units["units"][0];
+  EXPECT_EQ(u["gaps"][0]["from"], 3);
+  EXPECT_EQ(u["gaps"][0]["to"], 4);
+  EXPECT_EQ(u["gaps"][0]["reason"], "gone");
+  EXPECT_EQ(u["gaps"][1]["from"], 6);
+  EXPECT_EQ(u["gaps"][1]["to"], 7);
+  ASSERT_TRUE(wait_for([&] {
+    return memsnav::test::get_json(srv.port(), "/api/units", cookie)["units"][0]["missing"] == 0;
+  }, 5s));
+  const auto stats = memsnav::test::get_json(srv.port(), "/api/stats", cookie);
+  EXPECT_EQ(stats["gap_seqs"], 4);
+  EXPECT_GE(stats["resend_requests"].get<int>(), 1);
+  // Given up means not asked again.
+  const int asked_then = asked.load();
+  std::this_thread::sleep_for(2500ms);
+  EXPECT_EQ(asked.load(), asked_then);
+  unit.stop();
+  srv.stop();
+  // The store keeps the gaps (a restarted server seeds its planner with them: not asked for again).
+  const io::IncidentStore store(req.db, "fire7");
+  ASSERT_EQ(store.gaps("E2").size(), 2u);
+  EXPECT_EQ(store.gaps("E2")[1].range, (tel::SeqRange{6, 7}));
 }
