@@ -10,6 +10,7 @@
 #include "memsnav/legacy/params.hpp"
 #include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/run/run_flow.hpp"
 
 namespace memsnav::app {
 
@@ -57,10 +58,15 @@ void finish(const nav::Navigator& navigator, std::optional<io::TrajectoryCsvWrit
   }
 }
 
+// The navigator configuration of the test bed with these constants: the run flow's (one definition).
+nav::NavConfig testbed_nav_config(const legacy::Params& p) {
+  run::RunConfig rc;
+  rc.params = p;
+  return rc.nav_config();
+}
+
 void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::path& out_dir, ProcessResult& res) {
-  nav::NavConfig cfg;
-  cfg.front_end = nav::front_end(p);
-  cfg.threshold_mps2 = p.threshold_mps2;
+  const nav::NavConfig cfg = testbed_nav_config(p);
   const auto navigator = nav::make_navigator(r.method, cfg);
   io::LegacyProcessOptions lo;
   lo.params = p;
@@ -111,9 +117,7 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
 // the first kStartPoints frames, the accelerometers over the next kStartPoints, navigation after them.
 constexpr std::size_t kStartPoints = 50;  // the report's calibration points
 void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path& out_dir, ProcessResult& res) {
-  nav::NavConfig cfg;
-  cfg.front_end = nav::front_end(p);
-  cfg.threshold_mps2 = p.threshold_mps2;
+  const nav::NavConfig cfg = testbed_nav_config(p);
   const auto navigator = nav::make_navigator(r.method, cfg);
   io::SourceOptions so;
   so.adc_bits = p.adc_bits;

@@ -11,6 +11,7 @@
 
 #include "memsnav/experiment/methods.hpp"
 #include "memsnav/io/profile_yaml.hpp"
+#include "memsnav/legacy/params.hpp"
 #include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/nav/navigator.hpp"
 #include "memsnav/nav/planar_ekf.hpp"
@@ -270,4 +271,70 @@ TEST(PlanarEkfLong, NeesWithinChiSquareBoundsOnTheTwin) {
     EXPECT_GT(mean, lo) << "t = " << check_s[i] << " s, dof " << dof[i];
     EXPECT_LT(mean, hi) << "t = " << check_s[i] << " s, dof " << dof[i];
   }
+}
+
+// On ADC data (the samples carry counts) the detector's sigmas and the white densities are floored at
+// one count of the front end: a unit at rest whose bias sits on a count boundary toggles by one count
+// (0.048 m/s^2, 0.39 deg/s), which against the default sigmas (about 2.4 mm/s^2 and 0.25 mrad/s at
+// 6 Hz) is hundreds of sigma of "motion". The run flow's configuration (record, run, process) takes
+// this detector in counts, adc_planar_detector.
+TEST(PlanarEkf, OnAdcDataTheStillnessTestIsInCountsOfTheFrontEnd) {
+  const sensor::TestBedConfig tb = io::load_testbed("testbed-2007");
+  nav::NavConfig cfg;  // as the run flow's (tests/run: RunConfig::nav_config)
+  cfg.front_end = nav::front_end(legacy::params_from_testbed(tb));
+  cfg.detector = pl::adc_planar_detector(cfg.front_end);
+  const pl::AdcCount lsb = pl::adc_count(cfg.front_end);
+  EXPECT_NEAR(lsb.acc_mps2, 5.0 / 1023.0 * 9.80665, 1e-9);  // 4.888 mV at 1000 mV/g
+  EXPECT_NEAR(lsb.gyro_radps, 5.0 / 1023.0 / 0.0125 * M_PI / 180.0, 1e-9);  // 0.391 deg/s
+  EXPECT_EQ(cfg.detector.kind, "shoe");
+  EXPECT_DOUBLE_EQ(cfg.detector.sigma_a_mps2, lsb.acc_mps2);
+  const auto rest = [&](nav::NavConfig c, bool counts) {
+    nav::PlanarEkfNavigator n(c);
+    n.reset(nav::NavInit{});
+    std::size_t still = 0;
+    for (int k = 0; k < 120; ++k) {
+      // A bias on a count boundary: x toggles by one count every other sample, the gyro every third.
+      nav::ImuSample s = planar_sample(std::int64_t{k} * 165'000'000, (k % 2) * lsb.acc_mps2, 0.0,
+                                       (k % 3 == 0) * lsb.gyro_radps);
+      if (counts) {
+        s.acc_counts = Eigen::Vector3d(512.0 + k % 2, 512.0, 0.0);
+        s.gyro_counts = Eigen::Vector3d(0.0, 0.0, 512.0 + (k % 3 == 0));
+      }
+      n.push(s);
+      still += n.state().still ? 1 : 0;
+    }
+    return std::pair{still, n.state().p_nb_n.head<2>().norm()};
+  };
+  nav::NavConfig plain;  // the defaults, detector shoe
+  plain.detector = nav::DetectorConfig{};
+  plain.detector.kind = "shoe";
+  plain.detector.window = 3;
+  plain.detector.threshold = 2.0;
+  plain.front_end = cfg.front_end;
+  const auto [still_counts, p_counts] = rest(plain, true);
+  const auto [still_si, p_si] = rest(plain, false);
+  EXPECT_GT(still_counts, 100U);  // still nearly throughout
+  EXPECT_LT(p_counts, 0.01);
+  EXPECT_LT(still_si, 10U);       // the same numbers without counts: every toggle is motion
+  const auto [still_run, p_run] = rest(cfg, true);
+  EXPECT_GT(still_run, 100U);
+  EXPECT_LT(p_run, 0.01);
+}
+
+// A turn that begins inside a detected stop (a stage resting, then turning at a constant rate) ends the
+// stop at its first sample: the zero-angular-rate innovation is refused instead of putting the turn
+// rate into the gyro bias (which would then be integrated through the whole turn).
+TEST(PlanarEkf, ATurnOnsetEndsADetectedStopWithoutCorruptingTheGyroBias) {
+  nav::NavConfig c = quiet_config();
+  c.aiding.zaru_sigma_radps = 1e-4;
+  nav::PlanarEkfNavigator n(c);
+  n.reset(nav::NavInit{});
+  std::int64_t t = 0;
+  const std::int64_t dt = 10'000'000;
+  for (int k = 0; k < 100; ++k, t += dt) n.push(planar_sample(t, 0.0, 0.0, 0.0));
+  ASSERT_TRUE(n.state().still);
+  const double rate = 0.001;  // 0.06 deg/s: the window test (sigma 1 mrad/s, threshold 2) still says still
+  for (int k = 0; k < 1000; ++k, t += dt) n.push(planar_sample(t, 0.0, 0.0, rate));
+  EXPECT_NEAR(n.filter().b_g, 0.0, 1e-4);
+  EXPECT_NEAR(n.state().psi_nb, rate * 10.0, 0.05 * rate * 10.0);
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/nav/planar_ekf.hpp"
 #include "memsnav/run/run_flow.hpp"
 
 using namespace memsnav;
@@ -466,4 +467,21 @@ TEST(RunFlow, RecalibrationHoldsTheUnitStillAndTurnsTheVelocity) {
 
 TEST(RunConfig, ZeroPointsIsRejected) {
   EXPECT_THROW(run::RunFlow(cfg(0, 0), map()), std::invalid_argument);
+}
+
+// The filters of the run flow (record, run, process on the test bed) find stops with the detector in
+// counts of the run's ADC: one count of the front end as the noise sigmas, not the foot-mounted
+// defaults (sigma 0 = from the noise densities, about 20 times below a count at 6 Hz).
+TEST(RunFlow, NavigatorConfigurationHasTheDetectorInAdcCounts) {
+  run::RunConfig rc;
+  rc.params.adc_bits = 10;
+  rc.params.vref_V = 5.0;
+  const nav::NavConfig c = rc.nav_config();
+  const nav::DetectorConfig d = nav::planar::adc_planar_detector(c.front_end);
+  EXPECT_EQ(c.detector.kind, d.kind);
+  EXPECT_EQ(c.detector.window, d.window);
+  EXPECT_DOUBLE_EQ(c.detector.threshold, d.threshold);
+  EXPECT_DOUBLE_EQ(c.detector.sigma_a_mps2, c.front_end.volts_per_count() / c.front_end.acc_sf_V_per_g.x() * 9.80665);
+  EXPECT_DOUBLE_EQ(c.detector.sigma_w_radps, d.sigma_w_radps);
+  EXPECT_GT(c.detector.sigma_a_mps2, 0.04);  // 4.9 mg on the report's 10-bit ADC at 1000 mV/g
 }

@@ -98,11 +98,29 @@ Update zaru(const State& x, double w_z, double sigma_radps);
 /// True when P is symmetric (relative 1e-9) and its Cholesky factorisation succeeds.
 bool symmetric_positive_definite(const ErrorCov& P);
 
+/// One ADC count of the front end in SI: accelerometer x (m/s^2) and gyro z (rad/s),
+/// volts_per_count / sensitivity (the report's unit: 4.888 mV = 0.0479 m/s^2 and 0.391 deg/s).
+struct AdcCount {
+  double acc_mps2 = 0.0;
+  double gyro_radps = 0.0;
+};
+AdcCount adc_count(const FrontEnd& front_end);
+
+/// The stillness detector of the report's planar unit read by a quantising ADC, in physical units of
+/// the front end: SHOE on acc x/y and gyro z over 3 samples (0.5 s at 6 Hz), the noise sigmas one ADC
+/// count in SI (the datasheet noise behind the 1 Hz capacitors, about 0.14 mg and 0.06 deg/s, is far
+/// below a count: a reading at rest moves by a count at most), threshold 2 (statistic units: the window's
+/// squared deviations below two counts squared on average). Nothing in it depends on the motion.
+DetectorConfig adc_planar_detector(const FrontEnd& front_end);
+
 }  // namespace memsnav::nav::planar
 
 namespace memsnav::nav {
 
-/// The planar ESKF behind the Navigator seam. Input: each axis is despiked (a sample that stands out of
+/// The planar ESKF behind the Navigator seam. Samples with whole ADC counts (a quantising ADC): the
+/// detector's sigmas, the white densities and the zero-angular-rate sigma are floored at one count of
+/// NavConfig::front_end (planar::adc_count; a uniform error of one count for the densities and the
+/// ZARU). Input: each axis is despiked (a sample that stands out of
 /// the median of itself and its two neighbours by more than twice the detector's noise sigma is
 /// replaced by that median; one sample of delay: state() is that of the previous sample). Stillness: between still_start and still_end, after
 /// recalibrate() until the detector sees motion, or when the zero-velocity detector (NavConfig::detector
@@ -111,7 +129,8 @@ namespace memsnav::nav {
 /// be wrong by; the 2-axis statistic cannot see a constant force)
 /// AND the filter's own speed is below max(kSpeedGate_mps, 3 sigma): the accelerometers alone cannot
 /// tell a stop from cruising at constant velocity (the report's 5.2.6 problem), the velocity estimate
-/// can. A detected stop also ends when its zero-velocity innovation fails the kZuptGate test. Once the
+/// can. A detected stop also ends when its zero-velocity innovation, or the zero-angular-rate innovation
+/// of the sample's gyro reading, fails the kZuptGate test (motion or a turn the detector missed). Once the
 /// caller has sent a still_start it owns the stillness: periods end at still_end only
 /// and the detector no longer starts any.
 class PlanarEkfNavigator final : public Navigator {
@@ -146,8 +165,16 @@ class PlanarEkfNavigator final : public Navigator {
   void end_still();
   void still_updates(const ImuSample& s);
   void process(const ImuSample& s);
+  // The detector at the first interval dt (s): NavConfig::detector and ::noise, floored at one ADC
+  // count (planar::adc_count) when the samples carry whole ADC counts (a quantising ADC); sets noise_
+  // and zaru_sigma_.
+  void start_detector(const ImuSample& s, double dt);
+  double zaru_sigma_ = 0.0;  // rad/s: NavConfig::aiding.zaru_sigma_radps, floored as start_detector says
+  // The innovation gate of detected stops (NavConfig::aiding.gate_chi2, else kZuptGate).
+  double gate() const;
 
   NavConfig cfg_;
+  ImuNoise noise_;  // the noise figures in force (cfg_.noise, floored as start_detector says)
   planar::InitialSigma sigma0_;
   planar::State x_;
   std::optional<ZeroVelocityDetector> det_;

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "memsnav/core/time.hpp"
+#include "memsnav/core/units.hpp"
 
 namespace memsnav::nav::planar {
 
@@ -145,6 +146,22 @@ bool symmetric_positive_definite(const ErrorCov& P) {
   return Eigen::LLT<ErrorCov>(P).info() == Eigen::Success;
 }
 
+AdcCount adc_count(const FrontEnd& fe) {
+  const double vpc = fe.volts_per_count();
+  return {vpc / fe.acc_sf_V_per_g.x() * units::kStandardGravity, units::dps_to_radps(vpc / fe.gyro_sf_V_per_dps.z())};
+}
+
+DetectorConfig adc_planar_detector(const FrontEnd& fe) {
+  const AdcCount lsb = adc_count(fe);
+  DetectorConfig d;
+  d.kind = "shoe";
+  d.window = 3;
+  d.sigma_a_mps2 = lsb.acc_mps2;
+  d.sigma_w_radps = lsb.gyro_radps;
+  d.threshold = 2.0;
+  return d;
+}
+
 }  // namespace memsnav::nav::planar
 
 namespace memsnav::nav {
@@ -187,6 +204,8 @@ void PlanarEkfNavigator::still_end(std::int64_t t_ns) {
   else pending_end_ns_ = t_ns;
 }
 
+double PlanarEkfNavigator::gate() const { return cfg_.aiding.gate_chi2 > 0.0 ? cfg_.aiding.gate_chi2 : kZuptGate; }
+
 bool PlanarEkfNavigator::recalibrate() {
   begin_still(false);
   button_ = true;
@@ -198,14 +217,13 @@ void PlanarEkfNavigator::still_updates(const ImuSample& s) {
   // A detected stop whose zero-velocity innovation is implausible is motion the detector missed (a slow
   // start: the bias estimate would otherwise absorb the acceleration): the stop ends, no update.
   if (!signalled_ && !button_) {
-    const double gate = cfg_.aiding.gate_chi2 > 0.0 ? cfg_.aiding.gate_chi2 : kZuptGate;
-    if (planar::nis(x_, z) > gate) {
+    if (planar::nis(x_, z) > gate()) {
       end_still();
       return;
     }
   }
   planar::apply_update(x_, z);
-  planar::apply_update(x_, planar::zaru(x_, s.w_ib_b.z(), cfg_.aiding.zaru_sigma_radps));
+  planar::apply_update(x_, planar::zaru(x_, s.w_ib_b.z(), zaru_sigma_));
   updates_ += 2;
 }
 
@@ -243,6 +261,34 @@ void PlanarEkfNavigator::push(const ImuSample& s) {
   process(m);
 }
 
+void PlanarEkfNavigator::start_detector(const ImuSample& s, double dt) {
+  const double rate = cfg_.rate_hz > 0.0 ? cfg_.rate_hz : 1.0 / dt;
+  DetectorConfig dc = cfg_.detector;
+  noise_ = cfg_.noise;
+  zaru_sigma_ = cfg_.aiding.zaru_sigma_radps;
+  // Integer counts (to 1e-6 of a count: volts back to counts round) are a quantising ADC's; a simulated
+  // unquantised chain gives fractional ones.
+  const auto whole = [](double c) { return std::isfinite(c) && std::abs(c - std::round(c)) < 1e-6; };
+  if (whole(s.acc_counts.x()) && whole(s.gyro_counts.z())) {
+    // Read by an ADC: one count is the least change a reading can show (a sensor whose noise is below
+    // a count reads the same count at rest and jumps a whole count when its bias wanders across a
+    // boundary), so no sigma of the detector is below a count, and no white density below one count as
+    // a uniform error (lsb^2 dt / 12): what a figure for the unquantised sensor (a datasheet) leaves out.
+    const planar::AdcCount lsb = planar::adc_count(cfg_.front_end);
+    const double sa = dc.sigma_a_mps2 > 0.0 ? dc.sigma_a_mps2 : cfg_.noise.accelerometer_noise_density * std::sqrt(rate);
+    const double sw = dc.sigma_w_radps > 0.0 ? dc.sigma_w_radps : cfg_.noise.gyroscope_noise_density * std::sqrt(rate);
+    dc.sigma_a_mps2 = std::max(sa, lsb.acc_mps2);
+    dc.sigma_w_radps = std::max(sw, lsb.gyro_radps);
+    const double q = 1.0 / (12.0 * rate);
+    noise_.accelerometer_noise_density =
+        std::max(noise_.accelerometer_noise_density, std::sqrt(lsb.acc_mps2 * lsb.acc_mps2 * q));
+    noise_.gyroscope_noise_density = std::max(noise_.gyroscope_noise_density, std::sqrt(lsb.gyro_radps * lsb.gyro_radps * q));
+    // A gyro reading at rest is within half a count of the true zero rate, uniformly.
+    zaru_sigma_ = std::max(zaru_sigma_, lsb.gyro_radps / std::sqrt(12.0));
+  }
+  det_.emplace(dc, noise_, cfg_.gravity_mps2, rate, kPlanarAxes);
+}
+
 void PlanarEkfNavigator::process(const ImuSample& s) {
   // Caller events take effect at the first processed sample at or after their time.
   if (pending_start_ns_ && s.t_ns >= *pending_start_ns_) {
@@ -257,10 +303,7 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
   const double w = s.w_ib_b.z();
   if (samples_ > 0) {
     const double dt = dt_seconds(x_.t_ns, s.t_ns);
-    if (!det_) {
-      const double rate = cfg_.rate_hz > 0.0 ? cfg_.rate_hz : 1.0 / dt;
-      det_.emplace(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, rate, kPlanarAxes);
-    }
+    if (!det_) start_detector(s, dt);
     // The detector sees the sample with the filter's bias estimates removed.
     ImuSample c = s;
     c.f_ib_b.head<2>() -= x_.b_a;
@@ -285,7 +328,14 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
     const bool detected = !caller_signals_ && quiet && speed < std::max(kSpeedGate_mps, 3.0 * speed_sigma);
     if (still_ && !signalled_ && (button_ ? (d.valid && !quiet) : !detected)) end_still();
     if (!still_ && detected) begin_still(false);
-    planar::propagate(x_, 0.5 * (f_prev_ + f), still_ ? 0.0 : 0.5 * (w_prev_ + w), dt, cfg_.noise, still_);
+    // A detected stop whose gyro reading is implausible as the bias is a rotation the detector has not
+    // seen yet (a turn's onset through the gyro's 1 Hz capacitor: the window still looks quiet): the
+    // zero-angular-rate update would put the turn rate into the bias estimate and the heading would
+    // carry that error through the whole turn. Tested before propagation, so the sample is integrated.
+    if (still_ && !signalled_ && !button_ &&
+        planar::nis(x_, planar::zaru(x_, w, zaru_sigma_)) > gate())
+      end_still();
+    planar::propagate(x_, 0.5 * (f_prev_ + f), still_ ? 0.0 : 0.5 * (w_prev_ + w), dt, noise_, still_);
     if (still_) still_updates(s);
   }
   x_.t_ns = s.t_ns;

@@ -91,6 +91,8 @@ nav::NavConfig RunConfig::nav_config() const {
   nav::NavConfig c;
   c.front_end = nav::front_end(params);
   c.threshold_mps2 = params.threshold_mps2;
+  // The test bed is read by its ADC: the stillness detector in counts of that ADC (the filters' stops).
+  c.detector = nav::planar::adc_planar_detector(c.front_end);
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include "memsnav/core/units.hpp"
 #include "memsnav/nav/imu_sample.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/nav/planar_ekf.hpp"
 #include "memsnav/theory/error_growth.hpp"
 
 namespace memsnav::experiment {
@@ -135,11 +136,7 @@ nav::NavConfig twin_nav_config(const sensor::TestBedConfig& tb, const sim::Error
   // gyro reading at rest is its bias plus the white figure above (per sample).
   c.aiding.zupt_sigma_mps = 0.002;
   c.aiding.zaru_sigma_radps = c.noise.gyroscope_noise_density / std::sqrt(dt);
-  c.detector.kind = "shoe";
-  c.detector.window = 3;
-  c.detector.sigma_a_mps2 = acc_lsb;
-  c.detector.sigma_w_radps = gyr_lsb;
-  c.detector.threshold = 2.0;
+  c.detector = nav::planar::adc_planar_detector(c.front_end);
   return c;
 }
 
