@@ -6,6 +6,7 @@
 #                     (skipped for sanitizer builds, whose checks embed source file names).
 # Run by CTest as install.run_from_any_directory.
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "$1" && pwd); shift
 src_dir=""
 if [ "${1:-}" = --no-source-path ]; then src_dir=$2; fi
@@ -77,5 +78,8 @@ set +e
 out=$(MEMSNAV_DATA_DIR=$tmp/nowhere "$exe" profile list 2>&1); rc=$?
 set -e
 [ "$rc" -eq 2 ] && echo "$out" | grep -qF "$tmp/nowhere" || { echo "$out"; fail "bad MEMSNAV_DATA_DIR: exit $rc"; }
+
+# The recorder at boot, run as its systemd unit runs it, with a real `memsnav record`.
+"$here/check_record_boot.sh" "$prefix" || fail "the recorder at boot (scripts/check_record_boot.sh)"
 
 echo "check_install: OK (prefix $prefix, run from $work)"

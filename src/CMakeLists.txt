@@ -16,6 +16,9 @@ file(GLOB_RECURSE MEMSNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 add_library(memsnav_sim STATIC ${MEMSNAV_SIM_SOURCES})
 add_library(memsnav::sim ALIAS memsnav_sim)
 target_link_libraries(memsnav_sim PUBLIC memsnav::core PRIVATE memsnav::warnings)
+memsnav_unity(memsnav_sim)
+# TestBedSimulator::Impl holds file-local types (-Wsubobject-linkage in a batch).
+set_source_files_properties(sim/testbed_sim.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # memsnav::io — files, formats, profiles, plots: every adapter to the outside world.
 file(GLOB_RECURSE MEMSNAV_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)

@@ -36,7 +36,6 @@ const std::array<std::pair<const char*, Member>, 17>& switch_table() {
   return t;
 }
 
-constexpr double kRoomK = 298.15;  // 25 degC, where the datasheets specify zero and sensitivity
 
 /// Standard normal from the shared Engine (own polar method: portable across standard libraries).
 double normal(Engine& eng) {
@@ -82,7 +81,6 @@ double draw_pm(double limit, Engine& eng) {
   return truncated(eng, 0.0, limit / 3.0, -limit, limit);
 }
 
-double or_zero(double v) { return std::isnan(v) ? 0.0 : v; }
 
 /// Zero tempco limits (V/K) of a sensor: the tabulated tempco, else the worst-case drift over the
 /// range divided by the largest distance from 25 degC (a linear drift must meet both ends).
@@ -90,8 +88,8 @@ sensor::MinTypMax zero_tempco(const sensor::AnalogSensorProfile& p) {
   if (p.zero_tempco_V_per_K.has_max() || p.zero_tempco_V_per_K.has_typ()) return p.zero_tempco_V_per_K;
   const sensor::MinTypMax& d = p.zero_drift_over_temp_V;
   if (!(d.has_max() || d.has_min()) || std::isnan(p.temp_min_K) || std::isnan(p.temp_max_K)) return {};
-  const double span = std::max(p.temp_max_K - kRoomK, kRoomK - p.temp_min_K);
-  const double lim = std::max(std::fabs(or_zero(d.min)), std::fabs(or_zero(d.max))) / span;
+  const double span = std::max(p.temp_max_K - sensor::kDatasheetReferenceK, sensor::kDatasheetReferenceK - p.temp_min_K);
+  const double lim = std::max(std::fabs(sensor::or_zero(d.min)), std::fabs(sensor::or_zero(d.max))) / span;
   return sensor::MinTypMax{-lim, sensor::kNaN, lim};
 }
 
@@ -99,7 +97,7 @@ sensor::MinTypMax zero_tempco(const sensor::AnalogSensorProfile& p) {
 sensor::MinTypMax sens_tempco(const sensor::AnalogSensorProfile& p) {
   const sensor::MinTypMax& f = p.sensitivity_tempco_frac;
   if (!(f.has_typ() || f.has_max()) || std::isnan(p.temp_min_K) || std::isnan(p.temp_max_K)) return {};
-  const double span = std::max(p.temp_max_K - kRoomK, kRoomK - p.temp_min_K);
+  const double span = std::max(p.temp_max_K - sensor::kDatasheetReferenceK, sensor::kDatasheetReferenceK - p.temp_min_K);
   sensor::MinTypMax out;
   out.typ = f.has_typ() ? f.typ / span : sensor::kNaN;
   if (f.has_max()) {
@@ -113,7 +111,7 @@ ChannelDraw nominal_channel(const sensor::AnalogSensorProfile& p) {
   ChannelDraw c;
   c.zero_V = p.zero_V.nominal();
   c.sensitivity_V_per_si = p.sensitivity_V_per_si.nominal();
-  c.range_si = or_zero(p.range_si);
+  c.range_si = sensor::or_zero(p.range_si);
   return c;
 }
 
@@ -200,8 +198,8 @@ UnitDraw draw_unit(const sensor::TestBedConfig& cfg, const ErrorSwitches& sw, co
   const sensor::AnalogSensorProfile& a = cfg.accelerometer;
   const double cxy = draw_pm(a.cross_axis_frac, eng);
   const double cyx = draw_pm(a.cross_axis_frac, eng);
-  const double mis = draw_pm(or_zero(a.alignment_error_rad), eng);
-  const double ata = draw_pm(or_zero(a.axis_to_axis_alignment_rad), eng);
+  const double mis = draw_pm(sensor::or_zero(a.alignment_error_rad), eng);
+  const double ata = draw_pm(sensor::or_zero(a.axis_to_axis_alignment_rad), eng);
   if (sw.cross_axis) {
     u.cross_xy_frac = cxy;
     u.cross_yx_frac = cyx;
@@ -212,7 +210,7 @@ UnitDraw draw_unit(const sensor::TestBedConfig& cfg, const ErrorSwitches& sw, co
   double d[3] = {normal(eng), normal(eng), normal(eng)};
   const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   if (sw.gyro_g_sensitivity && n > 0.0) {
-    u.gyro_g_sens_si = or_zero(cfg.gyroscope.g_sensitivity_si_per_mps2);
+    u.gyro_g_sens_si = sensor::or_zero(cfg.gyroscope.g_sensitivity_si_per_mps2);
     for (int i = 0; i < 3; ++i) u.gyro_g_dir[i] = d[i] / n;
   }
   const double roll = par.tilt_max_rad * uniform_pm1(eng);

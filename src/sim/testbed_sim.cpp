@@ -14,10 +14,8 @@ namespace memsnav::sim {
 
 namespace {
 
-constexpr double kRoomK = 298.15;  // datasheet reference temperature, 25 degC
 constexpr double kTwoPi = 2.0 * units::kPi;
 
-double or_zero(double v) { return std::isnan(v) ? 0.0 : v; }
 
 /// exp(-dt / tau) for dt near a cached dt0: exp(-dt0/tau) * exp(-(dt-dt0)/tau), the second factor by a
 /// 5th-order series when |(dt-dt0)/tau| < 0.02 (relative error < 1e-13), else std::exp. Keeps the
@@ -87,7 +85,7 @@ struct TestBedSimulator::Impl {
   double t_s = 0.0;
   std::int64_t frames = 0;
   TruthState truth;
-  double T_K = kRoomK;
+  double T_K = sensor::kDatasheetReferenceK;
   double Vs = 5.0;
 
   Impl(const sensor::TestBedConfig& c, std::shared_ptr<const Trajectory> tr, const SimConfig& s,
@@ -140,8 +138,8 @@ struct TestBedSimulator::Impl {
     e_gm.tau = par.bias_correlation_s > 0.0 ? par.bias_correlation_s : 1.0;
 
     const ChannelDraw* d[3] = {&unit.acc_x, &unit.acc_y, &unit.gyro};
-    const double dens[3] = {or_zero(A.noise_density_si_per_sqrt_hz), or_zero(A.noise_density_si_per_sqrt_hz),
-                            or_zero(G.noise_density_si_per_sqrt_hz)};
+    const double dens[3] = {sensor::or_zero(A.noise_density_si_per_sqrt_hz), sensor::or_zero(A.noise_density_si_per_sqrt_hz),
+                            sensor::or_zero(G.noise_density_si_per_sqrt_hz)};
     for (int i = 0; i < 3; ++i) {
       sigma_white[i] = output_noise_sigma_V(dens[i], d[i]->sensitivity_V_per_si, fc[i]);
       const double S = std::fabs(d[i]->sensitivity_V_per_si);
@@ -257,7 +255,7 @@ struct TestBedSimulator::Impl {
                                    unit.gyro_g_dir[2] * (fbz + units::kStandardGravity));
     double in[3] = {m00 * fbx + m01 * fby, m10 * fbx + m11 * fby, wz};
     const ChannelDraw* d[3] = {&unit.acc_x, &unit.acc_y, &unit.gyro};
-    const double dT = temp_K - kRoomK;
+    const double dT = temp_K - sensor::kDatasheetReferenceK;
     for (int i = 0; i < 3; ++i) {
       const ChannelDraw& c = *d[i];
       double x = in[i];
@@ -278,8 +276,8 @@ struct TestBedSimulator::Impl {
         const sensor::AnalogSensorProfile& G = cfg.gyroscope;
         const double dv = cfg.supply_V - vnom_gyro;
         if (dv != 0.0) {
-          Z += c.sensitivity_V_per_si * or_zero(G.null_supply_si_per_V) * dv;
-          S *= 1.0 + or_zero(G.sensitivity_supply_frac_per_V) * dv;
+          Z += c.sensitivity_V_per_si * sensor::or_zero(G.null_supply_si_per_V) * dv;
+          S *= 1.0 + sensor::or_zero(G.sensitivity_supply_frac_per_V) * dv;
         }
       }
       out[i] = Z + S * x;
@@ -289,7 +287,7 @@ struct TestBedSimulator::Impl {
   /// Output change per volt of supply (V/V) of channel i with deterministic output v (V).
   double supply_slope(int i, double v, const TruthState&) const {
     if (i < 2) return cfg.accelerometer.ratiometric ? v / cfg.supply_V : 0.0;
-    return unit.gyro.sensitivity_V_per_si * or_zero(cfg.gyroscope.null_supply_si_per_V);
+    return unit.gyro.sensitivity_V_per_si * sensor::or_zero(cfg.gyroscope.null_supply_si_per_V);
   }
 
   static void foh(ChanState& c, double u, double h, double tau_s, double alpha) {
@@ -325,7 +323,7 @@ struct TestBedSimulator::Impl {
     if (t > end_s) return false;
     const double t_prev = t_s;
     truth = traj->at(t);
-    T_K = sw.temperature ? par.temperature.at(t) : kRoomK;
+    T_K = sw.temperature ? par.temperature.at(t) : sensor::kDatasheetReferenceK;
     double u[3];
     inputs(truth, T_K, u);
 
@@ -349,7 +347,7 @@ struct TestBedSimulator::Impl {
             const double tk = t_prev + h * k;
             const TruthState trk = traj->at(tk);
             double uk[3];
-            inputs(trk, sw.temperature ? par.temperature.at(tk) : kRoomK, uk);
+            inputs(trk, sw.temperature ? par.temperature.at(tk) : sensor::kDatasheetReferenceK, uk);
             for (int i = 0; i < 3; ++i) foh(ch[i], uk[i], h, tau[i], std::exp(-h / tau[i]));
           }
           for (int i = 0; i < 3; ++i) foh(ch[i], u[i], h, tau[i], std::exp(-h / tau[i]));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/core/units.hpp"
 #include "memsnav/run/run_flow.hpp"
 
 using namespace memsnav;
@@ -48,6 +49,28 @@ run::RunConfig cfg(std::size_t n, std::size_t m) {
 }
 
 nav::ImuConverter map() { return run::converter_for(tb_layout(), run::RunConfig{}, "test"); }
+
+// Segment 1 of the two-segment tests: calibrate on one frame, then turn in place clockwise. 12.5
+// mV/(deg/s) and 4.8876 mV/count: 100 counts above bias are 39.1 deg/s; 15 samples turn close to 90 deg
+// (the exact heading is returned). Returns the next frame index.
+std::int64_t calibrate_and_turn(run::RunFlow& flow, double& heading_deg) {
+  flow.source_ready();
+  flow.start();
+  std::int64_t i = 0;
+  flow.sample(frame(i++, 512, 512, 512));
+  flow.sample(frame(i++, 512, 512, 512));
+  for (int k = 0; k < 15; ++k) flow.sample(frame(i++, 512, 512, 612));
+  flow.sample(frame(i++, 512, 512, 512));
+  heading_deg = flow.position().heading_deg;
+  return i;
+}
+
+// Segment 2: after a recalibration (two still frames), a forward push of 20 counts on acc x.
+void push_forward(run::RunFlow& flow, std::int64_t i) {
+  flow.sample(frame(i++, 512, 512, 512));
+  flow.sample(frame(i++, 512, 512, 512));
+  for (int k = 0; k < 6; ++k) flow.sample(frame(i++, 532, 512, 512));
+}
 
 }  // namespace
 
@@ -242,28 +265,15 @@ TEST(RunFlow, RecalibrateHoldsPositionZeroesVelocityAndUsesNewBias) {
 TEST(RunFlow, SegmentsComposeWithTheHeadingHeld) {
   // Segment 1: turn 90 deg clockwise in place; segment 2: move forward -> along +y (initial right).
   run::RunFlow flow(cfg(1, 0), map());
-  flow.source_ready();
-  flow.start();
-  std::int64_t i = 0;
-  flow.sample(frame(i++, 512, 512, 512));
-  flow.sample(frame(i++, 512, 512, 512));
-  // 12.5 mV/(deg/s), 4.8876 mV/count: 100 counts above bias = 39.1 deg/s; choose the number of
-  // samples so that G is close to 90 deg (exact value read back below).
-  for (int k = 0; k < 15; ++k) flow.sample(frame(i++, 512, 512, 612));
-  flow.sample(frame(i++, 512, 512, 512));
-  const double g = flow.position().heading_deg;
+  double g = 0.0;
+  const std::int64_t i = calibrate_and_turn(flow, g);
   EXPECT_GT(g, 80.0);
   EXPECT_TRUE(flow.recalibrate());
-  flow.sample(frame(i++, 512, 512, 512));
-  flow.sample(frame(i++, 512, 512, 512));
-  for (int k = 0; k < 6; ++k) flow.sample(frame(i++, 532, 512, 512));
-  const auto p = flow.position();
-  const auto& local = p;  // composed
-  const double r = std::hypot(local.x_m, local.y_m);
-  EXPECT_GT(r, 0.05);
+  push_forward(flow, i);
+  const auto p = flow.position();  // composed
+  EXPECT_GT(std::hypot(p.x_m, p.y_m), 0.05);
   // The displacement of segment 2 points along the held heading g.
-  const double ang = std::atan2(p.y_m, p.x_m) * 180.0 / 3.14159265358979323846;
-  EXPECT_NEAR(ang, g, 1e-6);
+  EXPECT_NEAR(std::atan2(p.y_m, p.x_m) * 180.0 / units::kPi, g, 1e-6);
   EXPECT_DOUBLE_EQ(p.heading_deg, g);
 }
 
@@ -439,28 +449,20 @@ TEST(RunFlow, PositionCarriesTheFiltersCovarianceAndStillDecision) {
 }
 
 TEST(RunFlow, RecalibrationHoldsTheUnitStillAndTurnsTheVelocity) {
-  // As SegmentsComposeWithTheHeadingHeld: a turn of g, recalibrate, then a forward push; legacy.
+  // The two segments of SegmentsComposeWithTheHeadingHeld; here the velocity (legacy navigator).
   run::RunFlow flow(cfg(1, 0), map());
-  flow.source_ready();
-  flow.start();
-  std::int64_t i = 0;
-  flow.sample(frame(i++, 512, 512, 512));
-  flow.sample(frame(i++, 512, 512, 512));
-  for (int k = 0; k < 15; ++k) flow.sample(frame(i++, 512, 512, 612));
-  flow.sample(frame(i++, 512, 512, 512));
-  const double g = flow.position().heading_deg;
+  double g = 0.0;
+  const std::int64_t i = calibrate_and_turn(flow, g);
   ASSERT_TRUE(flow.recalibrate());
   const auto held = flow.position();
   EXPECT_EQ(held.vx_mps, 0.0) << "recalibrating: velocity zeroed";
   EXPECT_EQ(held.vy_mps, 0.0);
   EXPECT_TRUE(held.still);
   EXPECT_FALSE(held.cov_xy_m2.has_value());
-  flow.sample(frame(i++, 512, 512, 512));
-  flow.sample(frame(i++, 512, 512, 512));
-  for (int k = 0; k < 6; ++k) flow.sample(frame(i++, 532, 512, 512));
+  push_forward(flow, i);
   const auto p = flow.position();
   ASSERT_GT(std::hypot(p.vx_mps, p.vy_mps), 0.05);
-  EXPECT_NEAR(std::atan2(p.vy_mps, p.vx_mps) * 180.0 / 3.14159265358979323846, g, 1e-6)
+  EXPECT_NEAR(std::atan2(p.vy_mps, p.vx_mps) * 180.0 / units::kPi, g, 1e-6)
       << "segment-local forward velocity points along the held heading in n";
 }
 

@@ -13,6 +13,10 @@
 namespace memsnav::sensor {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Where datasheets specify zero and sensitivity: 25 degC, in K.
+inline constexpr double kDatasheetReferenceK = 298.15;
+/// A figure the datasheet does not give (NaN) contributes nothing to an error model: 0, else v (same unit).
+inline double or_zero(double v) { return std::isnan(v) ? 0.0 : v; }
 
 /// A datasheet figure with its guaranteed limits (min/max) and typical value.
 struct MinTypMax {
