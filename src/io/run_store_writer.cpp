@@ -104,7 +104,10 @@ struct RunStoreWriter::Impl {
   std::vector<RunEvent> events_before_open;
   std::optional<std::string> timing_before_open;
   enum class State { created, open, done, failed } state = State::created;
-  std::string failure;  // what() of the write failure, repeated by later calls
+  std::string failure;  // the write failure (without the path), repeated by later calls
+  // A full disk, a removed card, a folder without write permission: the machine's state, not a defect
+  // of the program, so an InputError naming the run file (exit 2 from the CLI, not 70).
+  [[noreturn]] void throw_failure() const { throw InputError(path.string(), 0, "", failure); }
   bool in_txn = false;
   std::optional<std::int64_t> txn_first_t_ns;  // first sample time of the open transaction
   std::size_t pending = 0;       // samples in the open transaction
@@ -116,12 +119,12 @@ struct RunStoreWriter::Impl {
     in_txn = false;
     pending = 0;
     state = State::failed;
-    failure = path.string() + ": " + doing + " failed: SQLite: " + e.what() + hint(e.code()) + "; the " +
-              std::to_string(committed) + " samples committed before stay readable";
-    throw std::runtime_error(failure);
+    failure = doing + " failed: SQLite: " + e.what() + hint(e.code()) + "; the " + std::to_string(committed) +
+              " samples committed before stay readable";
+    throw_failure();
   }
   void check_usable(const char* what) const {
-    if (state == State::failed) throw std::runtime_error(failure);
+    if (state == State::failed) throw_failure();
     if (state == State::done) throw std::invalid_argument(std::string("RunStoreWriter: ") + what + " after close");
   }
   void begin() {
@@ -342,15 +345,15 @@ void RunStoreWriter::open(const Layout& layout, const RecordingInfo& info) {
     m.create(layout, info);
   } catch (const DbError& e) {
     undo();
-    m.failure = m.path.string() + ": cannot create the run: SQLite: " + e.what() + hint(e.code());
-    throw std::runtime_error(m.failure);
+    m.failure = std::string("cannot create the run: SQLite: ") + e.what() + hint(e.code());
+    m.throw_failure();
   } catch (const std::system_error& e) {
     undo();
-    m.failure = m.path.string() + ": cannot create the run: " + e.what();
-    throw std::runtime_error(m.failure);
+    m.failure = std::string("cannot create the run: ") + e.what();
+    m.throw_failure();
   } catch (...) {
     undo();
-    m.failure = m.path.string() + ": cannot create the run";
+    m.failure = "cannot create the run";
     throw;
   }
   m.state = Impl::State::open;
@@ -468,7 +471,7 @@ void RunStoreWriter::set_timing(const std::string& timing_json) {
 
 std::uint64_t RunStoreWriter::flush() {
   auto& m = *impl_;
-  if (m.state == Impl::State::failed) throw std::runtime_error(m.failure);
+  if (m.state == Impl::State::failed) m.throw_failure();
   if (m.state != Impl::State::open) return m.committed;
   return m.commit();
 }

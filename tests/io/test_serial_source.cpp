@@ -31,6 +31,7 @@
 #include "memsnav/io/formats/serial.hpp"
 #include "memsnav/io/sources.hpp"
 #include "scratch.hpp"
+#include "unprivileged.hpp"
 
 extern char** environ;
 
@@ -331,24 +332,18 @@ TEST(SerialSource, PermissionDeniedNamesTheFix) {
   ASSERT_EQ(unlockpt(master), 0);
   const std::string slave = ptsname(master);
   ASSERT_EQ(chmod(slave.c_str(), 0), 0);
-  // root may open anything: the check runs in a child that drops to an unprivileged user.
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+  // root may open anything: the check runs as nobody.
+  const int rc = test::run_unprivileged([&] {
     try {
       io::open_source("serial:" + slave);
     } catch (const InputError& err) {
       const std::string m = err.what();
-      _exit(m.find("permission denied") != std::string::npos && m.find(slave) != std::string::npos ? 0 : 1);
+      return m.find("permission denied") != std::string::npos && m.find(slave) != std::string::npos ? 0 : 1;
     }
-    _exit(2);
-  }
-  int st = 0;
-  waitpid(pid, &st, 0);
+    return 2;
+  });
   close(master);
-  ASSERT_TRUE(WIFEXITED(st));
-  EXPECT_EQ(WEXITSTATUS(st), 0) << "1: other message, 2: opened, 3: could not drop privileges";
+  EXPECT_EQ(rc, 0) << "1: other message, 2: opened, 125: could not drop privileges";
 }
 
 namespace {

@@ -49,9 +49,10 @@ struct RunEvent {
 /// Writes a run. open() creates the database (refuses an existing file: InputError naming it), write()
 /// buffers and commits in bounded transactions, close() commits the rest and marks the run complete.
 /// Destruction or abort() without close() commits what is buffered and leaves the run marked
-/// incomplete (a run store never throws data away; contrast the file sinks). A failed write (full disk,
-/// removed card) throws std::runtime_error naming the file and the SQLite error; everything committed
-/// before stays readable.
+/// incomplete (a run store never throws data away; contrast the file sinks). A run that cannot be
+/// created (no write permission, read-only or full file system) or a failed write (full disk, removed
+/// card) throws InputError naming the file and the SQLite error; everything committed before stays
+/// readable.
 class RunStoreWriter : public RecordingSink {
  public:
   explicit RunStoreWriter(std::filesystem::path path, RunStoreOptions options = {});

@@ -1,7 +1,9 @@
 // GpioChip on libgpiod v1 (Debian 12: 1.6). Line events arrive on one file descriptor per line; the
 // panel waits on all of them with poll(2) and reads them with gpiod_line_event_read.
+#include <fcntl.h>
 #include <gpiod.h>
 #include <poll.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -28,13 +30,30 @@ std::string errno_text(int e) {
   return std::strerror(e);
 }
 
+// The character device a chip spec names (a path, gpiochipN or N); none for a label. libgpiod's lookup
+// tries every form in turn and reports the last one's errno, so a chip the user may not open looked
+// like a missing chip: this is asked again directly.
+bool permission_denied_on(const std::string& spec) {
+  std::string path;
+  if (!spec.empty() && spec.front() == '/') path = spec;
+  else if (!spec.empty() && spec.find_first_not_of("0123456789") == std::string::npos) path = "/dev/gpiochip" + spec;
+  else if (spec.rfind("gpiochip", 0) == 0) path = "/dev/" + spec;
+  else return false;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd >= 0) {
+    ::close(fd);
+    return false;
+  }
+  return errno == EACCES || errno == EPERM;
+}
+
 class GpiodChip final : public GpioChip {
  public:
   explicit GpiodChip(const std::string& spec) : spec_(spec) {
     errno = 0;
     chip_ = ::gpiod_chip_open_lookup(spec.c_str());
     if (!chip_) {
-      const int e = errno;
+      const int e = permission_denied_on(spec) ? EACCES : errno;
       const std::string why = (e == ENOENT || e == 0 || e == ENODEV || e == ENOTTY)
                                   ? "no such GPIO chip (see `gpiodetect`; /dev/gpiochip* missing)"
                                   : errno_text(e);
