@@ -61,6 +61,15 @@ nlohmann::ordered_json result_json(const app::NavigateResult& r) {
                       {"final_error_xy_m", r.reference->armse.final_error_xy_m},
                       {"course_drift_deg_per_min", optional_json(r.reference->course_drift_deg_per_min)}};
   }
+  if (r.retime)
+    j["retimed"] = {{"rate_hz", r.retime->rate_hz},
+                    {"rate_given", r.retime->rate_given},
+                    {"rate_of_source", r.retime->rate_of_source},
+                    {"logger_duplicates", r.retime->logger_duplicates},
+                    {"max_offset_s", r.retime->max_offset_s},
+                    {"segments", r.retime->segments}};
+  else
+    j["retimed"] = nullptr;
   j["source"] = r.source;
   return j;
 }

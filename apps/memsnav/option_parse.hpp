@@ -61,15 +61,17 @@ inline CLI::Validator at_least(double lo, const std::string& unit) {
 }
 
 /// The one definition of the duplicated-timestamp policy of every command that reads recordings:
-/// --time-policy refuse|keep|nudge into `policy` (io::SourceOptions::time_policy; another word is a
+/// --time-policy refuse|keep|nudge|rate into `policy` (io::SourceOptions::time_policy; another word is a
 /// usage error naming the option), and --keep-duplicate-times, the same as --time-policy keep.
 inline void add_time_policy_option(CLI::App& cmd, std::optional<TimeAxisOptions::Duplicates>& policy) {
   cmd.add_option_function<std::string>(
          "--time-policy", [&policy](const std::string& v) { policy = duplicates_from_name(v); },
          "Timestamp equal to the previous one (a logger clock coarser than its rate): refuse (default; an "
          "error naming the line), keep (accepted and counted; times then only never decrease), nudge (1 us "
-         "after the previous time: times strictly increase, no sample dropped). The x-io NGIMU format "
-         "nudges unless a policy is given")
+         "after the previous time: times strictly increase, no sample dropped), rate (times rebuilt from "
+         "--rate, else from the file's mean rate, anchored at the first time; the logger's times must stay "
+         "within 16 periods + 1 % of the elapsed time of the rebuilt ones; a stream needs --rate). The x-io "
+         "NGIMU format nudges unless a policy is given")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
             return duplicates_from_name(v) ? std::string() : "expected " + duplicates_names() + ", got '" + v + "'";

@@ -10,6 +10,7 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/channels.hpp"
+#include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/sources.hpp"
 
 namespace memsnav::app {
@@ -168,8 +169,12 @@ io::SourceOptions source_options(const AllanRequest& q, const std::string& colum
   o.time.gap_factor = q.gap_factor;
   o.time.probe = detail::kClockProbeSteps;
   o.time_policy = q.time_policy;
+  o.splits_time_gaps = true;  // segments at gaps (the time policy rate anchors its times anew there)
   if (q.max_gap_s) o.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*q.max_gap_s * 1e9));
-  if (q.rate_hz) {
+  if (q.rate_hz && q.time_policy == TimeAxisOptions::Duplicates::rate) {
+    o.time_column = q.time_column;  // the times rebuilt from the given rate, the logger's checked against them
+    o.table_rate_hz = *q.rate_hz;
+  } else if (q.rate_hz) {
     o.time_column = "none";
     o.table_rate_hz = *q.rate_hz;
   } else {
@@ -225,7 +230,9 @@ AllanResult allan(const AllanRequest& q) {
   // With a given rate the time column (if any) is a column of the layout: found by the one list.
   std::vector<std::string> cols;
   for (const auto& c : src->layout().channels) cols.push_back(c.name);
-  const auto ignored_time = q.rate_hz ? find_time_column(cols, q.time_column) : std::nullopt;
+  const bool retimed = src->info().retime.has_value();
+  const bool rate_replaces_time = q.rate_hz && !retimed;
+  const auto ignored_time = rate_replaces_time ? find_time_column(cols, q.time_column) : std::nullopt;
   std::vector<std::string> names = q.channels;
   if (names.empty()) {
     for (std::size_t i = 0; i < cols.size(); ++i)
@@ -246,7 +253,7 @@ AllanResult allan(const AllanRequest& q) {
   io::ChannelSelection sel;
   sel.channels = names;
   io::ChannelStream stream(std::move(src), sel);
-  const bool use_time = !q.rate_hz && stream.source().info().time_source.rfind("column ", 0) == 0;
+  const bool use_time = !rate_replaces_time && stream.source().info().time_source.rfind("column ", 0) == 0;
   if (ignored_time)
     run.notes.push_back("sample rate given: time column '" + ignored_time->name + "' ignored (no gap detection)");
 
@@ -254,7 +261,7 @@ AllanResult allan(const AllanRequest& q) {
   bool more = stream.next_block(block, kBlock);  // the clock is judged on the probe before any row arrives
   const TimeAxisCheck* axis = stream.source().time_axis();
   double tau0_guess = 0.0, gap_s = 0.0;
-  if (q.rate_hz) {
+  if (rate_replaces_time) {
     tau0_guess = 1.0 / *q.rate_hz;
     run.rate_source = "rate as given";
   } else if (use_time) {
@@ -341,6 +348,10 @@ AllanResult allan(const AllanRequest& q) {
     if (intervals > 0 && duration_ns > 0) tau0 = static_cast<double>(duration_ns) * 1e-9 / static_cast<double>(intervals);
   }
   run.rate_hz = 1.0 / tau0;
+  if (const auto& rt = stream.source().info().retime) {
+    run.rate_source = "times rebuilt from the rate (time policy rate), mean interval within segments";
+    run.notes.push_back(io::retime_note(*rt));
+  }
   if (!run.gaps.empty())
     run.notes.push_back(fmt::format("{} gap(s) in time (step > {:.6g} s): the record was split into {} segments; "
                                     "no difference spans a gap, the sums of the segments are combined",

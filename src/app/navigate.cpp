@@ -9,6 +9,7 @@
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/nav_config.hpp"
+#include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/trajectory_csv.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/imu_sample.hpp"
@@ -239,6 +240,10 @@ void finish_checks(Run& r, NavigateResult& res) {
               1e-9));
     if (ta->duplicates() > 0)
       res.notes.push_back(fmt::format("{} repeated timestamp(s) in the record", ta->duplicates()));
+  }
+  if (const auto& rt = r.src->info().retime) {
+    res.retime = *rt;
+    res.notes.push_back(io::retime_note(*rt));
   }
 }
 

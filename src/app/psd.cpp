@@ -81,6 +81,7 @@ PsdResult psd(const PsdRequest& q) {
   r.rate_hz = pieces.rate_hz;
   r.rate_note = pieces.rate_note;
   r.gaps = pieces.gaps;
+  if (!s.retime_note.empty()) r.notes.push_back(s.retime_note);
   for (const auto& g : r.gaps)
     r.notes.push_back(fmt::format("gap: {:.6g} s without samples before t = {:.6f} s (line {}): no segment spans it",
                                   g.dt_s, g.t_s, g.line));

@@ -49,7 +49,7 @@ std::optional<TimeColumn> find_time_column(const std::vector<std::string>& colum
 
 std::optional<TimeAxisOptions::Duplicates> duplicates_from_name(std::string_view name) {
   using D = TimeAxisOptions::Duplicates;
-  for (const D d : {D::refuse, D::keep, D::nudge})
+  for (const D d : {D::refuse, D::keep, D::nudge, D::rate})
     if (name == duplicates_name(d)) return d;
   return std::nullopt;
 }
@@ -59,11 +59,12 @@ const char* duplicates_name(TimeAxisOptions::Duplicates policy) {
     case TimeAxisOptions::Duplicates::refuse: return "refuse";
     case TimeAxisOptions::Duplicates::keep: return "keep";
     case TimeAxisOptions::Duplicates::nudge: return "nudge";
+    case TimeAxisOptions::Duplicates::rate: return "rate";
   }
   return "refuse";
 }
 
-std::string duplicates_names() { return "refuse | keep | nudge"; }
+std::string duplicates_names() { return "refuse | keep | nudge | rate"; }
 
 std::string time_column_names() {
   std::string s;

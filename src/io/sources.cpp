@@ -21,6 +21,7 @@
 #include "memsnav/io/line_reader.hpp"
 #include "memsnav/io/paced_source.hpp"
 #include "memsnav/io/parse.hpp"
+#include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/run_store.hpp"
 
 namespace memsnav::io {
@@ -167,11 +168,41 @@ std::vector<std::string> source_schemes() {
   return out;
 }
 
+namespace {
+
+// Schemes whose sources read a file to its end and can be opened again (the rate estimate of the time
+// policy rate); the others are streams.
+bool file_scheme(const std::string& scheme) {
+  for (const char* s : {"csv", "legacy", "imu_tk", "mpu6050", "pyshoe", "xio", "rtkimu", "rundb"})
+    if (scheme == s) return true;
+  return false;
+}
+
+std::unique_ptr<Source> open_unwrapped(const std::string& spec, const SourceOptions& options);
+
+}  // namespace
+
 std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& asked) {
   register_builtin_sources();
   SourceOptions options = asked;
   if (options.time_policy) options.time.duplicates = *options.time_policy;
   if (spec.empty()) throw InputError("<source>", 0, "", "empty source spec");
+  if (options.time.duplicates != TimeAxisOptions::Duplicates::rate) return open_unwrapped(spec, options);
+  const auto colon = spec.find(':');
+  const std::string scheme = colon == std::string::npos ? std::string() : spec.substr(0, colon);
+  bool registered = false;
+  if (valid_scheme(scheme)) {
+    const auto known = source_schemes();
+    registered = std::find(known.begin(), known.end(), scheme) != known.end();
+  }
+  if (registered && scheme == "replay") return open_unwrapped(spec, options);  // its inner source is retimed
+  const bool file = !registered || file_scheme(scheme);
+  return open_retimed([&] { return open_unwrapped(spec, options); }, file, spec, options);
+}
+
+namespace {
+
+std::unique_ptr<Source> open_unwrapped(const std::string& spec, const SourceOptions& options) {
   const auto colon = spec.find(':');
   SourceFactoryFn fn;
   std::string rest = spec;
@@ -204,5 +235,7 @@ std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions
   }
   return fn(rest, options);
 }
+
+}  // namespace
 
 }  // namespace memsnav::io

@@ -8,6 +8,7 @@
 #include "memsnav/core/time_axis.hpp"
 #include "memsnav/core/units.hpp"
 #include "memsnav/io/channels.hpp"
+#include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/sources.hpp"
 
 namespace memsnav::io {
@@ -28,8 +29,13 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   so.table_adc_bits = options.adc_bits;
   so.time_policy = options.time_policy;
   so.skip_rows = options.skip_rows;
+  so.splits_time_gaps = true;  // the series keeps gap_before (the time policy rate anchors its times anew there)
   if (options.max_gap_s) so.time.max_gap_ns = static_cast<std::int64_t>(std::llround(*options.max_gap_s * 1e9));
-  if (options.rate_hz) {
+  const bool retime = options.time_policy == TimeAxisOptions::Duplicates::rate;
+  if (options.rate_hz && retime) {
+    so.time_column = options.time_column;  // the times rebuilt from the given rate, the logger's checked
+    so.table_rate_hz = options.rate_hz;
+  } else if (options.rate_hz) {
     so.time_column = "none";  // a given rate replaces the timestamps
     so.table_rate_hz = options.rate_hz;
   } else {
@@ -40,7 +46,8 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   std::vector<std::string> cols;
   for (const auto& c : src->layout().channels) cols.push_back(c.name);
   // With a given rate the time column is a column of the layout: not a candidate channel.
-  const auto time_col = options.rate_hz ? memsnav::find_time_column(cols, options.time_column) : std::nullopt;
+  const bool rate_replaces_time = options.rate_hz && !retime;
+  const auto time_col = rate_replaces_time ? memsnav::find_time_column(cols, options.time_column) : std::nullopt;
   std::string channel = options.channel;
   if (channel.empty()) {
     std::vector<std::string> cands;
@@ -68,7 +75,7 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
   s.unit = stream.channels().front().file_unit;
   s.unit_suffix = std::string(unit_suffix(s.unit));
   s.quantity = channel_quantity(s.channel, s.unit);
-  const bool timed = !options.rate_hz && stream.source().info().time_source.rfind("column ", 0) == 0;
+  const bool timed = !rate_replaces_time && stream.source().info().time_source.rfind("column ", 0) == 0;
   ChannelColumns block;
   std::int64_t t_first = 0, t_last = 0;
   while (stream.next_block(block)) {
@@ -93,6 +100,7 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
     s.time_column = axis->field();
     s.gap_threshold_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
     s.bursty_time = axis->bursty();
+    if (info.retime) s.retime_note = retime_note(*info.retime);
   } else if (options.rate_hz) {
     s.rate_hz = *options.rate_hz;
     s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";

@@ -53,7 +53,10 @@ struct TimeAxisOptions {
   /// + nudge_ns instead, so the times handed on strictly increase (a navigator integrates a
   /// nudge_ns step for that sample and the rest of the interval on the next one; no sample is
   /// dropped). A time below the previous raw time is still refused as going backwards.
-  enum class Duplicates { refuse, keep, nudge } duplicates = Duplicates::refuse;
+  /// rate: this check treats the logger's times as under keep; io::open_source then rebuilds the times
+  /// handed on from the sample rate (io/retimed_source.hpp: given, or estimated from a file's times)
+  /// and checks the logger's times against them.
+  enum class Duplicates { refuse, keep, nudge, rate } duplicates = Duplicates::refuse;
   /// The one clock rule (allan, psd, spec-check and every reader): the median and the mean of the
   /// first `probe` intervals are taken (the mean leaving out steps over 1000 x the median); the clock
   /// is bursty when median < mean / 2. A step longer than gap_factor x the reference interval is a
@@ -76,11 +79,11 @@ struct TimeAxisOptions {
   std::int64_t nudge_ns = 1000;
 };
 
-/// The duplicated-timestamp policy by name: "refuse", "keep", "nudge" (nullopt for any other text).
+/// The duplicated-timestamp policy by name: "refuse", "keep", "nudge", "rate" (nullopt for any other text).
 std::optional<TimeAxisOptions::Duplicates> duplicates_from_name(std::string_view name);
 /// The policy's name, as duplicates_from_name reads it.
 const char* duplicates_name(TimeAxisOptions::Duplicates policy);
-/// Every name, for messages and help: "refuse | keep | nudge".
+/// Every name, for messages and help: "refuse | keep | nudge | rate".
 std::string duplicates_names();
 
 /// A time step recorded as a gap (not an error: the caller's policy splits, pools or refuses).

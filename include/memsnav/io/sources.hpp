@@ -68,6 +68,10 @@ struct SourceOptions {
   /// time.duplicates for every source, and a format's own default (the x-io NGIMU nudges when nothing
   /// was asked) does not apply. Unset: time.duplicates, with the format's default.
   std::optional<TimeAxisOptions::Duplicates> time_policy;
+  /// The caller splits the record at the time gaps of time_axis() (allan, psd, spec-check). Under the
+  /// time policy rate a gap then anchors the rebuilt times anew; otherwise it is refused
+  /// (io/retimed_source.hpp). The policy rate takes its rate from table_rate_hz when set.
+  bool splits_time_gaps = false;
   /// Column/unit/axis mapping of a table (io/channel_map.hpp: parse_channel_map, channel_map_from_yaml).
   /// Given: the csv source reads only the mapped columns, as channels OUT_UNIT with the signs applied,
   /// and takes the time from the map's t entry (else as without a map). column_units is then ignored.
@@ -89,7 +93,10 @@ void register_source_scheme(std::string scheme, SourceFactoryFn fn);
 /// Registered scheme names, sorted.
 std::vector<std::string> source_schemes();
 
-/// Open a source from a spec (see the file comment). Throws InputError naming the spec when the scheme
+/// Open a source from a spec (see the file comment). Under the time policy rate (time_policy or
+/// time.duplicates) the source comes wrapped in an io::RetimedSource (io/retimed_source.hpp): file
+/// sources are opened twice when no rate is given (once to estimate it); "replay:" retimes its inner
+/// source, then paces it. Throws InputError naming the spec when the scheme
 /// is unknown or the path does not exist, and whatever the source's constructor throws (InputError
 /// with file, line and field for bad content).
 std::unique_ptr<Source> open_source(const std::string& spec, const SourceOptions& options = {});

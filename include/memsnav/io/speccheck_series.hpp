@@ -18,11 +18,14 @@ namespace memsnav::io {
 
 struct SeriesReadOptions {
   std::string channel;             ///< column name; empty = the only non-time column
-  std::optional<double> rate_hz;   ///< overrides the rate from timestamps/metadata, Hz
+  std::optional<double> rate_hz;   ///< overrides the rate from timestamps/metadata, Hz; under the time
+                                   ///< policy rate the rate the times are rebuilt from
+                                   ///< (io/retimed_source.hpp)
   std::optional<int> adc_bits;     ///< for the counts range check (0 .. 2^bits - 1)
   std::string time_column;         ///< empty = find_time_column's list
   std::string unit;                ///< unit when the name has no suffix (see allan_unit); "" = suffix
-  /// Duplicated timestamps (SourceOptions::time_policy): refuse, keep (loggers with a coarse clock), nudge.
+  /// Duplicated timestamps (SourceOptions::time_policy): refuse, keep (loggers with a coarse clock), nudge,
+  /// rate (times rebuilt from the rate).
   std::optional<TimeAxisOptions::Duplicates> time_policy;
   std::size_t skip_rows = 0;          ///< lines skipped at the very start of a table (SourceOptions::skip_rows)
   std::optional<double> max_gap_s; ///< fixed gap threshold, s (TimeAxisOptions::max_gap_ns); else the one clock rule
@@ -44,6 +47,7 @@ struct Series {
   std::string time_column;         ///< column the timestamps came from ("" when none)
   double rate_hz = 0.0;            ///< sample rate used, Hz
   std::string rate_note;           ///< how the rate was found (and whether timestamps are bursty)
+  std::string retime_note;         ///< io::retime_note when the times were rebuilt (time policy rate)
   std::vector<std::pair<std::string, std::string>> metadata;  ///< '#' key: value lines
 };
 
