@@ -30,7 +30,7 @@ add_library(memsnav_fuzz_parsers STATIC
   # the run store (rundb: and *.db in sources.cpp / sink.cpp), the device sources registered there, and the
   # telemetry decoder of the incident server
   ${_io}/run_store_read.cpp ${_io}/run_store_writer.cpp ${_io}/telemetry.cpp ${_io}/paced_source.cpp
-  ${_io}/users.cpp
+  ${_io}/users.cpp ${_io}/source_spec.cpp ${_io}/retimed_source.cpp
   ${_core}/serial_protocol.cpp ${_io}/serial_port.cpp ${_io}/formats/serial_source.cpp
   ${_core}/devices/iio_scan.cpp ${_io}/devices/ads1x15.cpp ${_io}/devices/i2c_linux.cpp
   ${_io}/devices/iio_source.cpp ${_io}/devices/iio_libiio.cpp ${_io}/devices/iio_sysfs.cpp)
@@ -52,7 +52,7 @@ target_link_libraries(memsnav_fuzz_parsers PRIVATE OpenSSL::Crypto)
 
 set(MEMSNAV_FUZZ_TARGETS csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml
     spec_measurements calibration pyshoe_mat xio rtkimu rtklib_pos run_store serial_stream telemetry
-    nav_config rtk_tag reference_csv users_file)
+    nav_config rtk_tag reference_csv users_file source_spec)
 foreach(t ${MEMSNAV_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE MEMSNAV_FUZZ_TARGET=${t} MEMSNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -42,6 +42,7 @@
 #include "memsnav/io/legacy_folder.hpp"
 #include "memsnav/io/profile_yaml.hpp"
 #include "memsnav/io/scenario_yaml.hpp"
+#include "memsnav/io/source_spec.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/io/speccheck_measurements.hpp"
 #include "memsnav/io/table_reader.hpp"
@@ -383,6 +384,41 @@ inline Outcome users_file(std::string_view bytes) {
   });
 }
 
+/// The option-carrying source specs (io/source_spec.hpp: sim:, iio:, i2c:, serial:, imu_tk:) parsed
+/// without opening a device or a file. An input that does not start with one of the schemes gets one
+/// chosen by its first byte. A refusal is an InputError with a message; an accepted spec must write
+/// back (io::format_source_spec) as text that parses to the same spec and writes the same text.
+inline Outcome source_spec(std::string_view bytes) {
+  return run([&] {
+    static constexpr std::string_view kSchemes[] = {"sim:", "iio:", "i2c:", "serial:", "imu_tk:"};
+    std::string spec(bytes);
+    if (!bytes.empty() && std::none_of(std::begin(kSchemes), std::end(kSchemes),
+                                       [&](std::string_view s) { return bytes.substr(0, s.size()) == s; }))
+      spec = std::string(kSchemes[static_cast<unsigned char>(bytes[0]) % std::size(kSchemes)]) +
+             std::string(bytes.substr(1));
+    std::optional<io::SourceSpec> parsed;
+    try {
+      parsed = io::parse_source_spec(spec);
+    } catch (const InputError& e) {
+      if (e.message().empty()) throw std::logic_error("source spec refused without a message");
+      throw;
+    }
+    if (!parsed) {
+      if (!bytes.empty()) throw std::logic_error("a spec of a known scheme was not parsed: " + spec);
+      return;
+    }
+    const std::string text = io::format_source_spec(*parsed);
+    std::optional<io::SourceSpec> again;
+    try {
+      again = io::parse_source_spec(text);
+    } catch (const InputError& e) {
+      throw std::logic_error("source spec written as '" + text + "' is refused: " + e.what());
+    }
+    if (!again || !(*again == *parsed)) throw std::logic_error("source spec written as '" + text + "' reads back different");
+    if (io::format_source_spec(*again) != text) throw std::logic_error("source spec '" + text + "' writes differently");
+  });
+}
+
 /// Every target by name (the fuzz executables are fuzz_<name>; regression inputs live in
 /// tests/io/fuzz_regressions/<name>/).
 inline const std::map<std::string, std::function<Outcome(std::string_view)>>& targets() {
@@ -396,7 +432,8 @@ inline const std::map<std::string, std::function<Outcome(std::string_view)>>& ta
       {"rtklib_pos", rtklib_pos},         {"run_store", run_store},
       {"serial_stream", serial_stream},   {"telemetry", telemetry},
       {"nav_config", nav_config},         {"rtk_tag", rtk_tag},
-      {"reference_csv", reference_csv},   {"users_file", users_file}};
+      {"reference_csv", reference_csv},   {"users_file", users_file},
+      {"source_spec", source_spec}};
   return t;
 }
 

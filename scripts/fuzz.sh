@@ -18,7 +18,7 @@ JOBS=${JOBS:-$(nproc)}
 SHARED=${MEMSNAV_SHARED_DATA_DIR:-$ROOT/../shared/data}
 BUILD=build/fuzz
 ALL=(csv_source table_reader legacy_folder imu_tk mpu6050 profile_yaml scenario_yaml spec_measurements calibration
-     xio rtkimu pyshoe_mat rtklib_pos run_store serial_stream telemetry nav_config rtk_tag reference_csv users_file)
+     xio rtkimu pyshoe_mat rtklib_pos run_store serial_stream telemetry nav_config rtk_tag reference_csv users_file source_spec)
 TARGETS=("$@"); [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 CXX=${FUZZ_CXX:-clang++}
 command -v "$CXX" >/dev/null || { echo "fuzz: $CXX not found (scripts/deps.sh installs clang)" >&2; exit 1; }
@@ -106,7 +106,7 @@ if [ -f "$SHARED/rtk-imu-walk/imu_1730.csv" ] && [ -f "$SHARED/rtk-imu-walk/imu_
   { { head -n 60 "$SHARED/rtk-imu-walk/imu_1730.csv" || true; } | head -c 4096; printf '\0'
     head -c $((76 + 8 * 24)) "$SHARED/rtk-imu-walk/imu_1730.csv.tag"; } >"$CORPUS/rtk_tag/imu_1730"
 fi
-for t in nav_config reference_csv run_store serial_stream telemetry users_file; do  # hand-made seeds (fuzz/seeds/<target>/, docs/fuzzing.md)
+for t in nav_config reference_csv run_store serial_stream telemetry users_file source_spec; do  # hand-made seeds (fuzz/seeds/<target>/, docs/fuzzing.md)
   for f in fuzz/seeds/$t/*; do [ -f "$f" ] && mkdir -p "$CORPUS/$t" && cp "$f" "$CORPUS/$t/"; done
 done
 # Inputs that once failed are seeds too (tests/io/fuzz_regressions/<target>/).

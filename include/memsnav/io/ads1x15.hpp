@@ -54,6 +54,7 @@ struct I2cSourceSpec {
   double rate_hz = 100.0;
   double fsr_v = 4.096;
   bool counts = false;        ///< deliver counts instead of volts
+  bool operator==(const I2cSourceSpec&) const = default;
 };
 /// Parse the part after "i2c:". InputError(file = "i2c:" + rest, field = the key) on a bad spec.
 I2cSourceSpec parse_i2c_source_spec(const std::string& rest);

@@ -41,6 +41,7 @@ namespace memsnav::io {
 struct IioChannelSelect {
   std::string name;     ///< memsnav name stem ("acc_x"); the IIO id when not renamed
   std::string channel;  ///< IIO channel id ("voltage0")
+  bool operator==(const IioChannelSelect&) const = default;
 };
 
 struct IioSourceSpec {
@@ -52,6 +53,7 @@ struct IioSourceSpec {
   std::string trigger;                     ///< trigger name to attach ("" = leave as is)
   std::string mode;                        ///< "buffer", "raw" or "" (automatic)
   std::size_t buffer = 0;                  ///< scans; 0 = automatic
+  bool operator==(const IioSourceSpec&) const = default;
 };
 /// Parse the part after "iio:". InputError(file = "iio:" + rest, field = the key) on a bad spec.
 IioSourceSpec parse_iio_source_spec(const std::string& rest);

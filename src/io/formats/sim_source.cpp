@@ -54,18 +54,21 @@ void apply_sim_error_switches(sim::ErrorSwitches& sw, const std::string& list, b
   }
 }
 
-std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& opt) {
+SimSpec parse_sim_spec(const std::string& rest) {
   const std::string spec = "sim:" + rest;
-  std::string scenario = rest;
+  SimSpec s;
+  s.scenario = rest;
   std::string params;
   if (const auto comma = rest.find(','); comma != std::string::npos) {
-    scenario = rest.substr(0, comma);
+    s.scenario = rest.substr(0, comma);
     params = rest.substr(comma + 1);
   }
-  if (scenario.empty()) throw InputError(spec, 0, "scenario", "missing scenario (e.g. sim:stationary)");
-  std::string errors = "report", enable, disable, testbed = opt.testbed;
-  double preroll_s = -1.0, duration_s = -1.0;
-  std::uint64_t unit = 0;
+  if (s.scenario.empty()) throw InputError(spec, 0, "scenario", "missing scenario (e.g. sim:stationary)");
+  const auto seconds = [&](const std::string& v, const std::string& k) {
+    const double x = parse_double(v, spec, 0, k);
+    if (!(x >= 0.0 && x <= 1e7)) throw InputError(spec, 0, k, "must be 0..1e7 s");
+    return x;
+  };
   std::size_t start = 0;
   while (start < params.size()) {
     std::size_t end = params.find(',', start);
@@ -76,20 +79,37 @@ std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOpt
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw InputError(spec, 0, kv, "expected key=value");
     const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-    if (k == "errors") errors = v;
-    else if (k == "enable") enable = v;
-    else if (k == "disable") disable = v;
-    else if (k == "testbed") testbed = v;
-    else if (k == "preroll_s") preroll_s = parse_double(v, spec, 0, k);
-    else if (k == "duration_s") duration_s = parse_double(v, spec, 0, k);
+    if (k == "errors") s.errors = v;
+    else if (k == "enable") s.enable = v;
+    else if (k == "disable") s.disable = v;
+    else if (k == "testbed") s.testbed = v;
+    else if (k == "preroll_s") s.preroll_s = seconds(v, k);
+    else if (k == "duration_s") s.duration_s = seconds(v, k);
     else if (k == "unit") {
       const long long u = parse_integer(v, spec, 0, k);
       if (u < 0) throw InputError(spec, 0, k, "must be >= 0");
-      unit = static_cast<std::uint64_t>(u);
+      s.unit = static_cast<std::uint64_t>(u);
     } else {
       throw InputError(spec, 0, k, "unknown key (allowed: errors, enable, disable, testbed, preroll_s, duration_s, unit)");
     }
   }
+  // The names are checked here (pure); the scenario and the test bed when the source is opened.
+  sim::ErrorSwitches sw = sim_error_preset(s.errors, spec);
+  apply_sim_error_switches(sw, s.enable, true, spec);
+  apply_sim_error_switches(sw, s.disable, false, spec);
+  return s;
+}
+
+std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& opt) {
+  const std::string spec = "sim:" + rest;
+  const SimSpec ss = parse_sim_spec(rest);
+  const std::string& scenario = ss.scenario;
+  const std::string& errors = ss.errors;
+  const std::string& enable = ss.enable;
+  const std::string& disable = ss.disable;
+  const std::string testbed = ss.testbed.value_or(opt.testbed);
+  const double preroll_s = ss.preroll_s.value_or(-1.0), duration_s = ss.duration_s.value_or(-1.0);
+  const std::uint64_t unit = ss.unit;
   sim::SimConfig sc;
   sc.switches = sim_error_preset(errors, spec);
   apply_sim_error_switches(sc.switches, enable, true, spec);

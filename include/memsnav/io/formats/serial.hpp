@@ -31,6 +31,7 @@ struct SerialSpec {
   std::chrono::milliseconds timeout{3000};
   double reconnect_s = 5.0;
   std::string profile;
+  bool operator==(const SerialSpec&) const = default;
 };
 
 /// Parse the part after "serial:". InputError("serial:REST", 0, key, ...) for bad keys/values.

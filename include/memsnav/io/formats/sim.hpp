@@ -5,6 +5,7 @@
 // helpers `memsnav simulate` shares. `where` names the origin in errors ("sim:..." spec, or the CLI's
 // "<command line>").
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,24 @@ class SimSource : public Source {
   std::unique_ptr<sim::TestBedSimulator> sim_;
 };
 
-/// "sim:REST" -> SimSource. InputError naming the spec for bad keys/values.
+/// The part after "sim:": SCENARIO[,errors=PRESET][,enable=A+B][,disable=A+B][,testbed=T][,preroll_s=S]
+/// [,duration_s=S][,unit=N]. Parsed without opening anything (io/source_spec.hpp).
+struct SimSpec {
+  std::string scenario;                 ///< built-in name, or a scenario .yaml (checked when opened)
+  std::string errors = "report";        ///< error preset: all, none, report
+  std::string enable, disable;          ///< error sources switched on / off ('+' or ',' separated)
+  std::optional<std::string> testbed;   ///< test-bed profile (unset: SourceOptions::testbed)
+  std::optional<double> preroll_s;      ///< still time before the scenario, s (unset: the scenario's)
+  std::optional<double> duration_s;     ///< length, s (unset: the scenario's, 120 s when stationary)
+  std::uint64_t unit = 0;               ///< unit index (per-unit errors of a fleet)
+  bool operator==(const SimSpec&) const = default;
+};
+/// Parse the part after "sim:". InputError("sim:" + rest, 0, key, ...) for a missing scenario, an item
+/// without '=', an unknown key, an unknown error preset or source, a time outside [0, 1e7] s or a
+/// negative unit.
+SimSpec parse_sim_spec(const std::string& rest);
+
+/// "sim:REST" -> SimSource (parse_sim_spec, then the scenario and the test bed are loaded).
 std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& options);
 
 }  // namespace memsnav::io
