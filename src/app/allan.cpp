@@ -230,7 +230,7 @@ AllanResult allan(const AllanRequest& q) {
   // With a given rate the time column (if any) is a column of the layout: found by the one list.
   std::vector<std::string> cols;
   for (const auto& c : src->layout().channels) cols.push_back(c.name);
-  const bool retimed = src->info().retime.has_value();
+  const bool retimed = io::retime_info(*src) != nullptr;
   const bool rate_replaces_time = q.rate_hz && !retimed;
   const auto ignored_time = rate_replaces_time ? find_time_column(cols, q.time_column) : std::nullopt;
   std::vector<std::string> names = q.channels;
@@ -348,7 +348,7 @@ AllanResult allan(const AllanRequest& q) {
     if (intervals > 0 && duration_ns > 0) tau0 = static_cast<double>(duration_ns) * 1e-9 / static_cast<double>(intervals);
   }
   run.rate_hz = 1.0 / tau0;
-  if (const auto& rt = stream.source().info().retime) {
+  if (const io::RetimeInfo* rt = io::retime_info(stream.source())) {
     run.rate_source = "times rebuilt from the rate (time policy rate), mean interval within segments";
     run.notes.push_back(io::retime_note(*rt));
   }

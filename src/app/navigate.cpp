@@ -241,7 +241,7 @@ void finish_checks(Run& r, NavigateResult& res) {
     if (ta->duplicates() > 0)
       res.notes.push_back(fmt::format("{} repeated timestamp(s) in the record", ta->duplicates()));
   }
-  if (const auto& rt = r.src->info().retime) {
+  if (const io::RetimeInfo* rt = io::retime_info(*r.src)) {
     res.retime = *rt;
     res.notes.push_back(io::retime_note(*rt));
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "memsnav/core/error.hpp"
+#include "memsnav/io/paced_source.hpp"
 #include "memsnav/io/sources.hpp"
 
 namespace memsnav::io {
@@ -75,7 +76,7 @@ RetimedSource::RetimedSource(std::unique_ptr<Source> inner, RetimeOptions option
   gap_ns_ = std::max((kRetimeJitterPeriods + 1.0) * period_ns_, check_gap_ns);
   field_ = retime_field(*inner_);
   info_ = inner_->info();
-  info_.retime = RetimeInfo{opt_.rate_hz, opt_.rate_given, opt_.rate_of_source, 0, 0.0, 1};
+  retime_ = RetimeInfo{opt_.rate_hz, opt_.rate_given, opt_.rate_of_source, 0, 0.0, 1};
   const std::string from = info_.time_source.empty() ? std::string("the source's clock") : info_.time_source;
   // "column ..." first: the readers that split at gaps and take the interval from time_axis() treat
   // the rebuilt times as they treat a time column.
@@ -98,7 +99,7 @@ void RetimedSource::fail(const std::string& message) const {
 void RetimedSource::retime(Frame& f) {
   const std::int64_t logger = f.t_ns;
   const std::size_t line = inner_->position_line();
-  RetimeInfo& r = *info_.retime;
+  RetimeInfo& r = retime_;
   std::int64_t t = logger;
   if (n_ == 0) {
     anchor_ns_ = logger;
@@ -160,7 +161,7 @@ PollStatus RetimedSource::poll(Frame& out, std::chrono::nanoseconds timeout) {
 SourceStats RetimedSource::stats() const {
   SourceStats s = inner_->stats();
   s.time_gaps = axis_.gaps().size();
-  s.duplicate_times = info_.retime->logger_duplicates;
+  s.duplicate_times = retime_.logger_duplicates;
   return s;
 }
 
@@ -194,6 +195,12 @@ std::unique_ptr<Source> open_retimed(const std::function<std::unique_ptr<Source>
   ro.rate_given = true;  // the device's own nominal rate
   ro.rate_of_source = true;
   return std::make_unique<RetimedSource>(std::move(src), ro);
+}
+
+const RetimeInfo* retime_info(const Source& src) {
+  if (const auto* r = dynamic_cast<const RetimedSource*>(&src)) return &r->retime();
+  if (const auto* p = dynamic_cast<const PacedSource*>(&src)) return retime_info(p->inner());
+  return nullptr;
 }
 
 std::string retime_note(const RetimeInfo& r) {

@@ -100,7 +100,7 @@ Series read_series(const std::filesystem::path& path, const SeriesReadOptions& o
     s.time_column = axis->field();
     s.gap_threshold_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
     s.bursty_time = axis->bursty();
-    if (info.retime) s.retime_note = retime_note(*info.retime);
+    if (const RetimeInfo* rt = retime_info(src_done)) s.retime_note = retime_note(*rt);
   } else if (options.rate_hz) {
     s.rate_hz = *options.rate_hz;
     s.rate_note = "rate " + fmt(s.rate_hz, 4) + " Hz as given";

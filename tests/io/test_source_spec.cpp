@@ -12,7 +12,7 @@ using memsnav::io::parse_source_spec;
 
 TEST(SourceSpec, GoodSpecsWriteBackToTheSameSpec) {
   for (const std::string spec :
-       {"sim:stationary", "sim:walk.yaml,enable=gyro_bias,testbed=testbed-2007,preroll_s=2.5,duration_s=0.1,unit=7",
+       {"sim:stationary", "sim:walk.yaml,enable=random_walk+temperature,testbed=testbed-2007,preroll_s=2.5,duration_s=0.1,unit=7",
         "iio:ads1015,channels=acc_x:voltage0+acc_y:voltage1,gyro_z:voltage2,rate=100,mode=buffer,buffer=64",
         "iio:mpu6050,root=/sys/bus/iio,rate=1e3", "i2c:1:0x49,chip=ads1015,channels=a,b,rate=250,fsr=2.048,units=counts",
         "i2c:/dev/i2c-1:72", "serial:/dev/ttyACM0,baud=921600,timeout_ms=500,reconnect_s=0.1,profile=p",

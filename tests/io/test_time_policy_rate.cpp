@@ -31,13 +31,14 @@ fs::path scratch(const std::string& name) {
 
 nlohmann::json json_of(const std::string& out) { return nlohmann::json::parse(out.substr(out.find('{'))); }
 
-// n rows of a slowly turning gyro and a noisy channel; row i has logger time t_of(i), s.
+// n rows of a still IMU (z down) with a wobbling gyro z; row i has logger time t_of(i), s.
 fs::path write_file(const std::string& name, int n, const std::function<double(int)>& t_of) {
   const auto p = scratch(name);
   std::ofstream f(p);
   f.precision(12);
-  f << "t_s,gyro_z_dps\n";
-  for (int i = 0; i < n; ++i) f << t_of(i) << "," << std::sin(0.37 * i) + 0.001 * (i % 7) << "\n";
+  f << "t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_dps,gyro_y_dps,gyro_z_dps\n";
+  for (int i = 0; i < n; ++i)
+    f << t_of(i) << ",0.001,-0.002,-1,0.01,0.02," << std::sin(0.37 * i) + 0.001 * (i % 7) << "\n";
   return p;
 }
 
@@ -66,8 +67,9 @@ TEST(TimePolicyRate, XioFileNavigatesWithTimesRebuiltFromItsMeanRate) {
   EXPECT_LT(j["retimed"]["max_offset_s"].get<double>(), 16 * 0.0025166);
   EXPECT_EQ(j["samples"].get<int>(), 16539);
   EXPECT_NE(r.out.find("navigate: note: times rebuilt at 397.376 Hz"), std::string::npos) << r.out.substr(0, 2000);
-  // The other policies do not re-time (the format's default nudges).
-  for (const std::string policy : {"", " --time-policy nudge", " --time-policy keep"}) {
+  // The other policies do not re-time (the format's default nudges; keep hands on equal times, which
+  // a navigator refuses).
+  for (const std::string policy : {"", " --time-policy nudge"}) {
     const auto k = run_memsnav("navigate " + xio_file().string() + policy + " --json --quiet");
     ASSERT_EQ(k.rc, 0) << policy << ": " << k.out.substr(0, 2000);
     EXPECT_TRUE(json_of(k.out)["retimed"].is_null()) << policy;
@@ -97,7 +99,7 @@ TEST(TimePolicyRate, XioFileThroughAllanAndPsd) {
 TEST(TimePolicyRate, DuplicatedStampsOfACoarseClockAreRebuiltAtTheRate) {
   const auto f = write_file("coarse.csv", 3000, coarse_clock);
   for (const std::string cmd : {"psd", "allan"}) {
-    const std::string args = cmd + " " + f.string() + " --json" + (cmd == "allan" ? " --quiet" : "");
+    const std::string args = cmd + " " + f.string() + " --channel gyro_z_dps --json" + (cmd == "allan" ? " --quiet" : "");
     const auto refused = run_memsnav(args);
     EXPECT_EQ(refused.rc, 2) << cmd << ": " << refused.out.substr(0, 2000);
     EXPECT_NE(refused.out.find(f.string() + ":3: field 't_s': duplicate timestamp"), std::string::npos) << refused.out;
@@ -117,7 +119,7 @@ TEST(TimePolicyRate, DuplicatedStampsOfACoarseClockAreRebuiltAtTheRate) {
 TEST(TimePolicyRate, StampsThatDisagreeWithTheGivenRateAreRefusedNamingTheLine) {
   const auto f = write_file("coarse-wrong-rate.csv", 3000, coarse_clock);
   for (const std::string cmd : {"psd", "allan", "navigate"}) {
-    const auto r = run_memsnav(cmd + " " + f.string() + " --time-policy rate --rate 120" +
+    const auto r = run_memsnav(cmd + " " + f.string() + (cmd == "navigate" ? "" : " --channel gyro_z_dps") + " --time-policy rate --rate 120" +
                                (cmd == "psd" ? "" : cmd == "allan" ? " --quiet" : " --quiet --method planar"));
     EXPECT_EQ(r.rc, 2) << cmd << ": " << r.out.substr(0, 2000);
     // 20 % off: the rebuilt times run ahead of the logger's by 16 periods (0.133 s) + 1 % after ~0.7 s.
@@ -134,19 +136,19 @@ TEST(TimePolicyRate, GapsAreRefusedUnlessTheCommandSplitsAtThem) {
   EXPECT_EQ(n.rc, 2) << n.out.substr(0, 2000);
   EXPECT_NE(n.out.find(f.string() + ":1502: field 't_s': time gap of 2.02 s after line 1501"), std::string::npos)
       << n.out;
-  const auto a = run_memsnav("allan " + f.string() + " --time-policy rate --json --quiet");
+  const auto a = run_memsnav("allan " + f.string() + " --channel gyro_z_dps --time-policy rate --json --quiet");
   ASSERT_EQ(a.rc, 0) << a.out.substr(0, 2000);
   const auto j = json_of(a.out);
   EXPECT_EQ(j["segments"].get<int>(), 2) << a.out.substr(0, 2000);
   EXPECT_NEAR(j["rate_hz"].get<double>(), 100.0, 0.1);  // the gap is left out of the estimate
-  const auto p = run_memsnav("psd " + f.string() + " --time-policy rate --json");
+  const auto p = run_memsnav("psd " + f.string() + " --channel gyro_z_dps --time-policy rate --json");
   ASSERT_EQ(p.rc, 0) << p.out.substr(0, 2000);
   EXPECT_EQ(json_of(p.out)["gaps"].size(), 1u) << p.out.substr(0, 2000);
 }
 
 TEST(TimePolicyRate, LoggerTimesGoingBackwardsAreStillRefused) {
   const auto f = write_file("backwards.csv", 500, [](int i) { return 0.01 * (i == 200 ? 150 : i); });
-  const auto r = run_memsnav("psd " + f.string() + " --time-policy rate");
+  const auto r = run_memsnav("psd " + f.string() + " --channel gyro_z_dps --time-policy rate");
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find(f.string() + ":202: field 't_s': time goes backwards"), std::string::npos) << r.out;
 }
@@ -198,8 +200,9 @@ TEST(TimePolicyRate, AStreamNeedsItsRateGivenOrReported) {
     memsnav::io::SourceOptions g = o;
     if (spec == "clockonly:none") g.table_rate_hz = 100.0;
     auto src = memsnav::io::open_source(spec, g);
-    ASSERT_TRUE(src->info().retime) << spec;
-    EXPECT_EQ(src->info().retime->rate_of_source, spec == "clockonly:reported");
+    const memsnav::io::RetimeInfo* rt = memsnav::io::retime_info(*src);
+    ASSERT_NE(rt, nullptr) << spec;
+    EXPECT_EQ(rt->rate_of_source, spec == "clockonly:reported");
     memsnav::Frame f;
     long long k = 0;
     while (src->next(f)) {

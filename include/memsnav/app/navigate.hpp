@@ -24,6 +24,7 @@
 
 #include "memsnav/app/request.hpp"
 #include "memsnav/io/reference.hpp"
+#include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/gnss_outage.hpp"
@@ -98,7 +99,7 @@ struct NavigateResult {
   double rate_hz = 0.0;             ///< measured from the timestamps (median interval), Hz
   std::size_t clipped_samples = 0;  ///< samples with a clipped axis the method uses
   /// Set when the times were rebuilt from the rate (time policy rate, io/retimed_source.hpp).
-  std::optional<RetimeInfo> retime;
+  std::optional<io::RetimeInfo> retime;
   /// Heading change while still, deg/min (nav::still_heading_drift_deg_per_min); nullopt without
   /// 1 s of still time or when the track is not kept.
   std::optional<double> still_heading_drift_deg_per_min;

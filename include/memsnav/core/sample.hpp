@@ -131,16 +131,6 @@ struct Frame {
   bool is_saturated(std::size_t ch) const { return (saturated >> ch) & 1U; }
 };
 
-/// How the sample times were rebuilt under the time policy "rate" (io/retimed_source.hpp).
-struct RetimeInfo {
-  double rate_hz = 0.0;                 ///< rate of the rebuilt times, Hz
-  bool rate_given = false;              ///< true: the rate was given; false: estimated from the timestamps
-  bool rate_of_source = false;          ///< the rate is the one the stream reports (RecordingInfo::rate_hz)
-  std::uint64_t logger_duplicates = 0;  ///< logger times equal to the previous one
-  double max_offset_s = 0.0;            ///< largest |logger time - rebuilt time| so far, s
-  std::uint64_t segments = 1;           ///< grids: 1 + the time gaps at which the grid was anchored anew
-};
-
 /// Metadata that travels with a recording: profile, rate, device, free key/value pairs.
 struct RecordingInfo {
   std::string profile;         ///< sensor profile name, e.g. "testbed-2007"
@@ -151,8 +141,6 @@ struct RecordingInfo {
   std::size_t profile_line = 0;  ///< 1-based line of "# profile:" in `file`, 0 when none
   /// How sample times were obtained: "column t_s", "rate 100 Hz given", "rate_hz 6.06 of the file", ...
   std::string time_source;
-  /// Set when the times handed on were rebuilt from a rate (time policy "rate"), not the logger's.
-  std::optional<RetimeInfo> retime;
 };
 
 }  // namespace memsnav

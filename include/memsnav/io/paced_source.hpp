@@ -45,6 +45,7 @@ class PacedSource : public Source {
   void set_speed(double speed);
   double speed() const { return speed_; }
   Source& inner() { return *inner_; }
+  const Source& inner() const { return *inner_; }
 
  private:
   bool fetch();  // reads the next inner frame into pending_; false at end

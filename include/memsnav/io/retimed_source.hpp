@@ -33,6 +33,16 @@ namespace memsnav::io {
 
 struct SourceOptions;
 
+/// How the sample times were rebuilt (RetimedSource::retime, retime_info).
+struct RetimeInfo {
+  double rate_hz = 0.0;                 ///< rate of the rebuilt times, Hz
+  bool rate_given = false;              ///< true: the rate was given; false: estimated from the timestamps
+  bool rate_of_source = false;          ///< the rate is the one the stream reports (RecordingInfo::rate_hz)
+  std::uint64_t logger_duplicates = 0;  ///< logger times equal to the previous one
+  double max_offset_s = 0.0;            ///< largest |logger time - rebuilt time| so far, s
+  std::uint64_t segments = 1;           ///< grids: 1 + the time gaps at which the grid was anchored anew
+};
+
 /// Half-width of the band of logger-clock jitter around the rebuilt times, in sample periods.
 inline constexpr double kRetimeJitterPeriods = 16.0;
 /// Rate error accepted between a given rate and the logger's clock, as a fraction of the time since
@@ -61,8 +71,10 @@ class RetimedSource : public Source {
   RetimedSource(std::unique_ptr<Source> inner, RetimeOptions options);
 
   const Layout& layout() const override { return inner_->layout(); }
-  /// The inner info with time_source saying how the times were rebuilt and retime filled in.
+  /// The inner info with time_source saying how the times were rebuilt.
   const RecordingInfo& info() const override { return info_; }
+  /// How the times were rebuilt, up to the last frame.
+  const RetimeInfo& retime() const { return retime_; }
   bool next(Frame& out) override;
   PollStatus poll(Frame& out, std::chrono::nanoseconds timeout) override;
   /// The inner counters, with the logger's repeated times and the gaps of the rebuilt axis.
@@ -78,6 +90,7 @@ class RetimedSource : public Source {
   std::unique_ptr<Source> inner_;
   RetimeOptions opt_;
   RecordingInfo info_;
+  RetimeInfo retime_;
   TimeAxisCheck axis_;
   std::string field_;
   double period_ns_ = 0.0, gap_ns_ = 0.0;
@@ -91,6 +104,9 @@ class RetimedSource : public Source {
 /// cannot). Rate from options.table_rate_hz, else estimated (file) or the stream's info().rate_hz.
 std::unique_ptr<Source> open_retimed(const std::function<std::unique_ptr<Source>()>& open, bool file,
                                      const std::string& spec, const SourceOptions& options);
+
+/// The RetimedSource's report when `src` is one (or paces one: replay:), else nullptr.
+const RetimeInfo* retime_info(const Source& src);
 
 /// One line for the reports: "times rebuilt at 397.376 Hz (estimated from the timestamps: ...)".
 std::string retime_note(const RetimeInfo& r);

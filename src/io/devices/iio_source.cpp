@@ -248,7 +248,17 @@ IioSourceSpec parse_iio_source_spec(const std::string& rest) {
         IioChannelSelect c{item, item};
         if (colon != std::string::npos) c = {item.substr(0, colon), item.substr(colon + 1)};
         if (c.name.rfind("in_", 0) == 0 && colon == std::string::npos) c.name = c.name.substr(3);
-        if (c.name.empty() || c.channel.empty()) throw InputError(where, 0, k, "bad channel '" + item + "' ([NAME:]CHANNEL)");
+        // Names become column names and ids sysfs file names: no spaces, control bytes or separators
+        // (which would also not survive the spec written back, io/source_spec.hpp).
+        const auto bad = [](const std::string& x) {
+          return x.empty() || std::any_of(x.begin(), x.end(), [](char ch) {
+                   const auto u = static_cast<unsigned char>(ch);
+                   return u <= 0x20 || u == 0x7f || ch == '=' || ch == ',' || ch == '+';
+                 });
+        };
+        if (bad(c.name) || bad(c.channel) || c.name.find(':') != std::string::npos)
+          throw InputError(where, 0, k,
+                           "bad channel '" + shown_excerpt(item) + "' ([NAME:]CHANNEL, no spaces or control bytes)");
         for (const auto& o : s.channels)
           if (o.name == c.name) throw InputError(where, 0, k, "channel name '" + c.name + "' given twice");
         s.channels.push_back(c);
