@@ -17,7 +17,7 @@
 //   * a time gap: a step of more than max(kRetimeJitterPeriods + 1 periods, the gap threshold of
 //     TimeAxisOptions: gap_factor periods or max_gap_ns) that leaves the logger time more than two
 //     periods past the previous rebuilt time. Refused unless the caller splits at gaps
-//     (SourceOptions::splits_time_gaps: allan, psd, spec-check), when the grid is anchored anew at the
+//     (SourceOptions::splits_time_gaps: allan, psd), when the grid is anchored anew at the
 //     logger time after the gap and time_axis() records the gap at that sample.
 // Shorter steps are the logger clock's jitter and are absorbed by the grid.
 #include <chrono>

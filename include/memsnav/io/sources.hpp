@@ -68,7 +68,7 @@ struct SourceOptions {
   /// time.duplicates for every source, and a format's own default (the x-io NGIMU nudges when nothing
   /// was asked) does not apply. Unset: time.duplicates, with the format's default.
   std::optional<TimeAxisOptions::Duplicates> time_policy;
-  /// The caller splits the record at the time gaps of time_axis() (allan, psd, spec-check). Under the
+  /// The caller splits the record at the time gaps of time_axis() (allan, psd). Under the
   /// time policy rate a gap then anchors the rebuilt times anew; otherwise it is refused
   /// (io/retimed_source.hpp). The policy rate takes its rate from table_rate_hz when set.
   bool splits_time_gaps = false;
