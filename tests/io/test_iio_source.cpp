@@ -185,11 +185,14 @@ TEST(IioSource, RawModeReadsDevicesWithoutABufferPacedAtTheRate) {
   if (dt < 9'000'000) {
     EXPECT_EQ(f.seq, 1U);
   }
-  const auto since_frame = [&] {
-    return std::chrono::steady_clock::now().time_since_epoch() - std::chrono::nanoseconds(f.t_ns);
-  };
-  if (since_frame() < 3ms) {
-    EXPECT_EQ(src->poll(f, 0ns), PollStatus::timeout);  // the next slot is not due
+  {
+    // The next slot is due 5 ms after this frame's: a poll that returns before then has nothing.
+    const std::int64_t prev_t = f.t_ns;
+    const auto st = src->poll(f, 0ns);
+    if (st == PollStatus::frame)
+      EXPECT_GE(f.t_ns - prev_t, 4'000'000) << "a frame before its slot";
+    else
+      EXPECT_EQ(st, PollStatus::timeout);
   }
   auto all = open_source("iio:1,rate=10,root=" + t.root());
   EXPECT_EQ(all->layout().size(), 8U);  // every raw channel
