@@ -147,9 +147,10 @@ TEST(PyShoeMat, NotStartingAtRestIsAnInputError) {
 
 TEST(XioNgimu, ShortWalkCountsDuplicatesAndFrd) {
   std::ifstream in(kXio);
+  ASSERT_TRUE(in.is_open()) << kXio;
   std::string header, first, line, last;
   std::getline(in, header);
-  std::getline(in, first);
+  ASSERT_TRUE(std::getline(in, first)) << kXio << ": no data row";
   std::size_t rows = 1, dups = 0;
   double prev_t = std::stod(split(first)[0]);
   while (std::getline(in, line)) {
