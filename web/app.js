@@ -124,6 +124,7 @@ function connectEvents() {
   });
   source.addEventListener('alarm', () => refreshUnits().catch(() => {}));
   source.addEventListener('event', () => refreshUnits().catch(() => {}));
+  source.addEventListener('gap', () => refreshUnits().catch(() => {}));
   source.onerror = () => { $('link').textContent = 'server connection lost, retrying'; $('link').className = 'link-down'; };
 }
 
@@ -218,6 +219,11 @@ function renderUnits() {
       rows.push([r[COLS.a] > 0 ? `1-sigma ${r[COLS.a].toFixed(2)} m` : '1-sigma not estimated']);
     }
     rows.push(['last contact ' + fmtAgo(info.last_recv_ns, now)]);
+    // Seqs the store lacks: asked for again while the unit is online; given up when the unit no longer
+    // has them or never answers (docs/telemetry.md, "Resend").
+    if (info.missing > 0) rows.push([`${info.missing} samples missing` + (info.online ? ', asked for again' : ''), 'missing']);
+    const lost = (info.gaps || []).reduce((n, g) => n + (g.to - g.from + 1), 0);
+    if (lost > 0) rows.push([`${lost} samples lost`, 'lost']);
     if (info.latest && info.latest.battery_frac !== undefined) rows.push(['battery ' + Math.round(info.latest.battery_frac * 100) + ' %']);
     for (const [text, cls] of rows) {
       const d = document.createElement('div'); d.className = 'row' + (cls ? ' ' + cls : ''); d.textContent = text; card.appendChild(d);

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <future>
@@ -16,12 +17,14 @@
 #include "http_client.hpp"
 #include "memsnav/app/serve.hpp"
 #include "memsnav/io/mqtt.hpp"
+#include "memsnav/io/telemetry.hpp"
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
 
 namespace io = memsnav::io;
 namespace app = memsnav::app;
+namespace tel = memsnav::io::telemetry;
 using memsnav::test::http_request;
 using nlohmann::json;
 using namespace std::chrono_literals;
@@ -143,6 +146,27 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
     if (name == "E2") p.on_event(4'000'000'000LL, "alarm", {{"alarm", "man_down"}, {"active", true}});
     p.flush(5s);
   }
+  {
+    // E3's seq 50 arrives after its publisher has gone (seqs 1..40 sent): 41..49 are missing, and the
+    // unit is offline, so nobody can be asked; the page says so on E3's card.
+    io::MqttOptions o;
+    o.username = "E3";
+    o.password = kIncidentLogins.at("E3");
+    std::atomic<bool> connected{false};
+    io::MqttClient::Callbacks cb;
+    cb.on_connect = [&] { connected = true; };
+    io::MqttClient late(io::parse_broker_url(broker.url()), o, cb);
+    late.start();
+    for (int i = 0; i < 100 && !connected; ++i) std::this_thread::sleep_for(50ms);
+    ASSERT_TRUE(connected.load());
+    tel::StateMessage m;
+    m.unit = "E3";
+    m.seq = 50;
+    m.t_ns = 5'000'000'000LL;
+    ASSERT_TRUE(late.publish(tel::topic("fire7", "E3", tel::Channel::state), tel::encode(m), 1, false));
+    std::this_thread::sleep_for(300ms);
+    late.stop();
+  }
 
   {
     ChromeDriver wd(dir / "chrome-profile");
@@ -156,16 +180,18 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
     const std::string probe =
         "return [...document.querySelectorAll('#units .unit')].map(e => e.dataset.unit).join(',') + '|' +"
         "[...document.querySelectorAll('#units .alarm')].map(e => e.parentNode.dataset.unit + ':' + e.dataset.alarm).join(',') + '|' +"
-        "document.querySelectorAll('#plan .marker').length + '|' + document.querySelectorAll('#alarms .banner').length;";
+        "document.querySelectorAll('#plan .marker').length + '|' + document.querySelectorAll('#alarms .banner').length + '|' +"
+        "[...document.querySelectorAll('#units .missing')].map(e => e.parentNode.dataset.unit + ':' + e.textContent).join(',');";
+    const std::string kExpected = "E1,E2,E3|E2:man_down|3|1|E3:9 samples missing";
     std::string dom;
     const auto deadline = std::chrono::steady_clock::now() + 10s;
     while (std::chrono::steady_clock::now() < deadline) {
       const json v = wd.script(probe);
       dom = v.is_string() ? v.get<std::string>() : v.dump();
-      if (dom == "E1,E2,E3|E2:man_down|3|1") break;
+      if (dom == kExpected) break;
       std::this_thread::sleep_for(200ms);
     }
-    EXPECT_EQ(dom, "E1,E2,E3|E2:man_down|3|1");
+    EXPECT_EQ(dom, kExpected);
     const json shot = wd.s("GET", "/screenshot");
     ASSERT_TRUE(shot.contains("value") && shot["value"].is_string());
     const std::string png = base64_decode(shot["value"].get<std::string>());
