@@ -43,9 +43,8 @@ find_package(OpenSSL REQUIRED)
 target_link_libraries(memsnav_io PRIVATE PkgConfig::MOSQUITTO OpenSSL::Crypto)
 target_compile_definitions(memsnav_io PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}")
 memsnav_unity(memsnav_io)
-# Compiled on their own: LegacyFolderWriter::Impl holds file-local types (-Wsubobject-linkage in a
-# batch); the incident store has its own SQLite statement wrapper named like the run store's.
-set_source_files_properties(io/legacy_folder.cpp io/incident_store.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Compiled on its own: LegacyFolderWriter::Impl holds file-local types (-Wsubobject-linkage in a batch).
+set_source_files_properties(io/legacy_folder.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The only location compiled in: the install layout's path from bin/ to the data (set in
 # cmake/memsnav_install.cmake), relative so an installed or unpacked tree can live anywhere.
 set_source_files_properties(io/data_dir.cpp PROPERTIES
