@@ -147,8 +147,8 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
     p.flush(5s);
   }
   {
-    // E3's seq 50 arrives after its publisher has gone (seqs 1..40 sent): 41..49 are missing, and the
-    // unit is offline, so nobody can be asked; the page says so on E3's card.
+    // E3's seq 50 arrives after its publisher has gone (seqs 1..40 sent): 41..49 are missing, and E3's
+    // card says so (", asked for again" follows while the server still counts E3 online).
     io::MqttOptions o;
     o.username = "E3";
     o.password = kIncidentLogins.at("E3");
@@ -181,7 +181,7 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
         "return [...document.querySelectorAll('#units .unit')].map(e => e.dataset.unit).join(',') + '|' +"
         "[...document.querySelectorAll('#units .alarm')].map(e => e.parentNode.dataset.unit + ':' + e.dataset.alarm).join(',') + '|' +"
         "document.querySelectorAll('#plan .marker').length + '|' + document.querySelectorAll('#alarms .banner').length + '|' +"
-        "[...document.querySelectorAll('#units .missing')].map(e => e.parentNode.dataset.unit + ':' + e.textContent).join(',');";
+        "[...document.querySelectorAll('#units .missing')].map(e => e.parentNode.dataset.unit + ':' + e.textContent.split(',')[0]).join(',');";
     const std::string kExpected = "E1,E2,E3|E2:man_down|3|1|E3:9 samples missing";
     std::string dom;
     const auto deadline = std::chrono::steady_clock::now() + 10s;
