@@ -312,19 +312,11 @@ int run(const Options& opt) {
     users[name] = std::string(name) + "-pw";
   }
   memsnav::test::MosquittoBroker broker(dir.path(), users);
-  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
 
-  app::ServeRequest req;
-  req.broker = broker.url();
-  req.incident = "bench";
-  req.db = dir / "incident.db";
-  req.users = dir / "users";
-  req.http_port = 0;
-  req.mqtt_password = "cp-secret";
+  const auto req = memsnav::test::local_serve_request(dir.path(), broker.url(), users.at("command-post"), "bench");
   memsnav::test::ServeRunner srv(req);
   const int port = srv.port();
-  const auto login = memsnav::test::http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
-  const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
+  const std::string cookie = memsnav::test::login_cookie(port);
   SseReader sse(port, cookie);
   if (!memsnav::test::wait_for([&] { return sse.ok(); }, 5s)) throw std::runtime_error("SSE stream not opened");
   const auto stats = [&] {

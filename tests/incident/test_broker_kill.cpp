@@ -73,8 +73,7 @@ TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
                                      "--mqtt-password-file", (dir / "cp.pw").string()},
                                     dir / "serve.log");
   EXPECT_TRUE(wait_for([&] { return memsnav::test::port_open(port); }, 10s));
-  const auto login = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
-  const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
+  const std::string cookie = memsnav::test::login_cookie(port);
   EXPECT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s));
 
   std::vector<std::unique_ptr<io::UnitPublisher>> units;

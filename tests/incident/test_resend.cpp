@@ -300,17 +300,9 @@ TEST(ResendUnit, AnswersFromHistoryThenArchiveAndSaysGone) {
 TEST(ResendServe, GoneSeqsBecomeKnownGapsInTheStoreAndApi) {
   memsnav::test::ScratchDir dir("resend-serve");
   memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
-  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
-  memsnav::app::ServeRequest req;
-  req.broker = broker.url();
-  req.incident = "fire7";
-  req.db = dir / "incident.db";
-  req.users = dir / "users";
-  req.http_port = 0;
-  req.mqtt_password = kIncidentLogins.at("command-post");
+  const auto req = memsnav::test::local_serve_request(dir.path(), broker.url(), kIncidentLogins.at("command-post"));
   memsnav::test::ServeRunner srv(req);
-  const auto login = memsnav::test::http_request(srv.port(), "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
-  const std::string cookie = login.header("Set-Cookie").substr(0, login.header("Set-Cookie").find(';'));
+  const std::string cookie = memsnav::test::login_cookie(srv.port());
   ASSERT_TRUE(wait_for([&] { return memsnav::test::get_json(srv.port(), "/api/stats", cookie).value("broker_connected", false); }, 10s));
 
   // A unit by hand that has lost seqs 3, 4, 6 and 7: it sends 1, 2 and 5, announces 7 as its last, and

@@ -26,6 +26,7 @@ namespace tel = memsnav::io::telemetry;
 namespace app = memsnav::app;
 using memsnav::test::get_json;
 using memsnav::test::http_request;
+using memsnav::test::login_cookie;
 using nlohmann::json;
 using memsnav::test::wait_for;
 using namespace std::chrono_literals;
@@ -55,12 +56,6 @@ class ServeRunner : public memsnav::test::ServeRunner {
     return r;
   }
 };
-
-std::string login_cookie(int port) {
-  const auto r = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
-  const std::string c = r.header("Set-Cookie");
-  return c.substr(0, c.find(';'));
-}
 
 io::UnitPublisher make_unit(const std::string& url, const std::string& name) {
   io::MqttOptions o;
@@ -287,15 +282,9 @@ TEST(ServeCli, RefusesBadRequests) {
 TEST(Serve, TlsOnBrokerAndHttps) {
   memsnav::test::ScratchDir dir("serve-tls");
   memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins, /*tls=*/true);
-  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
-  app::ServeRequest req;
-  req.broker = "mqtts://127.0.0.1:" + std::to_string(broker.tls_port());
+  auto req = memsnav::test::local_serve_request(dir.path(), "mqtts://127.0.0.1:" + std::to_string(broker.tls_port()),
+                                                kIncidentLogins.at("command-post"));
   req.mqtt_ca_file = broker.cert_file();
-  req.incident = "fire7";
-  req.db = dir / "incident.db";
-  req.users = dir / "users";
-  req.http_port = 0;
-  req.mqtt_password = "cp-secret";
   req.tls_cert = broker.cert_file();
   req.tls_key = broker.key_file();
   std::atomic<bool> stop{false};

@@ -54,12 +54,6 @@ std::int64_t wall_ns() {
       .count();
 }
 
-std::string login(int port) {
-  const auto r = http_request(port, "POST", "/login", "", R"({"user":"chief","password":"hose-42"})");
-  const std::string c = r.header("Set-Cookie");
-  return c.substr(0, c.find(';'));
-}
-
 std::set<std::uint64_t> track_seqs(int port, const std::string& cookie, const std::string& unit) {
   std::set<std::uint64_t> out;
   const auto t = get_json(port, "/api/units/" + unit + "/track", cookie);
@@ -93,7 +87,7 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
   };
   const auto ready = [&](int port, std::string& cookie) {
     if (!wait_for([&] { return memsnav::test::port_open(port); }, 10s)) return false;
-    cookie = login(port);
+    cookie = memsnav::test::login_cookie(port);
     return wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s);
   };
 

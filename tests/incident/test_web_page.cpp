@@ -21,6 +21,7 @@
 #include "memsnav/io/users.hpp"
 #include "mosquitto_broker.hpp"
 #include "scratch.hpp"
+#include "serve_runner.hpp"
 
 namespace io = memsnav::io;
 namespace app = memsnav::app;
@@ -113,14 +114,7 @@ class ChromeDriver {
 TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
   memsnav::test::ScratchDir dir("web");
   memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
-  std::ofstream(dir / "users") << io::password_line("chief", "hose-42", 1000) << "\n";
-  app::ServeRequest req;
-  req.broker = broker.url();
-  req.incident = "fire7";
-  req.db = dir / "incident.db";
-  req.users = dir / "users";
-  req.http_port = 0;
-  req.mqtt_password = "cp-secret";
+  auto req = memsnav::test::local_serve_request(dir.path(), broker.url(), kIncidentLogins.at("command-post"));
   req.limits.silence_s = 120;  // the units below publish once and go quiet; only man_down is expected
   std::atomic<bool> stop{false};
   req.should_stop = [&] { return stop.load(); };

@@ -77,6 +77,19 @@ inline HttpReply http_request(int port, const std::string& method, const std::st
   return r;
 }
 
+/// The page login of the incident tests (the users file that local_serve_request writes).
+inline constexpr const char* kChiefUser = "chief";
+inline constexpr const char* kChiefPassword = "hose-42";
+
+/// POST /login; the session cookie as a Cookie header value ("name=value"), empty when refused.
+inline std::string login_cookie(int port, const std::string& user = kChiefUser,
+                                const std::string& password = kChiefPassword) {
+  const auto r = http_request(port, "POST", "/login", "",
+                              nlohmann::json({{"user", user}, {"password", password}}).dump());
+  const std::string c = r.header("Set-Cookie");
+  return c.substr(0, c.find(';'));
+}
+
 /// GET `path` with the session cookie; the parsed JSON body, or a null json when the status is not 200
 /// or the body is not JSON.
 inline nlohmann::json get_json(int port, const std::string& path, const std::string& cookie) {

@@ -4,14 +4,35 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <future>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <utility>
 
+#include "http_client.hpp"
 #include "memsnav/app/serve.hpp"
+#include "memsnav/io/users.hpp"
 
 namespace memsnav::test {
+
+/// A command post for `incident` on `broker_url` kept in `dir`: the store dir/incident.db, the users file
+/// dir/users (written here: kChiefUser / kChiefPassword, 1000 PBKDF2 iterations to keep tests fast), any
+/// free HTTP port, `mqtt_password` for the broker login "command-post".
+inline app::ServeRequest local_serve_request(const std::filesystem::path& dir, const std::string& broker_url,
+                                             const std::string& mqtt_password, const std::string& incident = "fire7") {
+  std::ofstream(dir / "users") << io::password_line(kChiefUser, kChiefPassword, 1000) << "\n";
+  app::ServeRequest req;
+  req.broker = broker_url;
+  req.incident = incident;
+  req.db = dir / "incident.db";
+  req.users = dir / "users";
+  req.http_port = 0;
+  req.mqtt_password = mqtt_password;
+  return req;
+}
 
 class ServeRunner {
  public:
