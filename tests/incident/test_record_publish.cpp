@@ -144,20 +144,31 @@ TEST(RecordPublish, EveryProducedMessageArrivesOnceInOrder) {
   EXPECT_EQ(io::read_run_events(db, "telemetry", produced + 1, produced + 100).size(), 0U);
 }
 
-TEST(RecordPublish, BadPublishOptionsAreUsageErrors) {
-  memsnav::test::ScratchDir dir{"record-publish-bad"};
-  const auto out = (dir / "x.db").string();
-  const auto bad_url = run_memsnav("record --source sim:stationary --fast --duration 1 --publish http://h:1 --unit E1"
-                                   " --incident fire7 --out '" + out + "'");
-  EXPECT_EQ(bad_url.rc, 64) << bad_url.out;
-  EXPECT_NE(bad_url.out.find("--publish"), std::string::npos) << bad_url.out;
-  const auto bad_unit = run_memsnav("record --source sim:stationary --fast --duration 1 --publish mqtt://127.0.0.1:1"
-                                    " --unit 'E 1' --incident fire7 --out '" + out + "'");
-  EXPECT_EQ(bad_unit.rc, 64) << bad_unit.out;
-  EXPECT_NE(bad_unit.out.find("--unit"), std::string::npos) << bad_unit.out;
-  const auto no_publish = run_memsnav("record --source sim:stationary --fast --duration 1 --unit E1 --out '" + out + "'");
-  EXPECT_NE(no_publish.rc, 0) << no_publish.out;
-  EXPECT_FALSE(std::filesystem::exists(out)) << "a refused request creates no run";
+// record and run share their publish options (apps/memsnav/publish_cli.hpp): both refuse the same bad
+// ones as usage errors naming the option, before any run is created.
+TEST(PublishOptions, BadOnesAreUsageErrorsOfRecordAndRun) {
+  memsnav::test::ScratchDir dir{"publish-bad"};
+  struct Command {
+    std::string args;  // the command without its publish options
+    std::string out;   // what it would create
+  };
+  const Command commands[] = {
+      {"record --source sim:stationary --fast --duration 1", (dir / "x.db").string()},
+      {"run --source sim:square --points 10 --samples 20", (dir / "run").string()},
+  };
+  for (const auto& c : commands) {
+    SCOPED_TRACE(c.args);
+    const std::string out = " --out '" + c.out + "'";
+    const auto bad_url = run_memsnav(c.args + " --publish http://h:1 --unit E1 --incident fire7" + out);
+    EXPECT_EQ(bad_url.rc, 64) << bad_url.out;
+    EXPECT_NE(bad_url.out.find("--publish"), std::string::npos) << bad_url.out;
+    const auto bad_unit = run_memsnav(c.args + " --publish mqtt://127.0.0.1:1 --unit 'E 1' --incident fire7" + out);
+    EXPECT_EQ(bad_unit.rc, 64) << bad_unit.out;
+    EXPECT_NE(bad_unit.out.find("--unit"), std::string::npos) << bad_unit.out;
+    const auto no_publish = run_memsnav(c.args + " --unit E1" + out);
+    EXPECT_NE(no_publish.rc, 0) << no_publish.out;
+    EXPECT_FALSE(std::filesystem::exists(c.out)) << "a refused request creates nothing";
+  }
 }
 
 namespace {

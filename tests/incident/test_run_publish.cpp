@@ -94,19 +94,3 @@ TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   ASSERT_EQ(units["units"].size(), 1U);
   EXPECT_EQ(units["units"][0]["status_reason"], "stop") << "the run's own offline status, not the will";
 }
-
-TEST(RunPublish, BadPublishOptionsAreUsageErrors) {
-  memsnav::test::ScratchDir dir{"run-publish-bad"};
-  const auto out = (dir / "run").string();
-  const auto bad_url = run_memsnav("run --source sim:square --points 10 --samples 20 --publish http://h:1 --unit E1"
-                                   " --incident fire7 --out '" + out + "'");
-  EXPECT_EQ(bad_url.rc, 64) << bad_url.out;
-  EXPECT_NE(bad_url.out.find("--publish"), std::string::npos) << bad_url.out;
-  const auto bad_unit = run_memsnav("run --source sim:square --points 10 --samples 20 --publish mqtt://127.0.0.1:1"
-                                    " --unit 'E 1' --incident fire7 --out '" + out + "'");
-  EXPECT_EQ(bad_unit.rc, 64) << bad_unit.out;
-  EXPECT_NE(bad_unit.out.find("--unit"), std::string::npos) << bad_unit.out;
-  const auto no_publish = run_memsnav("run --source sim:square --points 10 --samples 20 --unit E1 --out '" + out + "'");
-  EXPECT_NE(no_publish.rc, 0) << no_publish.out;
-  EXPECT_FALSE(std::filesystem::exists(out)) << "a refused request creates no run folder";
-}
