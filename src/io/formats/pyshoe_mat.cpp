@@ -68,9 +68,18 @@ bool check_v5_elements(const std::string& path) {
     return little ? (x0 | x1 << 8 | x2 << 16 | x3 << 24) : (x3 | x2 << 8 | x1 << 16 | x0 << 24);
   };
   // The sub-elements of a matrix (array flags, dims, name, data; nested matrices of cells and structs)
-  // must lie inside it: libmatio allocates a sub-element's byte count before reading it.
+  // must lie inside it: libmatio allocates a sub-element's byte count before reading it. libmatio takes
+  // the first 16 bytes of a matrix as its array flags whatever their tag says, so a tag there with
+  // another size would make this walk and libmatio's disagree on where the name's tag is (a fuzzed file
+  // whose first tag claimed 143 bytes hid a name claiming 2.9 GB): the array flags must be a uint32
+  // element of 8 bytes, as MATLAB writes them.
   const std::function<void(std::uint64_t, std::uint64_t, int)> check_children = [&](std::uint64_t from,
                                                                                      std::uint64_t end, int depth) {
+    if (end > from && (end - from < 16 || u32(static_cast<std::size_t>(from)) != 6 ||
+                       u32(static_cast<std::size_t>(from + 4)) != 8))
+      throw InputError(path, 0, "data element " + std::to_string(from - 8),
+                       "matrix at byte " + std::to_string(from - 8) +
+                           " does not start with its array flags (a uint32 element of 8 bytes): a corrupt .mat");
     std::uint64_t p = from;
     while (p + 8 <= end) {
       const std::uint32_t t = u32(static_cast<std::size_t>(p));
