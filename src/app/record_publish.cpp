@@ -94,10 +94,11 @@ std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& q, const
   return std::make_unique<io::UnitPublisher>(url, m, o);
 }
 
-void attach_publisher(RecordHooks& h, io::UnitPublisher& pub) {
+void attach_publisher(RecordHooks& h, io::UnitPublisher& pub, bool navigating) {
   auto prev_state = h.on_state;
-  h.on_state = [prev_state, &pub](const RecordState& s) {
+  h.on_state = [prev_state, &pub, navigating](const RecordState& s) {
     if (prev_state) prev_state(s);
+    if (!navigating) return;
     io::UnitTelemetryState t;  // before gathering (no position yet) the unit is at the entry point, n's origin
     t.t_ns = s.t_ns;
     if (s.position) {

@@ -32,8 +32,10 @@ std::unique_ptr<io::UnitPublisher> open_publisher(const PublishRequest& request,
 
 /// Chains the publisher after the hooks already set: states (position, heading, still while the run
 /// flow calibrates) and the events start / stop / recalibrate; the run's own events ("state",
-/// "position") are not telemetry events and stay local.
-void attach_publisher(RecordHooks& hooks, io::UnitPublisher& publisher);
+/// "position") are not telemetry events and stay local. navigating false (a recording without a
+/// navigator): no state messages at all, only events and status; a state would put the unit at the
+/// entry point for the whole incident.
+void attach_publisher(RecordHooks& hooks, io::UnitPublisher& publisher, bool navigating = true);
 
 /// The same for `run`: its states (hooks.state, the RecordState of record) go out through the mapping
 /// above; the flow's Start, Recalibrate and end of gathering (Stop, target reached, end of source)

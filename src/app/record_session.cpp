@@ -154,7 +154,7 @@ RecordResult record(const RecordRequest& q, const RecordHooks& hooks) {
   std::unique_ptr<io::UnitPublisher> publisher;
   if (q.publish) {
     publisher = detail::open_publisher(*q.publish, method, &store);
-    detail::attach_publisher(h, *publisher);
+    detail::attach_publisher(h, *publisher, o.navigation.has_value());
     store.set_meta("publish", q.publish->broker_url + " unit " + q.publish->unit + " incident " + q.publish->incident);
   }
 

@@ -271,3 +271,9 @@ TEST(RecordPublish, NavigatorWithoutCovariancePublishesZeros) {
       << "calibrating: the unit is known to be still";
   EXPECT_GT(max_speed, 0.05);
 }
+
+// Without a navigator (--method none, or a source the run flow cannot navigate) a unit has no position:
+// it publishes its events and status but no state, which would show it at the entry point all along.
+TEST(RecordPublish, NoNavigatorPublishesNoStates) {
+  EXPECT_TRUE(record_states("none", "record-publish-none").empty());
+}
