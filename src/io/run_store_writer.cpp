@@ -345,7 +345,12 @@ void RunStoreWriter::open(const Layout& layout, const RecordingInfo& info) {
     m.create(layout, info);
   } catch (const DbError& e) {
     undo();
-    m.failure = std::string("cannot create the run: SQLite: ") + e.what() + hint(e.code());
+    // SQLite says only "unable to open database file": name the usual cause when it is the folder.
+    const fs::path folder = m.path.has_parent_path() ? m.path.parent_path() : fs::path(".");
+    const bool unwritable = (e.code() & 0xff) == SQLITE_CANTOPEN && ::access(folder.c_str(), W_OK) != 0 && errno == EACCES;
+    m.failure = std::string("cannot create the run: SQLite: ") + e.what() +
+                (unwritable ? " (permission denied: the folder " + folder.string() + " is not writable by this user)"
+                            : hint(e.code()));
     m.throw_failure();
   } catch (const std::system_error& e) {
     undo();

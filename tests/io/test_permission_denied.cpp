@@ -133,6 +133,6 @@ TEST(PermissionDenied, RunFolderNotWritableLeavesNoRun) {
   const std::string text = ss.str();
   EXPECT_EQ(rc, 2) << text;
   EXPECT_NE(text.find(db.string()), std::string::npos) << text;
-  EXPECT_NE(lower(text).find("permission"), std::string::npos) << text;
+  EXPECT_NE(text.find("permission denied: the folder " + runs.string() + " is not writable"), std::string::npos) << text;
   EXPECT_TRUE(fs::is_empty(runs)) << "nothing left in the runs folder";
 }
