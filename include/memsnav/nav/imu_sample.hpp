@@ -127,8 +127,10 @@ class ImuConverter {
   std::array<std::optional<std::size_t>, 6> ch_{};
   std::array<Unit, 6> unit_{};
   std::array<double, 6> counts_per_unit_{};  // analog axes
+  std::array<double, 6> si_factor_{}, si_offset_{};  // axes in physical units: SI = factor * v + offset
   std::optional<std::size_t> temp_;
   Unit temp_unit_ = Unit::degC;
+  double temp_factor_ = 1.0, temp_offset_ = 0.0;  // K = factor * v + offset
   std::array<std::optional<std::size_t>, 3> mag_{};
   std::array<double, 3> mag_T_per_unit_{};
   AxisMask present_ = 0;

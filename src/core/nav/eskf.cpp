@@ -34,17 +34,21 @@ ErrorCov process_noise(const ImuNoise& n, double dt) {
 
 void propagate_covariance(ErrorCov& P, const Eigen::Matrix3d& R_nb, const Eigen::Vector3d& f_n, double dt,
                           const ImuNoise& n) {
-  // Phi = I + G. Rows: P <- P + G P, in ascending block order so that each row block reads rows that
-  // are not yet updated (G's non-zero blocks lie strictly above the diagonal).
+  // Phi = I + G, G's non-zero blocks (3 x 3; 0 p, 1 v, 2 theta, 3 ba, 4 bg) G01 = dt I, G12 = A,
+  // G13 = B, G24 = B. First M = Phi P by row blocks, then the lower triangle of M Phi' by column
+  // blocks (the result is symmetric), then the upper triangle mirrored: only the parts of M that the
+  // lower triangle reads are formed, about 700 multiplications instead of the 900 of the two full
+  // half-products, and none for the symmetrisation.
   const Eigen::Matrix3d A = -skew(f_n) * dt;
   const Eigen::Matrix3d B = -R_nb * dt;
-  P.middleRows<3>(kPos) += dt * P.middleRows<3>(kVel);
-  P.middleRows<3>(kVel) += A * P.middleRows<3>(kAtt) + B * P.middleRows<3>(kAccBias);
-  P.middleRows<3>(kAtt) += B * P.middleRows<3>(kGyroBias);
-  // Columns: P <- P + P G', same argument.
-  P.middleCols<3>(kPos) += dt * P.middleCols<3>(kVel);
-  P.middleCols<3>(kVel) += P.middleCols<3>(kAtt) * A.transpose() + P.middleCols<3>(kAccBias) * B.transpose();
-  P.middleCols<3>(kAtt) += P.middleCols<3>(kGyroBias) * B.transpose();
+  ErrorCov M = P;
+  M.block<3, 6>(kPos, 0) += dt * P.block<3, 6>(kVel, 0);
+  M.block<3, 12>(kVel, 0) += A * P.block<3, 12>(kAtt, 0) + B * P.block<3, 12>(kAccBias, 0);
+  M.block<3, 15>(kAtt, 0) += B * P.block<3, 15>(kGyroBias, 0);
+  P.block<15, 3>(0, kPos) = M.block<15, 3>(0, kPos) + dt * M.block<15, 3>(0, kVel);
+  P.block<12, 3>(kVel, kVel) = M.block<12, 3>(kVel, kVel) + M.block<12, 3>(kVel, kAtt) * A.transpose() +
+                               M.block<12, 3>(kVel, kAccBias) * B.transpose();
+  P.block<9, 3>(kAtt, kAtt) = M.block<9, 3>(kAtt, kAtt) + M.block<9, 3>(kAtt, kGyroBias) * B.transpose();
   const auto sq = [](double v) { return v * v; };
   const double qv = sq(n.accelerometer_noise_density) * dt, qa = sq(n.gyroscope_noise_density) * dt;
   const double qba = sq(n.accelerometer_random_walk) * dt, qbg = sq(n.gyroscope_random_walk) * dt;
@@ -54,8 +58,8 @@ void propagate_covariance(ErrorCov& P, const Eigen::Matrix3d& R_nb, const Eigen:
     P(kAccBias + i, kAccBias + i) += qba;
     P(kGyroBias + i, kGyroBias + i) += qbg;
   }
-  // Symmetrise: rounding in the two half-products differs by an ulp.
-  P = 0.5 * (P + P.transpose()).eval();
+  for (int j = 1; j < kStates; ++j)
+    for (int i = 0; i < j; ++i) P(i, j) = P(j, i);
 }
 
 Update zupt_update(const InsState& x, double sigma_mps) {

@@ -119,6 +119,18 @@ ImuConverter::ImuConverter(const Layout& layout, const FrontEnd& fe, std::string
     analog_ = static_cast<AxisMask>(analog_ | (1U << a));
     counts_per_unit_[a] = unit_[a] == Unit::counts ? 1.0 : unit_[a] == Unit::V ? 1.0 / vpc : units::mV_to_V(1.0) / vpc;
   }
+  // The unit table looked up once here, not per sample (to_si's arithmetic in convert).
+  for (std::size_t a = 0; a < 6; ++a)
+    if (ch_[a] && !(analog_ & (1U << a))) {
+      const UnitInfo ui = unit_info(unit_[a]);
+      si_factor_[a] = ui.si_factor;
+      si_offset_[a] = ui.si_offset;
+    }
+  if (temp_) {
+    const UnitInfo ui = unit_info(temp_unit_);
+    temp_factor_ = ui.si_factor;
+    temp_offset_ = ui.si_offset;
+  }
 }
 
 void ImuConverter::require(AxisMask axes, bool analog_only) const {
@@ -161,14 +173,11 @@ void ImuConverter::convert(const Frame& f, ImuSample& s) const {
         si = units::dps_to_radps(u / fe_.gyro_sf_V_per_dps[k]);
       }
     } else {
-      si = *to_si(unit_[a], v) - (acc ? cal_.acc_bias_mps2[k] : cal_.gyro_bias_radps[k]);
+      si = (si_factor_[a] * v + si_offset_[a]) - (acc ? cal_.acc_bias_mps2[k] : cal_.gyro_bias_radps[k]);
     }
   }
   s.temperature_K.reset();
-  if (temp_) {
-    const UnitInfo ui = unit_info(temp_unit_);
-    s.temperature_K = ui.si_factor * f.value[*temp_] + ui.si_offset;
-  }
+  if (temp_) s.temperature_K = temp_factor_ * f.value[*temp_] + temp_offset_;
   s.m_b.reset();
   if (has_mag())
     s.m_b = Eigen::Vector3d(f.value[*mag_[0]] * mag_T_per_unit_[0], f.value[*mag_[1]] * mag_T_per_unit_[1],
