@@ -282,4 +282,24 @@ TEST(Eskf, ApplyUpdateIsTheJosephForm) {
     apply_update(y, u);
     EXPECT_LT((y.P - expect).cwiseAbs().maxCoeff(), 1e-10 * expect.cwiseAbs().maxCoeff()) << dense_h;
   }
+  // A selection H (the fast path) in no particular row order, with a full R, and its NIS.
+  Update u;
+  u.m = 3;
+  const int sel[3] = {14, 2, 7};
+  for (int i = 0; i < 3; ++i) u.H(i, sel[i]) = 1.0;
+  u.r.head<3>() = Eigen::Vector3d(0.02, -0.01, 0.005);
+  const Eigen::Matrix3d Rm = Eigen::Matrix3d::Identity() * 1e-4 + Eigen::Matrix3d::Constant(2e-5);
+  u.R.topLeftCorner<3, 3>() = Rm;
+  const Eigen::Matrix<double, 3, kStates> H = u.H.topRows<3>();
+  const Eigen::Matrix3d S = H * x.P * H.transpose() + Rm;
+  const Eigen::Matrix<double, kStates, 3> K = x.P * H.transpose() * S.inverse();
+  const ErrorCov IKH = ErrorCov::Identity() - K * H;
+  const ErrorCov expect = IKH * x.P * IKH.transpose() + K * Rm * K.transpose();
+  InsState y = x;
+  const double nis_value = apply_update(y, u);
+  EXPECT_LT((y.P - expect).cwiseAbs().maxCoeff(), 1e-10 * expect.cwiseAbs().maxCoeff());
+  EXPECT_EQ((y.P - y.P.transpose()).cwiseAbs().maxCoeff(), 0.0);
+  const Eigen::Vector3d r = u.r.head<3>();
+  EXPECT_NEAR(nis_value, r.dot(S.inverse() * r), 1e-10 * nis_value);
+  EXPECT_NEAR((y.p_nb_n - x.p_nb_n).z(), (K * r)(2), 1e-15);
 }
