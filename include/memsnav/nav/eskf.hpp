@@ -11,7 +11,8 @@
 //   Phi_pv = I dt, Phi_vtheta = -[a_n x] dt, Phi_vba = -R_nb dt, Phi_thetabg = -R_nb dt;
 // Q_d = diag(0, s_a^2 dt I, s_g^2 dt I, s_ba^2 dt I, s_bg^2 dt I) with the ImuNoise densities
 // (isotropic noise, so R n R' = n and Q_d stays diagonal). Phi P Phi' is formed block by block
-// (Phi = I + G with G sparse: about 1/6 of the multiplications of the dense product).
+// (Phi = I + G with G sparse), its lower triangle only, then mirrored: about 1/9 of the
+// multiplications of the dense product.
 //
 // Still-period measurements (both through ins::apply_update):
 //   ZUPT: z = 0 = v_nb_n,        r = -v_nb_n,          H = [0 I 0 0 0],  R = s_zupt^2 I
@@ -46,7 +47,7 @@ ErrorCov initial_covariance(const InitialSigmas& s);
 ErrorCov transition_matrix(const Eigen::Matrix3d& R_nb, const Eigen::Vector3d& f_n, double dt);
 /// Discrete process noise Q_d (diagonal) over dt, s.
 ErrorCov process_noise(const ImuNoise& noise, double dt);
-/// P <- Phi P Phi' + Q_d by blocks, symmetrised. f_n: specific force in n over the interval, m/s^2.
+/// P <- Phi P Phi' + Q_d by blocks, exactly symmetric (the lower triangle mirrored). f_n: specific force in n over the interval, m/s^2.
 void propagate_covariance(ErrorCov& P, const Eigen::Matrix3d& R_nb, const Eigen::Vector3d& f_n, double dt,
                           const ImuNoise& noise);
 

@@ -54,7 +54,9 @@ struct Update {
 /// freedom when the filter is consistent): for gating before apply_update.
 double nis(const InsState& x, const Update& u);
 
-/// Kalman update in Joseph form, P symmetrised afterwards; the error estimate is injected into the
+/// Kalman update in Joseph form, P exactly symmetric afterwards (when every row of H is a unit vector,
+/// as for ZUPT, ZARU and position fixes, in the arrangement P + E K' + (E K')', E = K S/2 - P H', which
+/// is the Joseph form for any gain; otherwise symmetrised); the error estimate is injected into the
 /// nominal state (attitude by a left-multiplied rotation per the convention above) and reset to zero.
 /// Returns the NIS of the update. Throws std::invalid_argument when m is out of 1..kMaxMeas or S is not
 /// positive definite.
