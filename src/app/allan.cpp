@@ -3,8 +3,13 @@
 #include "memsnav/app/allan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <fmt/format.h>
+#include <mutex>
+#include <thread>
 
 #include "clock.hpp"
 #include "memsnav/core/error.hpp"
@@ -44,6 +49,96 @@ void check_request(const AllanRequest& q) {
 }
 
 constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
+
+// Reads the stream's blocks on a thread of its own, one block ahead of the caller, so that reading
+// (parsing the text, the source's checks) overlaps with the estimator on a second core. Blocks come
+// out in the order read, each with the time gaps it holds (copied: the caller must not look at the
+// source while the reader runs); an error of the reader is rethrown by next() where the block it
+// stopped at would have come, so errors are those of a single-threaded read.
+class BlockPipe {
+ public:
+  struct Item {
+    io::ChannelColumns block;
+    std::vector<TimeGap> gaps;  // gaps()[g] of the time-axis check for each block.gap_before[g]
+  };
+  // `next_gap`: gaps already handed out (with the first block, read before the pipe starts).
+  BlockPipe(io::ChannelStream& stream, std::size_t next_gap) : stream_(stream), next_gap_(next_gap) {
+    thread_ = std::thread([this] { produce(); });
+  }
+  ~BlockPipe() {
+    {
+      std::lock_guard<std::mutex> g(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  BlockPipe(const BlockPipe&) = delete;
+  BlockPipe& operator=(const BlockPipe&) = delete;
+
+  /// The next block (valid until the next call), or nullptr at the end of the stream.
+  Item* next() {
+    std::unique_lock<std::mutex> lk(mu_);
+    if (holding_) {  // the caller is done with the previous block: its slot is free again
+      ++consumed_;
+      holding_ = false;
+      cv_.notify_all();
+    }
+    cv_.wait(lk, [&] { return produced_ > consumed_ || ended_; });
+    if (produced_ > consumed_) {
+      holding_ = true;
+      return &slots_[consumed_ % kSlots];
+    }
+    if (failure_) std::rethrow_exception(failure_);
+    return nullptr;
+  }
+
+ private:
+  static constexpr std::size_t kSlots = 2;  // one being read, one being estimated
+  void produce() {
+    try {
+      const TimeAxisCheck* axis = stream_.source().time_axis();
+      for (;;) {
+        std::uint64_t slot = 0;
+        {
+          std::unique_lock<std::mutex> lk(mu_);
+          cv_.wait(lk, [&] { return produced_ - consumed_ < kSlots || stop_; });
+          if (stop_) return;
+          slot = produced_;
+        }
+        Item& it = slots_[slot % kSlots];
+        const bool more = stream_.next_block(it.block, kBlock);
+        it.gaps.clear();
+        for (std::size_t g = 0; g < it.block.gap_before.size(); ++g) it.gaps.push_back(axis->gaps()[next_gap_++]);
+        std::lock_guard<std::mutex> g(mu_);
+        if (!more) {
+          ended_ = true;
+          cv_.notify_all();
+          return;
+        }
+        ++produced_;
+        cv_.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> g(mu_);
+      failure_ = std::current_exception();
+      ended_ = true;
+      cv_.notify_all();
+    }
+  }
+  io::ChannelStream& stream_;
+  std::size_t next_gap_;
+  std::array<Item, kSlots> slots_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::uint64_t produced_ = 0, consumed_ = 0;  // blocks filled / released by the caller
+  bool holding_ = false, ended_ = false, stop_ = false;
+  std::exception_ptr failure_;
+  std::thread thread_;
+};
+
+// Reading on a thread of its own pays when a second core is free for it.
+bool pipe_reading() { return std::thread::hardware_concurrency() >= 2; }
 
 std::size_t cap_factor(std::uint64_t n_phase) { return n_phase > 1 ? static_cast<std::size_t>((n_phase - 1) / 4) : 0; }
 
@@ -281,16 +376,19 @@ AllanResult allan(const AllanRequest& q) {
   so.tau0_s = tau0_guess;
   so.factors = tau_factors(q, tau0_guess, run.notes);
   so.max_exact_m = exact_budget_m(q, names.size());
+  // With the reader on a core of its own the estimators keep to one thread on a 2-core machine.
+  const bool pipe = pipe_reading();
+  if (pipe && std::thread::hardware_concurrency() < 3) so.threads = 1;
   std::vector<StreamingAllan> est;
   for (std::size_t c = 0; c < names.size(); ++c) est.emplace_back(so);
 
   const bool keep_all = q.taus == TauGrid::all;
   std::vector<std::vector<std::vector<double>>> segs(names.size(), std::vector<std::vector<double>>(1));
   // Rows [b, e) of the block, all in one segment.
-  const auto push = [&](std::size_t b, std::size_t e) {
+  const auto push = [&](const io::ChannelColumns& blk, std::size_t b, std::size_t e) {
     if (e <= b) return;
     for (std::size_t c = 0; c < names.size(); ++c) {
-      const std::span<const double> y(block.values[c].data() + b, e - b);
+      const std::span<const double> y(blk.values[c].data() + b, e - b);
       if (q.integrated) est[c].push_phase(y);
       else est[c].push_rate(y);
       if (keep_all) segs[c].back().insert(segs[c].back().end(), y.begin(), y.end());
@@ -300,7 +398,6 @@ AllanResult allan(const AllanRequest& q) {
   // within the segments.
   std::int64_t t_prev = 0, seg_t0 = 0, duration_ns = 0;
   std::uint64_t seg_rows = 0, intervals = 0;
-  std::size_t next_gap = 0;
   const auto close_segment = [&] {
     if (seg_rows > 1) {
       intervals += seg_rows - 1;
@@ -308,23 +405,25 @@ AllanResult allan(const AllanRequest& q) {
     }
   };
   // Rows [b, e) of the block join the current segment.
-  const auto account = [&](std::size_t b, std::size_t e) {
+  const auto account = [&](const io::ChannelColumns& blk, std::size_t b, std::size_t e) {
     if (e <= b) return;
-    if (seg_rows == 0) seg_t0 = block.t_ns[b];
+    if (seg_rows == 0) seg_t0 = blk.t_ns[b];
     seg_rows += e - b;
-    t_prev = block.t_ns[e - 1];
+    t_prev = blk.t_ns[e - 1];
   };
   std::vector<std::uint64_t> clipped(names.size(), 0);
-  for (; more; more = stream.next_block(block, kBlock)) {
-    for (const std::uint32_t sat : block.saturated)
+  // One block of rows into the estimators; gaps[g] is the time gap before row block.gap_before[g].
+  const auto consume = [&](const io::ChannelColumns& blk, const std::vector<TimeGap>& gaps) {
+    for (const std::uint32_t sat : blk.saturated)
       if (sat != 0)
         for (std::size_t c = 0; c < names.size(); ++c) clipped[c] += (sat >> c) & 1U;
     std::size_t b = 0;
     if (use_time) {
-      for (std::size_t g : block.gap_before) {
-        push(b, g);
-        account(b, g);
-        const TimeGap& tg = axis->gaps()[next_gap++];
+      std::size_t next_gap = 0;
+      for (std::size_t g : blk.gap_before) {
+        push(blk, b, g);
+        account(blk, b, g);
+        const TimeGap& tg = gaps[next_gap++];
         run.gaps.push_back({static_cast<double>(tg.t_ns) * 1e-9, static_cast<double>(tg.dt_ns) * 1e-9, tg.line});
         close_segment();
         for (auto& e : est) e.break_segment();
@@ -334,12 +433,30 @@ AllanResult allan(const AllanRequest& q) {
         ++run.segments;
         b = g;
       }
-      account(b, block.rows());
+      account(blk, b, blk.rows());
     }
-    push(b, block.rows());
+    push(blk, b, blk.rows());
     const std::uint64_t before = run.rows;
-    run.rows += block.rows();
+    run.rows += blk.rows();
     if (q.progress && (before >> 20) != (run.rows >> 20)) q.progress("rows", run.rows, 0);
+  };
+  if (more) {
+    // The gaps of a block, taken from the check before the next block is read.
+    std::size_t seen = 0;
+    const auto gaps_of = [&](const io::ChannelColumns& blk) {
+      std::vector<TimeGap> g;
+      for (std::size_t i = 0; i < blk.gap_before.size(); ++i) g.push_back(axis->gaps()[seen++]);
+      return g;
+    };
+    const std::vector<TimeGap> first_gaps = gaps_of(block);
+    if (pipe) {
+      BlockPipe reader(stream, seen);  // reads ahead while the first block is estimated
+      consume(block, first_gaps);
+      for (BlockPipe::Item* it = reader.next(); it; it = reader.next()) consume(it->block, it->gaps);
+    } else {
+      consume(block, first_gaps);
+      while (stream.next_block(block, kBlock)) consume(block, gaps_of(block));
+    }
   }
   if (run.rows < 2) throw InputError(run.file, 0, names.front(), "fewer than 2 samples");
   double tau0 = tau0_guess;
