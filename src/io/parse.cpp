@@ -4,6 +4,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "memsnav/core/error.hpp"
@@ -55,10 +57,76 @@ bool out_of_range(std::string_view tok, double v) {
 }  // namespace
 
 namespace {
+// Eight ASCII digits at p (little-endian load), or false. Branch-free: a byte is a digit when its high
+// nibble is 3 and adding 6 does not carry into the high nibble.
+inline bool eight_digits(const char* p, std::uint64_t& value) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, p, 8);
+  if (((v & 0xF0F0F0F0F0F0F0F0ULL) | (((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) >> 4)) !=
+      0x3333333333333333ULL)
+    return false;
+  v -= 0x3030303030303030ULL;                 // bytes 0..9, first digit in the lowest byte
+  v = v * 10 + (v >> 8);                      // pairs: 10 d0 + d1 in bytes 0, 2, 4, 6
+  v = (((v & 0x000000FF000000FFULL) * (100 + (1000000ULL << 32))) +
+       (((v >> 16) & 0x000000FF000000FFULL) * (1 + (10000ULL << 32)))) >> 32;
+  value = v & 0xFFFFFFFFULL;
+  return true;
+}
+
+// Appends the digits at p (up to `last`) to mant; returns the end of the digits. Stops (returning
+// nullptr) once more than 19 digits were taken: the mantissa might overflow.
+inline const char* take_digits(const char* p, const char* last, std::uint64_t& mant, int& ndig) {
+  std::uint64_t eight = 0;
+  while (last - p >= 8 && ndig <= 11 && eight_digits(p, eight)) {
+    mant = mant * 100000000ULL + eight;
+    ndig += 8;
+    p += 8;
+  }
+  while (p != last && static_cast<unsigned>(*p - '0') <= 9) {
+    if (++ndig > 19) return nullptr;
+    mant = mant * 10 + static_cast<unsigned>(*p - '0');
+    ++p;
+  }
+  return p;
+}
+
+// Plain decimals ("-12.345", no exponent) of at most 19 digits whose mantissa is at most 2^53 with at
+// most 22 fraction digits: mantissa and 10^k are exact doubles, so one IEEE division gives the
+// correctly rounded value (Clinger's fast path), the same double fast_float returns. Anything else
+// returns false with `first` unchanged, for fast_float.
+inline bool parse_simple_decimal(const char*& first, const char* last, double& v) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = first;
+  const bool neg = p != last && *p == '-';
+  if (neg) ++p;
+  std::uint64_t mant = 0;
+  int ndig = 0;
+  const char* q = take_digits(p, last, mant, ndig);
+  if (!q) return false;
+  const int int_digits = ndig;
+  if (q != last && *q == '.') {
+    q = take_digits(q + 1, last, mant, ndig);
+    if (!q) return false;
+  }
+  if (ndig == 0 || (q != last && (*q == 'e' || *q == 'E'))) return false;
+  const int frac = ndig - int_digits;
+  if (mant > (std::uint64_t{1} << 53) || frac > 22) return false;
+  const double m = static_cast<double>(mant);
+  const double r = frac == 0 ? m : m / kPow10[frac];
+  v = neg ? -r : r;
+  first = q;
+  return true;
+}
+
 // A finite, in-range number starting exactly at `first` (one optional '+'); advances `first`.
 inline bool parse_number_fast(const char*& first, const char* last, double& v) {
   const char* p = first;
   if (p != last && *p == '+') ++p;  // accepted like parse_double does
+  if (parse_simple_decimal(p, last, v)) {
+    first = p;
+    return true;
+  }
   const auto res = fast_float::from_chars(p, last, v);
   if (res.ec != std::errc() || !std::isfinite(v)) return false;  // NaN/inf/garbage: the strict path decides
   if (v == 0.0 && out_of_range(std::string_view(p, static_cast<std::size_t>(res.ptr - p)), v)) return false;

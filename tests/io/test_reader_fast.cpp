@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -86,6 +89,37 @@ TEST(FastReader, RowParserMatchesStrictParser) {
       }
     }
   }
+}
+
+// The plain-decimal path of the row parser (digits, one '.', no exponent) gives the correctly rounded
+// double: the same bits as strtod, for every length around the 8-digit blocks and the 2^53 / 19-digit /
+// 22-fraction-digit limits where it hands over to fast_float.
+TEST(FastReader, PlainDecimalsAreCorrectlyRounded) {
+  std::mt19937_64 eng(11);
+  std::uniform_int_distribution<int> len(0, 24), digit(0, 9), coin(0, 3);
+  std::size_t checked = 0;
+  for (int k = 0; k < 200000; ++k) {
+    std::string tok;
+    if (coin(eng) == 0) tok += '-';
+    const int a = len(eng), b = len(eng);
+    for (int i = 0; i < a; ++i) tok += static_cast<char>('0' + digit(eng));
+    if (b > 0 || coin(eng) == 0) tok += '.';
+    for (int i = 0; i < b; ++i) tok += static_cast<char>('0' + digit(eng));
+    if (a + b == 0) continue;
+    // In a line with room after it (the 8-byte loads) and at the very end of the line.
+    for (const std::string& line : {tok, tok + "   "}) {
+      double v = 0.0;
+      ASSERT_TRUE(io::parse_row_fast(line, ',', &v, 1)) << tok;
+      const double ref = std::strtod(tok.c_str(), nullptr);
+      ASSERT_EQ(std::memcmp(&v, &ref, sizeof v), 0) << tok << ": " << v << " vs " << ref;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 300000U);
+  double v = 0.0;
+  ASSERT_TRUE(io::parse_row_fast("9007199254740993", ' ', &v, 1));  // 2^53 + 1: not exact, fast_float rounds
+  EXPECT_EQ(v, 9007199254740992.0);
+  ASSERT_TRUE(io::parse_row_fast("0.308726952,", ',', &v, 1) == false);  // a second, empty field
 }
 
 TEST(FastReader, OutOfRangeIsNamed) {
