@@ -247,16 +247,19 @@ ChildRun run_quiet(const std::vector<std::string>& args) {
 // numpy's two readers of a one-column text file, and a numpy one-pass-per-tau OADEV at octave taus
 // (phase by cumulative sum, then one vectorised pass over the record per tau: the usual numpy way),
 // timed inside Python (interpreter start-up and the numpy import are not counted, which favours the
-// baseline). Prints "fromfile_s loadtxt_s oadev_s n n".
+// baseline), in wall seconds and in CPU seconds of the process (time.process_time: holds on a loaded
+// machine). Prints "fromfile_s loadtxt_s oadev_s fromfile_cpu_s loadtxt_cpu_s oadev_cpu_s n n".
 constexpr const char* kNumpyScript = R"(import sys, time
 import numpy as np
 p = sys.argv[1]
 rate = 100.0
-best = 1e9
+best = cbest = 1e9
 for _ in range(3):
-    t = time.perf_counter(); a = np.fromfile(p, sep='\n'); best = min(best, time.perf_counter() - t)
-t = time.perf_counter(); b = np.loadtxt(p); lt = time.perf_counter() - t
-t = time.perf_counter()
+    t = time.perf_counter(); c = time.process_time(); a = np.fromfile(p, sep='\n')
+    best = min(best, time.perf_counter() - t); cbest = min(cbest, time.process_time() - c)
+t = time.perf_counter(); c = time.process_time(); b = np.loadtxt(p)
+lt = time.perf_counter() - t; lc = time.process_time() - c
+t = time.perf_counter(); c = time.process_time()
 x = np.concatenate(([0.0], np.cumsum(a))) / rate
 m = 1
 out = []
@@ -265,9 +268,16 @@ while 2 * m < x.size:
     tau = m / rate
     out.append(np.sqrt(np.mean(d * d) / (2.0 * tau * tau)))
     m *= 2
-ov = time.perf_counter() - t
-print(best, lt, ov, a.size, b.size)
+ov = time.perf_counter() - t; oc = time.process_time() - c
+print(best, lt, ov, cbest, lc, oc, a.size, b.size)
 )";
+
+double load_average() {  // 1-minute load average of the machine, when the run starts
+  std::ifstream in("/proc/loadavg");
+  double l = -1.0;
+  in >> l;
+  return l;
+}
 
 void BM_AllanWholeCommand(benchmark::State& state) {
   const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "memsnav";
@@ -281,8 +291,10 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   const fs::path script = scratch("numpy_read.py");
   std::ofstream(script) << kNumpyScript;
 
-  double best_wall = 1e9, cpu = 0, rss = 0, np_fromfile = 0, np_loadtxt = 0, np_oadev = 0, textbook = 1e9;
+  double best_wall = 1e9, cpu = 0, best_cpu = 1e9, rss = 0, np_fromfile = 0, np_loadtxt = 0, np_oadev = 0;
+  double np_fromfile_cpu = 0, np_loadtxt_cpu = 0, np_oadev_cpu = 0, textbook = 1e9, textbook_cpu = 1e9;
   const double parent_rss = resident_mb();
+  const double load = load_average();
   for (auto _ : state) {
     for (int k = 0; k < 3; ++k) {  // best of 3: the machine is shared
       const ChildRun run = run_quiet({exe.string(), "allan", file.string(), "--rate", "100"});
@@ -292,12 +304,15 @@ void BM_AllanWholeCommand(benchmark::State& state) {
       }
       if (run.wall_s < best_wall) cpu = run.cpu_s;
       best_wall = std::min(best_wall, run.wall_s);
+      best_cpu = std::min(best_cpu, run.cpu_s);
       rss = std::max(rss, run.max_rss_mb);
     }
     const std::string cmd = "/usr/bin/python3 " + script.string() + " " + file.string();
     FILE* py = popen(cmd.c_str(), "r");
     double n1 = 0, n2 = 0;
-    if (!py || std::fscanf(py, "%lf %lf %lf %lf %lf", &np_fromfile, &np_loadtxt, &np_oadev, &n1, &n2) != 5 ||
+    if (!py ||
+        std::fscanf(py, "%lf %lf %lf %lf %lf %lf %lf %lf", &np_fromfile, &np_loadtxt, &np_oadev, &np_fromfile_cpu,
+                    &np_loadtxt_cpu, &np_oadev_cpu, &n1, &n2) != 8 ||
         n1 != static_cast<double>(kLines)) {
       if (py) pclose(py);
       state.SkipWithError("numpy baseline failed (is python3-numpy installed?)");
@@ -315,25 +330,38 @@ void BM_AllanWholeCommand(benchmark::State& state) {
     }
     for (int k = 0; k < 3; ++k) {
       const auto t0 = Clock::now();
+      const double c0 = memsnav::bench::thread_cpu_seconds();
       benchmark::DoNotOptimize(memsnav::bench::textbook_octave(y));
+      textbook_cpu = std::min(textbook_cpu, memsnav::bench::thread_cpu_seconds() - c0);
       textbook = std::min(textbook, seconds_since(t0));
     }
     state.SetIterationTime(best_wall);
   }
   const double np_read = std::min(np_fromfile, np_loadtxt);
+  const double np_read_cpu = std::min(np_fromfile_cpu, np_loadtxt_cpu);
   state.counters["memsnav_s"] = best_wall;
   state.counters["memsnav_cpu_s"] = cpu;
+  state.counters["memsnav_best_cpu_s"] = best_cpu;
   state.counters["memsnav_maxrss_MB"] = rss;
   state.counters["parent_rss_MB"] = parent_rss;
+  state.counters["load_1min"] = load;
   state.counters["numpy_fromfile_s"] = np_fromfile;
   state.counters["numpy_loadtxt_s"] = np_loadtxt;
+  state.counters["numpy_read_cpu_s"] = np_read_cpu;
   state.counters["textbook_oadev_s"] = textbook;
+  state.counters["textbook_oadev_cpu_s"] = textbook_cpu;
   state.counters["numpy_oadev_s"] = np_oadev;
+  state.counters["numpy_oadev_cpu_s"] = np_oadev_cpu;
   // Two baselines, both measured in this run: numpy read + C++ textbook OADEV (the stricter), and
-  // numpy read + numpy one-pass-per-tau OADEV (an all-numpy workflow).
+  // numpy read + numpy one-pass-per-tau OADEV (an all-numpy workflow); in wall time (best of each) and
+  // in CPU seconds (the baselines are single-threaded; memsnav's CPU is that of all its threads, so the
+  // CPU ratio does not credit it for using two cores, and holds when the machine is loaded).
   state.counters["ratio_vs_numpy_read_cpp_oadev"] = (np_read + textbook) / best_wall;
   state.counters["ratio_vs_numpy_read_numpy_oadev"] = (np_read + np_oadev) / best_wall;
-  state.SetLabel(memsnav::bench::machine_label_allan() + "; baseline read: numpy." +
+  state.counters["ratio_cpu_vs_numpy_read_cpp_oadev"] = (np_read_cpu + textbook_cpu) / best_cpu;
+  state.counters["ratio_cpu_vs_numpy_read_numpy_oadev"] = (np_read_cpu + np_oadev_cpu) / best_cpu;
+  state.SetLabel(memsnav::bench::machine_label_allan() + "; reader: plain-decimal fast path + fast_float, " +
+                 "read thread ahead of the estimator; baseline read: numpy." +
                  (np_fromfile <= np_loadtxt ? "fromfile" : "loadtxt"));
 }
 BENCHMARK(BM_AllanWholeCommand)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);

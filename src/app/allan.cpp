@@ -452,6 +452,7 @@ AllanResult allan(const AllanRequest& q) {
     if (pipe) {
       BlockPipe reader(stream, seen);  // reads ahead while the first block is estimated
       consume(block, first_gaps);
+      block = io::ChannelColumns{};  // the pipe's blocks take over: no third block resident
       for (BlockPipe::Item* it = reader.next(); it; it = reader.next()) consume(it->block, it->gaps);
     } else {
       consume(block, first_gaps);
