@@ -179,6 +179,40 @@ TEST(AllanCli, BadInputExitsTwoWithLine) {
   fs::remove_all(d);
 }
 
+// The record is read on a thread of its own, blocks of 65 536 rows ahead of the estimator: gaps in
+// later blocks reach the estimator with their times, and an error deep in the file is the one the
+// single-threaded read gave (exit 2 naming its line), not a hang or a crash.
+TEST(AllanCli, GapsAndErrorsInLaterBlocksOfALongRecord) {
+  const fs::path d = tmpdir();
+  const fs::path csv = d / "long.csv";
+  const auto write = [&](int bad_line) {
+    std::ofstream f(csv);
+    f << "t_s,gyro_z_dps\n";
+    double t = 0.0;
+    for (int i = 0; i < 300000; ++i) {
+      if (i == 150000) t += 1.0;  // gaps in the third and the fifth block
+      if (i == 270000) t += 2.0;
+      if (i + 2 == bad_line) f << t << ",1e400\n";
+      else f << t << ',' << 0.01 * (i % 7) << '\n';
+      t += 0.01;
+    }
+  };
+  write(0);
+  auto o = run(csv.string() + " --channel gyro_z_dps --json --quiet");
+  ASSERT_EQ(o.rc, 0) << err_text();
+  const auto j = nlohmann::json::parse(o.out.substr(0, o.out.find('\n')));
+  EXPECT_EQ(j["n"].get<int>(), 300000);
+  ASSERT_EQ(j["gaps"].size(), 2u);
+  EXPECT_NEAR(j["gaps"][0]["dt_s"].get<double>(), 1.01, 1e-6);
+  EXPECT_NEAR(j["gaps"][1]["dt_s"].get<double>(), 2.01, 1e-6);
+  write(250001);
+  o = run(csv.string() + " --channel gyro_z_dps --quiet");
+  EXPECT_EQ(o.rc, 2);
+  EXPECT_NE(err_text().find(":250001"), std::string::npos) << err_text();
+  EXPECT_NE(err_text().find("out of range"), std::string::npos) << err_text();
+  fs::remove_all(d);
+}
+
 TEST(AllanCli, OneNumberPerLineExplicitTausShortData) {
   const fs::path d = tmpdir();
   {
