@@ -140,6 +140,30 @@ class BlockPipe {
 // Reading on a thread of its own pays when a second core is free for it.
 bool pipe_reading() { return std::thread::hardware_concurrency() >= 2; }
 
+// Hands every block of the stream to consume(block, gaps), gaps[g] being the time gap before row
+// block.gap_before[g]: `first` (read already) and then the rest, read on a thread of their own when
+// `pipe`, else in turn.
+template <class Consume>
+void feed_blocks(io::ChannelStream& stream, const TimeAxisCheck* axis, io::ChannelColumns& first, bool pipe,
+                 Consume&& consume) {
+  std::size_t seen = 0;  // gaps handed out so far
+  const auto gaps_of = [&](const io::ChannelColumns& blk) {
+    std::vector<TimeGap> g;
+    for (std::size_t i = 0; i < blk.gap_before.size(); ++i) g.push_back(axis->gaps()[seen++]);
+    return g;
+  };
+  const std::vector<TimeGap> first_gaps = gaps_of(first);
+  if (pipe) {
+    BlockPipe reader(stream, seen);  // reads ahead while the first block is estimated
+    consume(first, first_gaps);
+    first = io::ChannelColumns{};  // the pipe's blocks take over: no third block resident
+    for (BlockPipe::Item* it = reader.next(); it; it = reader.next()) consume(it->block, it->gaps);
+  } else {
+    consume(first, first_gaps);
+    while (stream.next_block(first, kBlock)) consume(first, gaps_of(first));
+  }
+}
+
 std::size_t cap_factor(std::uint64_t n_phase) { return n_phase > 1 ? static_cast<std::size_t>((n_phase - 1) / 4) : 0; }
 
 // TauGrid::all: exact per-m sums on the whole record (in memory), pooled over segments.
@@ -412,7 +436,7 @@ AllanResult allan(const AllanRequest& q) {
     t_prev = blk.t_ns[e - 1];
   };
   std::vector<std::uint64_t> clipped(names.size(), 0);
-  // One block of rows into the estimators; gaps[g] is the time gap before row block.gap_before[g].
+  // One block of rows into the estimators (feed_blocks).
   const auto consume = [&](const io::ChannelColumns& blk, const std::vector<TimeGap>& gaps) {
     for (const std::uint32_t sat : blk.saturated)
       if (sat != 0)
@@ -440,25 +464,7 @@ AllanResult allan(const AllanRequest& q) {
     run.rows += blk.rows();
     if (q.progress && (before >> 20) != (run.rows >> 20)) q.progress("rows", run.rows, 0);
   };
-  if (more) {
-    // The gaps of a block, taken from the check before the next block is read.
-    std::size_t seen = 0;
-    const auto gaps_of = [&](const io::ChannelColumns& blk) {
-      std::vector<TimeGap> g;
-      for (std::size_t i = 0; i < blk.gap_before.size(); ++i) g.push_back(axis->gaps()[seen++]);
-      return g;
-    };
-    const std::vector<TimeGap> first_gaps = gaps_of(block);
-    if (pipe) {
-      BlockPipe reader(stream, seen);  // reads ahead while the first block is estimated
-      consume(block, first_gaps);
-      block = io::ChannelColumns{};  // the pipe's blocks take over: no third block resident
-      for (BlockPipe::Item* it = reader.next(); it; it = reader.next()) consume(it->block, it->gaps);
-    } else {
-      consume(block, first_gaps);
-      while (stream.next_block(block, kBlock)) consume(block, gaps_of(block));
-    }
-  }
+  if (more) feed_blocks(stream, axis, block, pipe, consume);
   if (run.rows < 2) throw InputError(run.file, 0, names.front(), "fewer than 2 samples");
   double tau0 = tau0_guess;
   if (use_time) {
