@@ -11,6 +11,10 @@
 #include <mutex>
 #include <thread>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #include "clock.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
@@ -137,8 +141,15 @@ class BlockPipe {
   std::thread thread_;
 };
 
-// Reading on a thread of its own pays when a second core is free for it.
-bool pipe_reading() { return std::thread::hardware_concurrency() >= 2; }
+// Cores this process may run on (its affinity: taskset, cpusets), at least 1.
+unsigned usable_cores() {
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return static_cast<unsigned>(std::max(1, CPU_COUNT(&set)));
+#endif
+  return std::max(1U, std::thread::hardware_concurrency());
+}
 
 // Hands every block of the stream to consume(block, gaps), gaps[g] being the time gap before row
 // block.gap_before[g]: `first` (read already) and then the rest, read on a thread of their own when
@@ -400,9 +411,11 @@ AllanResult allan(const AllanRequest& q) {
   so.tau0_s = tau0_guess;
   so.factors = tau_factors(q, tau0_guess, run.notes);
   so.max_exact_m = exact_budget_m(q, names.size());
-  // With the reader on a core of its own the estimators keep to one thread on a 2-core machine.
-  const bool pipe = pipe_reading();
-  if (pipe && std::thread::hardware_concurrency() < 3) so.threads = 1;
+  // Reading on a thread of its own pays when a second core is free for it; the estimators then keep to
+  // one thread on a 2-core machine.
+  const unsigned cores = usable_cores();
+  const bool pipe = cores >= 2;
+  so.threads = pipe && cores < 3 ? 1 : std::min(cores, 2U);
   std::vector<StreamingAllan> est;
   for (std::size_t c = 0; c < names.size(); ++c) est.emplace_back(so);
 

@@ -205,6 +205,13 @@ TEST(AllanCli, GapsAndErrorsInLaterBlocksOfALongRecord) {
   ASSERT_EQ(j["gaps"].size(), 2u);
   EXPECT_NEAR(j["gaps"][0]["dt_s"].get<double>(), 1.01, 1e-6);
   EXPECT_NEAR(j["gaps"][1]["dt_s"].get<double>(), 2.01, 1e-6);
+  // On one core the blocks are read in turn, without the thread: the same output byte for byte.
+  memsnav::test::RunOptions one_core;
+  one_core.streams = memsnav::test::Streams::separate;
+  one_core.wrapper = "taskset -c 0";
+  const auto serial = memsnav::test::run_memsnav("allan " + csv.string() + " --channel gyro_z_dps --json --quiet", one_core);
+  ASSERT_EQ(serial.rc, 0) << serial.err;
+  EXPECT_EQ(serial.out, o.out);
   write(250001);
   o = run(csv.string() + " --channel gyro_z_dps --quiet");
   EXPECT_EQ(o.rc, 2);
