@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -206,12 +207,14 @@ TEST(AllanCli, GapsAndErrorsInLaterBlocksOfALongRecord) {
   EXPECT_NEAR(j["gaps"][0]["dt_s"].get<double>(), 1.01, 1e-6);
   EXPECT_NEAR(j["gaps"][1]["dt_s"].get<double>(), 2.01, 1e-6);
   // On one core the blocks are read in turn, without the thread: the same output byte for byte.
-  memsnav::test::RunOptions one_core;
-  one_core.streams = memsnav::test::Streams::separate;
-  one_core.wrapper = "taskset -c 0";
-  const auto serial = memsnav::test::run_memsnav("allan " + csv.string() + " --channel gyro_z_dps --json --quiet", one_core);
-  ASSERT_EQ(serial.rc, 0) << serial.err;
-  EXPECT_EQ(serial.out, o.out);
+  const fs::path serial = d / "one_core.json";
+  const std::string cmd = std::string("taskset -c 0 '") + MEMSNAV_EXE + "' allan '" + csv.string() +
+                          "' --channel gyro_z_dps --json --quiet > '" + serial.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(serial, std::ios::binary);
+  std::stringstream serial_out;
+  serial_out << in.rdbuf();
+  EXPECT_EQ(serial_out.str(), o.out);
   write(250001);
   o = run(csv.string() + " --channel gyro_z_dps --quiet");
   EXPECT_EQ(o.rc, 2);

@@ -26,14 +26,12 @@ struct RunOptions {
   Streams streams = Streams::merged;
   std::string env;    ///< "NAME=value ..." set for this run only ("NAME=" clears one)
   std::string stdin_file;  ///< file given to stdin; empty = stdin of the test
-  std::string wrapper;     ///< command memsnav runs under (e.g. "taskset -c 0"); empty = none
 };
 
-/// `[ENV] [WRAPPER] memsnav ARGS` with its output captured as opt.streams says; args are passed to the shell as
+/// `[ENV] memsnav ARGS` with its output captured as opt.streams says; args are passed to the shell as
 /// written (quote paths with spaces).
 inline CmdResult run_memsnav(const std::string& args, const RunOptions& opt) {
   std::string cmd = opt.env.empty() ? "" : opt.env + " ";
-  if (!opt.wrapper.empty()) cmd += opt.wrapper + " ";
   cmd += std::string("'") + MEMSNAV_EXE + "' " + args;
   if (!opt.stdin_file.empty()) cmd += " <'" + opt.stdin_file + "'";
   // The stderr file lives in a directory unique to this call, removed on return.
