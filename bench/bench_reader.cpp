@@ -4,7 +4,8 @@
 // ratio_vs_getline_strtod = baseline wall time / ours (and _cpu: process CPU seconds). The labels name the CPU and the code path
 // (bench/baselines.hpp).
 // (2) The whole `memsnav allan FILE --rate 100` process on a 1e7-line one-column file against numpy's
-// read of the same file plus the textbook one-pass-per-tau OADEV at octave taus (issue 8).
+// read of the same file plus the textbook (C++ or numpy) one-pass-per-tau OADEV at octave taus (issue 8),
+// in wall time and in CPU seconds (ratio_cpu_vs_*: holds on a loaded machine), with the load average.
 // Run: cmake --build build/release --target memsnav_cli memsnav_bench
 //      build/release/bin/memsnav_bench --benchmark_filter='Read|Whole'
 #include <benchmark/benchmark.h>
