@@ -69,6 +69,19 @@ void add_top_and_front_end(std::vector<Entry>& v) {
                      [](C& c) -> double& { return c.rate_hz; }));
   v.push_back(number("", "align_s", "align", "s", "still time at the start used for roll/pitch and bias alignment",
                      [](C& c) -> double& { return c.align_s; }));
+  {
+    Entry e;
+    e.key = "align_gyro_bias";
+    e.stem = "align_gyro_bias";
+    e.help = "initial gyro bias of ins/zupt-ins: auto (ins: window, zupt-ins: zero) | window (the alignment mean rate) | zero";
+    e.type = Type::text;
+    e.choices = {"auto", "window", "zero"};
+    e.str = [](C& c) -> std::string& { return c.align_gyro_bias; };
+    v.push_back(e);
+  }
+  v.push_back(number("", "gyro_bias_sigma_radps", "gyro_bias_sigma", "rad/s",
+                     "1-sigma of the initial gyro bias of ins/zupt-ins; 0 = the method's default (ins 1e-3, zupt-ins 1e-4)",
+                     [](C& c) -> double& { return c.gyro_bias_sigma_radps; }));
   v.push_back(number("", "threshold_mps2", "threshold", "m/s^2",
                      "legacy: |a| below this is zeroed (report 5.2.4: 0.15); 0 = off",
                      [](C& c) -> double& { return c.threshold_mps2; }));

@@ -5,7 +5,7 @@
 //   "zupt-ins" the same filter with the zero-velocity detector (nav/zero_velocity.hpp) and a ZUPT+ZARU
 //              update at every sample detected still: the foot-mounted configuration.
 // Both start with the still-window alignment (NavConfig::align_s, nav/strapdown.hpp): roll and pitch
-// from gravity, gyro bias from the mean rate, heading from a magnetometer when the samples carry one
+// from gravity, gyro bias from the mean rate ("ins"; "zupt-ins" starts from 0, NavConfig::align_gyro_bias), heading from a magnetometer when the samples carry one
 // (then n is magnetic north-east-down), else NavInit::psi_nb (0: n x = initial forward). Until the window
 // is complete the state is the initial one and still is true.
 #include <cstdint>
@@ -72,6 +72,7 @@ class InsNavigator final : public Navigator {
   Eigen::Vector3d w_last_b_ = Eigen::Vector3d::Zero();  // rate of the last sample, for the lever-arm velocity
   saturation::ClipGuard clip_guard_;                     // clipped samples veto stance decisions
   double window_s_ = 0.0;                                // detector window, s
+  bool window_gyro_bias_ = true;                        // initial gyro bias = alignment window mean (else 0)
   bool external_still_ = false;
   bool recalibrate_pending_ = false;
   bool still_ = true;

@@ -111,6 +111,14 @@ struct NavConfig {
   double gravity_mps2 = 9.80665; ///< local gravity magnitude, m/s^2
   double rate_hz = 0.0;          ///< nominal sample rate, Hz; 0 = from the timestamps
   double align_s = 0.5;          ///< still time at the start used for roll/pitch (and bias) alignment, s
+  /// Initial gyro bias of the 3-D filters: "window" = the alignment window's mean rate, "zero" = 0 (the
+  /// factory calibration), "auto" = the method's default (ins: window; zupt-ins: zero, because a person
+  /// standing sways: on the PyShoe trials the window mean reached 0.04 rad/s, far above the bias of the
+  /// factory-calibrated IMUs, docs/nav_ins.md).
+  std::string align_gyro_bias = "auto";
+  /// 1-sigma of that initial gyro bias, rad/s; 0 = the method's default (ins: 1e-3 after the window
+  /// mean; zupt-ins: 1e-4, a calibrated MEMS IMU's turn-on bias).
+  double gyro_bias_sigma_radps = 0.0;
   ImuNoise noise;
   /// Least process noise of the 3-D filters (per entry: max(noise, process_floor)): a foot's unmodelled
   /// dynamics (heel strike, vibration, the linearisation over a fast swing) dwarf a MEMS part's own

@@ -33,6 +33,18 @@ InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
       mode_(mode),
       eskf_(floored(config.noise, config.process_floor), config.gravity_mps2),
       aligner_(config.align_s) {
+  if (cfg_.align_gyro_bias != "auto" && cfg_.align_gyro_bias != "window" && cfg_.align_gyro_bias != "zero")
+    throw std::invalid_argument("align_gyro_bias must be auto, window or zero (not '" + cfg_.align_gyro_bias + "')");
+  if (!(cfg_.gyro_bias_sigma_radps >= 0.0)) throw std::invalid_argument("gyro_bias_sigma_radps must be >= 0");
+  // Foot-mounted (zupt-ins): the initial gyro bias is 0 with a calibrated IMU's sigma. The alignment
+  // window of a person standing holds sway (PyShoe: window means up to 0.04 rad/s, the heading then
+  // drifting 2 deg/s): taking it as the bias cost 0.010 m of mean ARMSE on the 28 trials and 0.24 m of
+  // horizontal return-to-start on the x-io loop (docs/nav_ins.md).
+  window_gyro_bias_ = cfg_.align_gyro_bias == "window" || (cfg_.align_gyro_bias == "auto" && mode_ == Mode::free);
+  if (cfg_.gyro_bias_sigma_radps > 0.0)
+    sigmas_.gyro_bias_radps = cfg_.gyro_bias_sigma_radps;
+  else if (mode_ == Mode::zupt)
+    sigmas_.gyro_bias_radps = 1.0e-4;
   // Reject a bad detector configuration now rather than after the alignment window (both modes run
   // the detector: "ins" only reports it).
   ZeroVelocityDetector(cfg_.detector, cfg_.noise, cfg_.gravity_mps2, cfg_.rate_hz > 0.0 ? cfg_.rate_hz : 100.0,
@@ -64,7 +76,7 @@ void InsNavigator::finish_alignment(const ImuSample& s) {
   align_result_ = aligner_.result(init_.psi_nb);
   ins::InsState x = eskf_.state();
   x.q_nb = align_result_.q_nb;
-  x.b_g = align_result_.gyro_bias_b;
+  x.b_g = window_gyro_bias_ ? align_result_.gyro_bias_b : Eigen::Vector3d::Zero();
   x.b_a.setZero();
   x.v_nb_n = init_.v_nb_n;
   x.P = ins::initial_covariance(sigmas_);
