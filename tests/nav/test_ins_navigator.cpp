@@ -45,15 +45,23 @@ std::vector<Eigen::Vector3d> navigate(const std::string& spec, nav::Navigator& n
   return p;
 }
 
-// PyShoe's 2-D ARMSE (pyshoe-vicon/SOURCE.txt): start offsets removed, the estimate turned about z so
-// that its position at the first ground-truth point 0.8 m or more from the start points the same way,
-// then the mean over samples of sqrt(mean over x, y of the squared error).
+// PyShoe's 2-D ARMSE (pyshoe-vicon/SOURCE.txt; pyshoe's align_plots and compute_error): start offsets
+// removed, the estimate turned about z so that its position at the first point where the ESTIMATE is
+// 0.8 m or more from its start points the same way as the ground truth's position at that sample, then
+// the mean over samples of sqrt(mean over x, y of the squared error). (An independent copy of
+// nav::armse_2d, which evaluate uses.)
 double pyshoe_armse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
   const std::size_t n = std::min(est.size(), gt.size());
   std::size_t k = 0;
-  while (k + 1 < n && (gt[k] - gt[0]).head<2>().norm() < 0.8) ++k;
-  const Eigen::Vector2d e_k = (est[k] - est[0]).head<2>(), g_k = (gt[k] - gt[0]).head<2>();
-  const Eigen::Rotation2Dd R(std::atan2(g_k.y(), g_k.x()) - std::atan2(e_k.y(), e_k.x()));
+  while (k < n && (est[k] - est[0]).head<2>().norm() < 0.8) ++k;
+  // A track that never gets 0.8 m from its start is not turned (pyshoe turns it at sample 300; one
+  // trial here, 2018-02-09-11-16-53, a foot lifted in place: docs/nav_ins.md).
+  double angle = 0.0;
+  if (k < n) {
+    const Eigen::Vector2d e_k = (est[k] - est[0]).head<2>(), g_k = (gt[k] - gt[0]).head<2>();
+    angle = std::atan2(g_k.y(), g_k.x()) - std::atan2(e_k.y(), e_k.x());
+  }
+  const Eigen::Rotation2Dd R(angle);
   double sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d d = R * Eigen::Vector2d((est[i] - est[0]).head<2>()) - (gt[i] - gt[0]).head<2>();
@@ -80,9 +88,12 @@ TEST(InsNavigator, FactoryNamesAxesAndBadDetector) {
 }
 
 TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
-  // Tilted unit at rest for 3 s with a gyro bias: roll/pitch from gravity, bias from the window; the
-  // ZUPT filter stays within a millimetre and every sample after alignment is still.
-  nav::InsNavigator n(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);
+  // Tilted unit at rest for 3 s with a gyro bias: roll/pitch from gravity, bias from the window (asked
+  // for: the foot-mounted default starts from 0, next test); the ZUPT filter stays within a millimetre
+  // and every sample after alignment is still.
+  nav::NavConfig window_bias;
+  window_bias.align_gyro_bias = "window";
+  nav::InsNavigator n(window_bias, nav::InsNavigator::Mode::zupt);
   const Eigen::Quaterniond q = nav::ins::quaternion_from_euler(0.1, -0.2, 0.0);
   const Eigen::Vector3d f_b = -(q.conjugate() * Eigen::Vector3d(0, 0, kStandardGravity));
   const Eigen::Vector3d bias(0.01, -0.005, 0.002);
@@ -109,6 +120,33 @@ TEST(InsNavigator, AlignsThenHoldsStillAndReportsTheDetector) {
   EXPECT_LT((n.ins_state().b_g - bias).norm(), 1e-6);
   EXPECT_EQ(st.samples, 600U);
   EXPECT_THROW(n.push(imu_sample(599 * 5'000'000LL, bias, f_b)), std::invalid_argument);
+}
+
+TEST(InsNavigator, InitialGyroBiasFollowsTheMethodAndTheConfiguration) {
+  // zupt-ins by default: b_g starts at 0 with sigma 1e-4 rad/s (a person standing sways; the window mean
+  // is not a bias); ins by default and zupt-ins with "window": the window's mean rate.
+  const Eigen::Vector3d bias(0.01, -0.005, 0.002);
+  const Eigen::Vector3d f_b(0.0, 0.0, -kStandardGravity);
+  const auto run = [&](const nav::NavConfig& c, nav::InsNavigator::Mode m) {
+    nav::InsNavigator n(c, m);
+    for (int k = 0; k < 120; ++k) n.push(imu_sample(k * 5'000'000LL, bias, f_b));
+    EXPECT_TRUE(n.aligned());
+    return n.ins_state();
+  };
+  const auto foot = run(nav::NavConfig{}, nav::InsNavigator::Mode::zupt);
+  EXPECT_LT(foot.b_g.norm(), 1e-5);
+  EXPECT_NEAR(std::sqrt(foot.P(nav::ins::kGyroBias, nav::ins::kGyroBias)), 1e-4, 1e-5);
+  EXPECT_LT((run(nav::NavConfig{}, nav::InsNavigator::Mode::free).b_g - bias).norm(), 1e-9);
+  nav::NavConfig c;
+  c.align_gyro_bias = "window";
+  c.gyro_bias_sigma_radps = 2e-3;
+  const auto win = run(c, nav::InsNavigator::Mode::zupt);
+  EXPECT_LT((win.b_g - bias).norm(), 1e-6);
+  EXPECT_GT(std::sqrt(win.P(nav::ins::kGyroBias, nav::ins::kGyroBias)), 1e-3);
+  c.align_gyro_bias = "zero";
+  EXPECT_LT(run(c, nav::InsNavigator::Mode::free).b_g.norm(), 1e-5);
+  c.align_gyro_bias = "mean";
+  EXPECT_THROW(nav::InsNavigator(c, nav::InsNavigator::Mode::zupt), std::invalid_argument);
 }
 
 TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
@@ -161,8 +199,8 @@ TEST(InsNavigator, StopAndGoWalkEndsNearItsTrueEnd) {
 }
 
 TEST(InsNavigatorData, XioShortWalkReturnToStart) {
-  // Measured with the default configuration (docs/nav_ins.md): 0.442 m 3-D, 0.283 m horizontal on the
-  // ~25 m loop (the target was 0.05 m; the publisher's offline result 0.082 m).
+  // Measured with the default configuration (docs/nav_ins.md): 0.309 m 3-D, 0.041 m horizontal on the
+  // ~25 m loop (the target is 0.05 m; the publisher's offline result 0.082 m); the rest is height.
   const fs::path f = kData / "xio-ngimu-loop" / "short_walk.csv";
   ASSERT_TRUE(fs::exists(f)) << f;
   const auto n = nav::make_navigator("zupt-ins", nav::NavConfig{});
@@ -176,13 +214,13 @@ TEST(InsNavigatorData, XioShortWalkReturnToStart) {
   EXPECT_LT(path, 28.0);
   EXPECT_GT(stance, 0.3);
   EXPECT_LT(stance, 0.8);
-  EXPECT_LT(err, 0.46) << "return-to-start " << err << " m over " << path << " m";
-  EXPECT_LT((p.back() - p.front()).head<2>().norm(), 0.30);
+  EXPECT_LT(err, 0.33) << "return-to-start " << err << " m over " << path << " m";
+  EXPECT_LT((p.back() - p.front()).head<2>().norm(), 0.06);
 }
 
 TEST(InsNavigatorData, PyShoeViconMeanArmse) {
-  // The 28 trials with the single default configuration: measured mean 2-D ARMSE 0.091 m (the
-  // publisher's filter with a per-trial tuned threshold: 0.056 m).
+  // The 28 trials with the single default configuration: measured mean 2-D ARMSE 0.0801 m, the same as
+  // memsnav evaluate (the publisher's filter with a per-trial tuned threshold: 0.0557 m).
   const fs::path dir = kData / "pyshoe-vicon";
   ASSERT_TRUE(fs::exists(dir)) << dir;
   std::vector<fs::path> files;
@@ -201,5 +239,5 @@ TEST(InsNavigatorData, PyShoeViconMeanArmse) {
   }
   const double mean = sum / static_cast<double>(files.size());
   RecordProperty("mean_armse_m", std::to_string(mean));
-  EXPECT_LT(mean, 0.095) << "mean 2-D ARMSE " << mean << " m, worst trial " << worst << " m";
+  EXPECT_LT(mean, 0.083) << "mean 2-D ARMSE " << mean << " m, worst trial " << worst << " m";
 }
