@@ -139,7 +139,7 @@ TEST(NavConfig, FormatReadsBackToTheSameConfiguration) {
 
 namespace {
 // The built-in defaults with every value outside front_end changed (numbers x 1.25 or 0 -> 0.125, windows + 1, texts to
-// "shoe"), as YAML: a base under which a key missing from a file shows.
+// "shoe" or "window"), as YAML: a base under which a key missing from a file shows.
 std::string perturbed_defaults() {
   std::istringstream in(io::format_nav_config(nav::NavConfig{}));
   std::string line, out;
@@ -153,7 +153,8 @@ std::string perturbed_defaults() {
       continue;
     }
     const std::string key = line.substr(0, colon + 1), value = line.substr(colon + 2, hash - colon - 5);
-    std::string changed = "shoe";
+    // Texts: another valid value of their closed set.
+    std::string changed = key == "align_gyro_bias:" ? "window" : "shoe";
     try {
       std::size_t pos = 0;
       const double v = std::stod(value, &pos);
