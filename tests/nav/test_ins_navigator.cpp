@@ -241,3 +241,49 @@ TEST(InsNavigatorData, PyShoeViconMeanArmse) {
   RecordProperty("mean_armse_m", std::to_string(mean));
   EXPECT_LT(mean, 0.083) << "mean 2-D ARMSE " << mean << " m, worst trial " << worst << " m";
 }
+
+TEST(InsNavigatorData, PyShoePublisherStanceLabelsGiveThePublishersFigure) {
+  // The apples-to-apples check of filter and metric: the publisher's own per-trial stance labels
+  // (zv_shoe_opt) fed as still events to zupt-ins' filter (the "ins" navigator with zupt-ins' initial
+  // gyro bias) give the publisher's mean (0.0557 m with its 9-state filter): measured 0.0569 m. What
+  // the default configuration loses beyond that is the detector (docs/nav_ins.md).
+  const fs::path dir = kData / "pyshoe-vicon";
+  ASSERT_TRUE(fs::exists(dir)) << dir;
+  nav::NavConfig c;
+  c.align_gyro_bias = "zero";
+  c.gyro_bias_sigma_radps = 1e-4;
+  double sum = 0.0, published = 0.0;
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".mat") continue;
+    const auto trial = io::read_pyshoe_mat(e.path(), false);
+    ASSERT_EQ(trial.zv_shoe_opt.size(), trial.gt_m.size()) << e.path();
+    ASSERT_FALSE(trial.trial_error_m.empty());
+    auto src = io::open_source("pyshoe:" + e.path().string());
+    const nav::ImuConverter conv(src->layout(), nav::FrontEnd{}, e.path().string());
+    nav::InsNavigator n(c, nav::InsNavigator::Mode::free);
+    n.reset(nav::NavInit{});
+    Frame f;
+    nav::ImuSample s;
+    std::vector<Eigen::Vector3d> p;
+    bool still = false;
+    while (src->next(f)) {
+      conv.convert(f, s);
+      const bool label = trial.zv_shoe_opt[p.size()];
+      if (label && !still) n.still_start(s.t_ns);
+      if (!label && still) n.still_end(s.t_ns);
+      still = label;
+      n.push(s);
+      p.push_back(n.state().p_nb_n);
+    }
+    ASSERT_EQ(p.size(), trial.gt_m.size());
+    sum += pyshoe_armse(p, trial.gt_m);
+    published += trial.trial_error_m.front().second;
+    ++files;
+  }
+  ASSERT_EQ(files, 28U);
+  const double mean = sum / static_cast<double>(files), pub = published / static_cast<double>(files);
+  RecordProperty("mean_armse_labels_m", std::to_string(mean));
+  EXPECT_NEAR(pub, 0.0557, 0.0001);
+  EXPECT_LT(mean, 0.059) << "with the publisher's labels: mean 2-D ARMSE " << mean << " m (publisher " << pub << " m)";
+}

@@ -184,8 +184,19 @@ std::optional<Matrix> read_matrix(mat_t* m, const std::string& file, const std::
       for (std::size_t i = 0; i < n; ++i) out.data[i] = static_cast<double>(p[i]);
       break;
     }
+    // Integer classes: the stance labels (zv_*_opt) are stored as int64.
+    case MAT_C_INT64: {
+      const auto* p = static_cast<const std::int64_t*>(v.v->data);
+      for (std::size_t i = 0; i < n; ++i) out.data[i] = static_cast<double>(p[i]);
+      break;
+    }
+    case MAT_C_UINT8: {
+      const auto* p = static_cast<const std::uint8_t*>(v.v->data);
+      for (std::size_t i = 0; i < n; ++i) out.data[i] = static_cast<double>(p[i]);
+      break;
+    }
     default:
-      throw InputError(file, 0, name, "expected a double or single matrix (MATLAB class " +
+      throw InputError(file, 0, name, "expected a double, single, int64 or uint8 matrix (MATLAB class " +
                                           std::to_string(static_cast<int>(v.v->class_type)) + ")");
   }
   return out;
@@ -303,6 +314,13 @@ PyShoeTrial read_pyshoe_mat(const std::filesystem::path& path, bool with_imu) {
     const auto v = as_vector(*e, file, "trial_error");
     for (std::size_t i = 0; i < v.size() && i < std::size(kTrialErrorNames); ++i)
       t.trial_error_m.emplace_back(kTrialErrorNames[i], v[i]);
+  }
+  if (auto z = read_matrix(f.m, file, "zv_shoe_opt", present)) {
+    const auto v = as_vector(*z, file, "zv_shoe_opt");
+    if (v.size() != n)
+      throw InputError(file, 0, "zv_shoe_opt", std::to_string(v.size()) + " labels but ts has " + std::to_string(n) + " samples");
+    t.zv_shoe_opt.reserve(n);
+    for (const double x : v) t.zv_shoe_opt.push_back(x != 0.0);
   }
   t.best_detector = read_text(f.m, "best_detector", present);
   if (auto b = read_matrix(f.m, file, "best_error", present); b && b->data.size() == 1) t.best_error_m = b->data[0];

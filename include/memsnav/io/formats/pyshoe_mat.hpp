@@ -5,6 +5,7 @@
 //   ts   1 x N  sample times, s (200 Hz)
 //   gt   N x 3  VICON foot position per sample, m, VICON frame (not heading-aligned)   [reference]
 //   trial_error 1 x 5, best_detector, best_error: the publisher's per-trial 2-D ARMSE   [reference]
+//   zv_shoe_opt 1 x N  the publisher's stance labels (int64 0/1)                        [reference]
 // Spec "pyshoe:FILE.mat"; a bare path ending in .mat whose file is MATLAB v5 with imu and ts is
 // detected. Channels acc_x_mps2 .. acc_z_mps2, gyro_x_radps .. gyro_z_radps in body FRD.
 //
@@ -56,6 +57,9 @@ struct PyShoeTrial {
   std::vector<Eigen::Vector3d> gt_m;           ///< VICON positions, m (empty when the file has no gt)
   /// trial_error as (name, m): shoe, ared, ared_dup, mbgtd, vicon (empty when absent).
   std::vector<std::pair<std::string, double>> trial_error_m;
+  /// zv_shoe_opt: the publisher's stance labels per sample (SHOE at its per-trial optimal threshold),
+  /// true = still; empty when absent.                                                     [reference]
+  std::vector<bool> zv_shoe_opt;
   std::string best_detector;                   ///< "" when absent
   std::optional<double> best_error_m;
 };
