@@ -173,3 +173,102 @@ TEST(ZeroVelocity, BadConfigurationThrows) {
   EXPECT_EQ(nav::parse_detector_kind("amv"), nav::DetectorKind::amv);
   EXPECT_EQ(nav::detector_kind_name(nav::DetectorKind::mag), "mag");
 }
+
+namespace {
+
+// Stance segments (runs of still samples) and how many of the true stances contain at least one.
+struct Segments {
+  std::size_t detected = 0;  // runs of still
+  std::size_t stances_hit = 0;
+  std::size_t stances = 0;
+};
+
+Segments segments(const std::vector<nav::ZvDecision>& d, const std::vector<bool>& truth) {
+  Segments s;
+  bool hit = false;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (d[i].still && (i == 0 || !d[i - 1].still)) ++s.detected;
+    const bool start = truth[i] && (i == 0 || !truth[i - 1]);
+    if (start) {
+      ++s.stances;
+      hit = false;
+    }
+    if (truth[i] && d[i].still && !hit) {
+      hit = true;
+      ++s.stances_hit;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(ZeroVelocity, GaitFindsEveryStanceOfAWalkThatTurnsIntoARun) {
+  // One recording: a slow walk with strides longer than the adaptive horizon (1.6 s still, 0.8 s swing),
+  // then a run (0.15 s stances, 10x the vibration). Every stance after the first stride is found, none
+  // is split, and no swing is called still farther than 0.05 s from its edges (the synthetic swing
+  // starts and ends as a sine, quieter than the run's stance vibration for its first samples).
+  std::vector<bool> tw, tr;
+  auto v = gait(1.6, 0.8, 8.0, 8, 11, &tw, 0.02, 0.002);
+  const auto run = gait(0.15, 0.45, 40.0, 20, 12, &tr, 0.2, 0.02);
+  const std::int64_t t0 = v.back().t_ns + 5'000'000;
+  for (auto s : run) {
+    s.t_ns += t0;
+    v.push_back(s);
+  }
+  std::vector<bool> truth = tw;
+  truth.insert(truth.end(), tr.begin(), tr.end());
+  const auto d = nav::detect_zero_velocity(v, cfg("gait", 0.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
+  const Segments s = segments(d, truth);
+  EXPECT_EQ(s.stances, 28U);
+  EXPECT_GE(s.stances_hit, 27U);       // the first stance may be spent learning the gait
+  EXPECT_LE(s.detected, s.stances);    // no stance split in two
+  std::size_t swing_still = 0, stance_missed = 0;
+  const std::size_t edge = static_cast<std::size_t>(0.05 * kRate);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    bool inner = !truth[i] && i >= edge && i + edge < d.size();
+    for (std::size_t j = i - std::min(i, edge); inner && j <= i + edge; ++j) inner = !truth[j];
+    swing_still += (inner && d[i].still) ? 1U : 0U;
+    stance_missed += (truth[i] && !d[i].still) ? 1U : 0U;
+  }
+  EXPECT_EQ(swing_still, 0U);
+  // The window (5 samples) delays each onset by 4 samples; 28 stances, the first learnt: < 10 % missed.
+  std::size_t stance_samples = 0;
+  for (bool b : truth) stance_samples += b ? 1U : 0U;
+  EXPECT_LT(static_cast<double>(stance_missed), 0.1 * static_cast<double>(stance_samples));
+}
+
+TEST(ZeroVelocity, GaitStanceTimingFollowsTheTruthWithinTheWindow) {
+  // Known timing: each stance starts at a known sample; the detector, causal with a 5-sample window,
+  // calls it still from onset + 4 samples (the first sample whose window is all stance) at the latest,
+  // keeps it to the last stance sample, and leaves it within 0.05 s of the swing's (sine-shaped) start.
+  std::vector<bool> truth;
+  const auto v = gait(0.4, 0.6, 20.0, 10, 13, &truth);
+  nav::DetectorConfig c = cfg("gait", 0.0);
+  const auto d = nav::detect_zero_velocity(v, c, nav::ImuNoise{}, kStandardGravity, kRate, kAll);
+  const std::size_t cycle = static_cast<std::size_t>(1.0 * kRate), ns = static_cast<std::size_t>(0.4 * kRate);
+  for (std::size_t k = 2; k < 10; ++k) {
+    const std::size_t on = k * cycle, off = on + ns;
+    EXPECT_TRUE(d[on + c.window - 1].still) << "stance " << k;
+    EXPECT_TRUE(d[off - 1].still) << "stance " << k;
+    EXPECT_FALSE(d[off + static_cast<std::size_t>(0.05 * kRate)].still) << "stance " << k;
+    EXPECT_FALSE(d[off + static_cast<std::size_t>(0.3 * kRate)].still) << "stance " << k;
+  }
+}
+
+TEST(ZeroVelocity, GaitIsCausal) {
+  std::vector<bool> truth;
+  auto v = gait(0.4, 0.6, 20.0, 6, 4, &truth);
+  const auto a = nav::detect_zero_velocity(v, cfg("gait", 0.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
+  const std::size_t cut = v.size() / 2;
+  for (std::size_t i = cut; i < v.size(); ++i) v[i].w_ib_b *= 5.0;
+  const auto b = nav::detect_zero_velocity(v, cfg("gait", 0.0), nav::ImuNoise{}, kStandardGravity, kRate, kAll);
+  for (std::size_t i = 0; i < cut; ++i) {
+    ASSERT_EQ(a[i].still, b[i].still) << i;
+    ASSERT_EQ(a[i].threshold, b[i].threshold) << i;
+  }
+  EXPECT_EQ(nav::parse_detector_kind("gait"), nav::DetectorKind::gait);
+  EXPECT_EQ(nav::detector_kind_name(nav::DetectorKind::gait), "gait");
+  EXPECT_THROW(nav::ZeroVelocityDetector(cfg("gait", 1.5), nav::ImuNoise{}, kStandardGravity, kRate, kAll),
+               std::invalid_argument);
+}
