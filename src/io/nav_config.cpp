@@ -136,9 +136,9 @@ void add_noise_and_detector(std::vector<Entry>& v) {
     e.section = "detector";
     e.key = "kind";
     e.stem = "kind";
-    e.help = "zero-velocity detector: shoe | ared | amv | mag | adaptive | gait";
+    e.help = "zero-velocity detector: shoe | ared | amv | mag | adaptive";
     e.type = Type::text;
-    e.choices = {"shoe", "ared", "amv", "mag", "adaptive", "gait"};
+    e.choices = {"shoe", "ared", "amv", "mag", "adaptive"};
     e.str = [](C& c) -> std::string& { return c.detector.kind; };
     v.push_back(e);
   }

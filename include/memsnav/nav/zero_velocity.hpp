@@ -13,8 +13,6 @@
 //   mag  : T = 1/W sum_k (|a_k| - g)^2 / sigma_a^2      (acc magnitude; with fewer than three acc axes
 //          g is replaced by the window mean of |a_k|)
 //   adaptive : the shoe statistic against a threshold that follows the gait (see Adaptive below).
-//   gait : the shoe statistic against a threshold from the last strides' stance floor and swing peak
-//          (see Gait below).
 // A sample is still when T < threshold (hysteresis and minimum stance duration below).
 //
 // Latency: the decision returned by push(s) is for s itself and uses samples s-W+1 .. s, i.e. no sample
@@ -35,15 +33,6 @@
 // shuffling: the ceiling stops mid-swing from being called still). Hysteresis (leave stance only above
 // threshold * hysteresis) stops chattering at the stance edges. During the first horizon after reset
 // the threshold is the floor (no gait cycle seen yet).
-//
-// Gait (a phase tracker instead of a sliding window): in log10 T it keeps a floor reference F and a
-// peak reference P (start: threshold_floor and threshold_ceiling). The swing zone is z > F + 0.5 (P - F).
-// Entering it closes the valley before it (a stance, or a missed one): F moves 0.3 of the way to that
-// valley's minimum; leaving it closes the swing: P moves 0.3 of the way to its maximum. The threshold is
-// 10^(F + threshold (P - F)), clamped to [threshold_floor, threshold_ceiling] (DetectorConfig::threshold
-// is that fraction for this kind, default 0.25). Unlike the sliding window it does not forget a stride
-// that is longer than a horizon, and a missed stance still moves F (the next stride's threshold rises).
-// Causal, no added delay. Measured worse than adaptive on the PyShoe trials (docs/nav_ins.md).
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -58,7 +47,7 @@
 
 namespace memsnav::nav {
 
-enum class DetectorKind { shoe, ared, amv, mag, adaptive, gait };
+enum class DetectorKind { shoe, ared, amv, mag, adaptive };
 
 /// "shoe" | "ared" | "amv" | "mag" | "adaptive"; throws std::invalid_argument naming the valid kinds.
 DetectorKind parse_detector_kind(std::string_view name);
@@ -98,8 +87,6 @@ class ZeroVelocityDetector {
  private:
   double statistic() const;
   double adaptive_threshold(double t);
-  double gait_threshold(double t);
-  bool relative() const { return kind_ == DetectorKind::adaptive || kind_ == DetectorKind::gait; }
 
   DetectorKind kind_;
   std::size_t window_;
@@ -119,16 +106,6 @@ class ZeroVelocityDetector {
   // Adaptive: sliding min/max of log10 T over the horizon (index, value) and the sample counter.
   std::deque<std::pair<std::size_t, double>> min_q_, max_q_;
   std::size_t n_ = 0;
-  // Gait: the last stride's stance floor and swing peak (log10 T) and the phase being tracked.
-  struct GaitState {
-    bool started = false;
-    bool in_swing = false;
-    double floor = 0.0, peak = 0.0;   // references, log10 T
-    double valley = 1e300;            // least log10 T since the last swing
-    double swing_max = -1e300;        // greatest log10 T of the current swing
-    std::size_t strides = 0;
-  };
-  GaitState gait_;
   // Stance state (hysteresis, minimum duration).
   bool in_stance_ = false;
   std::int64_t below_since_ns_ = 0;

@@ -22,9 +22,6 @@ constexpr double kMagDefault = 1.0e3;
 constexpr double kAdaptiveFraction = 0.15;
 constexpr double kAdaptiveFloor = 1.0e4;
 constexpr double kAdaptiveCeiling = 3.0e7;
-constexpr double kGaitFraction = 0.25;
-constexpr double kGaitZone = 0.5;   // swing zone: above floor + 0.5 (peak - floor), log10
-constexpr double kGaitBlend = 0.3;  // share of a new stride's extreme taken into the reference
 
 Eigen::Vector3d masked(const Eigen::Vector3d& v, AxisMask present, AxisMask x, AxisMask y, AxisMask z) {
   return {(present & x) ? v.x() : 0.0, (present & y) ? v.y() : 0.0, (present & z) ? v.z() : 0.0};
@@ -38,9 +35,8 @@ DetectorKind parse_detector_kind(std::string_view name) {
   if (name == "amv") return DetectorKind::amv;
   if (name == "mag") return DetectorKind::mag;
   if (name == "adaptive") return DetectorKind::adaptive;
-  if (name == "gait") return DetectorKind::gait;
   throw std::invalid_argument("unknown zero-velocity detector '" + std::string(name) +
-                              "' (shoe, ared, amv, mag, adaptive, gait)");
+                              "' (shoe, ared, amv, mag, adaptive)");
 }
 
 std::string_view detector_kind_name(DetectorKind k) {
@@ -50,7 +46,6 @@ std::string_view detector_kind_name(DetectorKind k) {
     case DetectorKind::amv: return "amv";
     case DetectorKind::mag: return "mag";
     case DetectorKind::adaptive: return "adaptive";
-    case DetectorKind::gait: return "gait";
   }
   return "?";
 }
@@ -62,7 +57,6 @@ double default_detector_threshold(DetectorKind k) {
     case DetectorKind::amv: return kAmvDefault;
     case DetectorKind::mag: return kMagDefault;
     case DetectorKind::adaptive: return kAdaptiveFraction;
-    case DetectorKind::gait: return kGaitFraction;
   }
   return 0.0;
 }
@@ -88,7 +82,7 @@ ZeroVelocityDetector::ZeroVelocityDetector(const DetectorConfig& c, const ImuNoi
     throw std::invalid_argument("zero-velocity detector: noise sigmas must be > 0");
   if (!(hysteresis_ >= 1.0)) throw std::invalid_argument("zero-velocity detector: hysteresis must be >= 1");
   if (min_still_s_ < 0.0) throw std::invalid_argument("zero-velocity detector: min_still_s must be >= 0");
-  if (kind_ == DetectorKind::adaptive || kind_ == DetectorKind::gait) {
+  if (kind_ == DetectorKind::adaptive) {
     if (!(fraction_ > 0.0 && fraction_ < 1.0))
       throw std::invalid_argument("zero-velocity detector: adaptive threshold (fraction of the log range) must be in (0, 1)");
     if (!(floor_ < ceiling_)) throw std::invalid_argument("zero-velocity detector: threshold_floor must be below threshold_ceiling");
@@ -110,7 +104,6 @@ void ZeroVelocityDetector::reset() {
   head_ = count_ = n_ = 0;
   min_q_.clear();
   max_q_.clear();
-  gait_ = GaitState{};
   in_stance_ = below_ = false;
   below_since_ns_ = 0;
   last_ = ZvDecision{};
@@ -137,7 +130,6 @@ double ZeroVelocityDetector::statistic() const {
   switch (kind_) {
     case DetectorKind::shoe:
     case DetectorKind::adaptive:
-    case DetectorKind::gait:
       return ((have_acc_ ? acc_term * ia2 : 0.0) + (have_gyro_ ? sum_w2 * iw2 : 0.0)) / w;
     case DetectorKind::ared: return sum_w2 * iw2 / w;
     case DetectorKind::amv: return var_a * ia2 / w;
@@ -167,38 +159,6 @@ double ZeroVelocityDetector::adaptive_threshold(double t) {
   return std::clamp(thr, floor_, ceiling_);
 }
 
-double ZeroVelocityDetector::gait_threshold(double t) {
-  GaitState& g = gait_;
-  const double lf = std::log10(floor_), lc = std::log10(ceiling_);
-  if (!g.started) {
-    g.started = true;
-    g.floor = lf;
-    g.peak = lc;
-  }
-  const double z = std::log10(std::max(t, 1e-300));
-  // Swing zone: the upper part of the last stride's range. Its entry closes the valley (stance) before
-  // it, its exit closes the swing: each updates one reference by a share kGaitBlend of the new extreme.
-  const double zone = g.floor + kGaitZone * (g.peak - g.floor);
-  if (!g.in_swing) {
-    g.valley = std::min(g.valley, z);
-    if (z > zone) {
-      if (g.valley < g.peak) g.floor += kGaitBlend * (g.valley - g.floor);
-      g.in_swing = true;
-      g.swing_max = z;
-      ++g.strides;
-    }
-  } else {
-    g.swing_max = std::max(g.swing_max, z);
-    if (z < zone) {
-      g.peak += kGaitBlend * (std::max(g.swing_max, g.floor + 1.0) - g.peak);
-      g.in_swing = false;
-      g.valley = z;
-    }
-  }
-  const double thr = std::pow(10.0, g.floor + fraction_ * (g.peak - g.floor));
-  return std::clamp(thr, floor_, ceiling_);
-}
-
 ZvDecision ZeroVelocityDetector::push(const ImuSample& s) {
   const AxisMask p = s.present & axes_;
   acc_[head_] = masked(s.f_ib_b, p, kAccX, kAccY, kAccZ);
@@ -208,15 +168,13 @@ ZvDecision ZeroVelocityDetector::push(const ImuSample& s) {
   ZvDecision d;
   d.t_ns = s.t_ns;
   if (count_ < window_) {
-    d.threshold = relative() ? floor_ : threshold_;
+    d.threshold = kind_ == DetectorKind::adaptive ? floor_ : threshold_;
     last_ = d;
     return d;
   }
   d.valid = true;
   d.statistic = statistic();
-  d.threshold = kind_ == DetectorKind::adaptive ? adaptive_threshold(d.statistic)
-                : kind_ == DetectorKind::gait     ? gait_threshold(d.statistic)
-                                                  : threshold_;
+  d.threshold = kind_ == DetectorKind::adaptive ? adaptive_threshold(d.statistic) : threshold_;
   ++n_;
   const double limit = in_stance_ ? d.threshold * hysteresis_ : d.threshold;
   const bool below = d.statistic < limit;
