@@ -347,6 +347,41 @@ io::AllanChannelResult channel_result(const AllanRequest& q, const std::string& 
   return ch;
 }
 
+// The channels to analyse: those asked for, else the first column that is not an ignored time column.
+std::vector<std::string> channel_names(const AllanRequest& q, const std::vector<std::string>& cols,
+                                       const std::optional<TimeColumn>& ignored_time, AllanRun& run) {
+  std::vector<std::string> names = q.channels;
+  if (names.empty()) {
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (!ignored_time || i != ignored_time->index) { names.push_back(cols[i]); break; }
+    if (names.empty()) throw InputError(run.file, 0, "", "no data column");
+    if (cols.size() - (ignored_time ? 1u : 0u) > 1u)
+      run.notes.push_back("no channel named: using column '" + names.front() + "'");
+  }
+  return names;
+}
+
+// The sample interval, s, known before the first row is consumed (the rate given, the time axis's
+// nominal step judged on its probe, or the file's rate line); gap_s is the time axis's gap threshold, s.
+double first_tau0(const AllanRequest& q, bool rate_replaces_time, bool use_time, const TimeAxisCheck* axis,
+                  const Source& source, AllanRun& run, double& gap_s) {
+  if (rate_replaces_time) {
+    run.rate_source = "rate as given";
+    return 1.0 / *q.rate_hz;
+  }
+  if (use_time) {
+    if (axis->count() < 3) throw InputError(run.file, 0, axis->field(), "fewer than 3 rows: no sample interval");
+    run.bursty_time = axis->bursty();
+    gap_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
+    run.rate_source = run.bursty_time
+                          ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
+                          : "time column, mean interval within segments";
+    return axis->nominal_dt_ns() * 1e-9;
+  }
+  run.rate_source = "the file's '# rate_hz:' line";
+  return 1.0 / source.info().rate_hz;
+}
+
 }  // namespace
 
 AllanResult allan(const AllanRequest& q) {
@@ -363,14 +398,7 @@ AllanResult allan(const AllanRequest& q) {
   const bool retimed = io::retime_info(*src) != nullptr;
   const bool rate_replaces_time = q.rate_hz && !retimed;
   const auto ignored_time = rate_replaces_time ? find_time_column(cols, q.time_column) : std::nullopt;
-  std::vector<std::string> names = q.channels;
-  if (names.empty()) {
-    for (std::size_t i = 0; i < cols.size(); ++i)
-      if (!ignored_time || i != ignored_time->index) { names.push_back(cols[i]); break; }
-    if (names.empty()) throw InputError(run.file, 0, "", "no data column");
-    if (cols.size() - (ignored_time ? 1u : 0u) > 1u)
-      run.notes.push_back("no channel named: using column '" + names.front() + "'");
-  }
+  const std::vector<std::string> names = channel_names(q, cols, ignored_time, run);
   std::vector<io::AllanUnit> unit;
   for (const auto& n : names) unit.push_back(*io::allan_unit(n, q.unit));
   // A unit given for the channels is their unit in the reader too (range and plausibility checks);
@@ -390,22 +418,8 @@ AllanResult allan(const AllanRequest& q) {
   io::ChannelColumns block;
   bool more = stream.next_block(block, kBlock);  // the clock is judged on the probe before any row arrives
   const TimeAxisCheck* axis = stream.source().time_axis();
-  double tau0_guess = 0.0, gap_s = 0.0;
-  if (rate_replaces_time) {
-    tau0_guess = 1.0 / *q.rate_hz;
-    run.rate_source = "rate as given";
-  } else if (use_time) {
-    if (axis->count() < 3) throw InputError(run.file, 0, axis->field(), "fewer than 3 rows: no sample interval");
-    run.bursty_time = axis->bursty();
-    tau0_guess = axis->nominal_dt_ns() * 1e-9;
-    gap_s = static_cast<double>(axis->gap_threshold_ns()) * 1e-9;
-    run.rate_source = run.bursty_time
-                          ? "time column, mean interval (timestamps in bursts: samples taken as evenly spaced)"
-                          : "time column, mean interval within segments";
-  } else {
-    tau0_guess = 1.0 / stream.source().info().rate_hz;
-    run.rate_source = "the file's '# rate_hz:' line";
-  }
+  double gap_s = 0.0;
+  const double tau0_guess = first_tau0(q, rate_replaces_time, use_time, axis, stream.source(), run, gap_s);
   allan::StreamOptions so;
   so.kind = q.kind;
   so.tau0_s = tau0_guess;
