@@ -13,11 +13,16 @@
 #     benchmarks, no fuzzers), build memsnav and the core and io test executables (all test executables
 #     with --all);
 #  3. run the tests of the built executables with ctest; every test runs under qemu-aarch64 (the
-#     toolchain's CMAKE_CROSSCOMPILING_EMULATOR), and so does every memsnav the CLI tests start;
+#     toolchain's CMAKE_CROSSCOMPILING_EMULATOR), and so does every program the tests start (memsnav,
+#     memsnav-mcu-sim: through the wrappers in bin/emulated, no binfmt handler needed); the tests
+#     labelled emulator_slow run last, in a pass of their own with a longer timeout;
 #  4. build the arm64 .deb with CPack (Depends computed by dpkg-shlibdeps from the arm64 libraries);
-#  5. print a summary: tests passed/failed per executable, time taken, the .deb and its Depends.
-# Usage: scripts/cross-arm64.sh [--all] [--no-install] [--no-test]
-#   env: JOBS (default 2), MEMSNAV_ARM64_BUILD (default build/arm64), CTEST_TIMEOUT (s per test, default 900)
+#  5. print a summary: tests passed/failed/not run per executable, time taken, the .deb and its Depends.
+# Usage: scripts/cross-arm64.sh [--all] [--no-install] [--no-test] [--skip-slow]
+#   --skip-slow: do not run the tests labelled emulator_slow (minutes each under the emulator); they
+#   are listed and counted as not run.
+#   env: JOBS (default 2), MEMSNAV_ARM64_BUILD (default build/arm64), CTEST_SLOW_TIMEOUT (s per
+#   emulator_slow test, default 3600; every other test has the 600 s its discovery sets)
 # Not part of CI (it installs ~200 packages and runs every test under an emulator).
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,14 +30,15 @@ cd "$src"
 build=${MEMSNAV_ARM64_BUILD:-$src/build/arm64}
 unpacked=$build-unpacked
 JOBS=${JOBS:-2}
-CTEST_TIMEOUT=${CTEST_TIMEOUT:-900}
+CTEST_SLOW_TIMEOUT=${CTEST_SLOW_TIMEOUT:-3600}
 triplet=aarch64-linux-gnu
-all=0; install=1; run_tests=1
+all=0; install=1; run_tests=1; skip_slow=0
 for a in "$@"; do
   case "$a" in
     --all) all=1 ;;
     --no-install) install=0 ;;
     --no-test) run_tests=0 ;;
+    --skip-slow) skip_slow=1 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "cross-arm64: unknown option $a (see --help)" >&2; exit 64 ;;
   esac
@@ -131,24 +137,38 @@ run_ctest() {
   step "tests under $(grep -o 'qemu-aarch64[^"]*' "$build/CMakeCache.txt" | head -n1)"
   # Only GoogleTest tests of built executables: the checks on the tree (structure), on the installed
   # tool (install) and the format matrix walk (cli) run the native build's tools, and a test executable
-  # that was not built has a placeholder <target>_NOT_BUILT.
-  local junit=$build/ctest-junit.xml rc=0
-  rm -f "$junit"
-  (cd "$build" && ctest -j "$JOBS" --timeout "$CTEST_TIMEOUT" --output-on-failure \
-      -LE '^(structure|install|cli)$' -E '_NOT_BUILT$' --output-junit "$junit" > "$build/ctest.log" 2>&1) || rc=$?
+  # that was not built has a placeholder <target>_NOT_BUILT. The tests labelled emulator_slow
+  # (tests/CMakeLists.txt) run in a second pass with a longer timeout, or not at all with --skip-slow.
+  local rc=0 slow_rc=0
+  rm -f "$build"/ctest-junit*.xml "$build/ctest-slow.log" "$build/ctest-not-run.txt"
+  (cd "$build" && ctest -j "$JOBS" --output-on-failure \
+      -LE '^(structure|install|cli|emulator_slow)$' -E '_NOT_BUILT$' --output-junit "$build/ctest-junit.xml" \
+      > "$build/ctest.log" 2>&1) || rc=$?
   grep -E '^[0-9]+% tests passed|tests failed|\*\*\*|Failed|Total Test time' "$build/ctest.log" | tail -n 40 || true
   echo "(full log: $build/ctest.log)"
+  if [ $skip_slow = 1 ]; then
+    (cd "$build" && ctest -N -L '^emulator_slow$' -E '_NOT_BUILT$') \
+      | sed -n 's/^ *Test *#[0-9]*: //p' > "$build/ctest-not-run.txt"
+    echo "not run (--skip-slow, label emulator_slow): $(tr '\n' ' ' < "$build/ctest-not-run.txt")"
+  else
+    step "tests labelled emulator_slow (timeout $CTEST_SLOW_TIMEOUT s each)"
+    (cd "$build" && MEMSNAV_EMULATOR_SLOW_TIMEOUT=$CTEST_SLOW_TIMEOUT ctest -j "$JOBS" --output-on-failure \
+        -L '^emulator_slow$' -E '_NOT_BUILT$' --output-junit "$build/ctest-junit-slow.xml" \
+        > "$build/ctest-slow.log" 2>&1) || slow_rc=$?
+    grep -E '^ *[0-9]+/[0-9]+ Test|^[0-9]+% tests passed|Total Test time' "$build/ctest-slow.log" || true
+    echo "(full log: $build/ctest-slow.log)"
+  fi
   # Per executable: the discovery files name each executable's tests.
-  /usr/bin/python3 - "$build" "$junit" <<'EOF'
+  /usr/bin/python3 - "$build" <<'EOF'
 import glob, os, re, sys, xml.etree.ElementTree as ET
-build, junit = sys.argv[1], sys.argv[2]
+build = sys.argv[1]
 owner = {}
 for f in glob.glob(os.path.join(build, "tests", "memsnav_tests_*_tests.cmake")):
     exe = re.sub(r"\[\d+\]_tests\.cmake$", "", os.path.basename(f))
     for name in re.findall(r"add_test\(\s*\[=\[(.*?)\]=\]", open(f).read()):
         owner[name] = exe
-counts = {}
-if os.path.exists(junit):
+counts, failed_names = {}, []
+for junit in sorted(glob.glob(os.path.join(build, "ctest-junit*.xml"))):
     for tc in ET.parse(junit).getroot().iter("testcase"):
         exe = owner.get(tc.get("name"), "other")
         st = tc.get("status", "")
@@ -156,15 +176,24 @@ if os.path.exists(junit):
         skipped = tc.find("skipped") is not None or st in ("notrun", "disabled")
         c = counts.setdefault(exe, [0, 0, 0])
         c[1 if failed else 2 if skipped else 0] += 1
+        if failed:
+            failed_names.append(tc.get("name"))
+not_run = os.path.join(build, "ctest-not-run.txt")
+if os.path.exists(not_run):
+    for name in open(not_run).read().split():
+        counts.setdefault(owner.get(name, "other"), [0, 0, 0])[2] += 1
 for exe in sorted(counts):
     p, f, s = counts[exe]
     print(f"  {exe:28s} {p:5d} passed {f:4d} failed {s:4d} not run")
 tot = [sum(c[i] for c in counts.values()) for i in range(3)]
 print(f"  {'total':28s} {tot[0]:5d} passed {tot[1]:4d} failed {tot[2]:4d} not run")
+for name in failed_names:
+    print(f"  failed: {name}")
 with open(os.path.join(build, "ctest-summary.txt"), "w") as out:
-    out.write(f"{tot[0]} passed, {tot[1]} failed\n")
+    out.write(f"{tot[0]} passed, {tot[1]} failed, {tot[2]} not run\n")
 EOF
-  return $rc
+  [ $rc -ne 0 ] && return $rc
+  return $slow_rc
 }
 
 package() {

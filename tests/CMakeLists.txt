@@ -32,6 +32,19 @@ set(MEMSNAV_LONG_TESTS
 )
 memsnav_label_tests(LABEL long LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_LONG_TESTS})
 
+# Label `emulator_slow`: tests that take well under a minute natively but many minutes under qemu-user
+# (scripts/cross-arm64.sh), because their work is all in code that emulates slowly: xz compression of a
+# 9 MB table, and a full Allan analysis of a long real .mat recording in a memsnav the test starts.
+# The cross script runs them in a pass of their own with the longer TIMEOUT it puts in
+# MEMSNAV_EMULATOR_SLOW_TIMEOUT (--skip-slow: not run, and reported as not run); natively they are
+# ordinary tests.
+set(MEMSNAV_EMULATOR_SLOW_TESTS
+  "^FastReader\\.XzStageDeliversEveryBlockInOrder$"
+  "^OneReadingPath\\.ImuTkCountsAsAGenericTable$"
+)
+memsnav_label_tests(LABEL emulator_slow LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_EMULATOR_SLOW_TESTS}
+  TIMEOUT_ENV MEMSNAV_EMULATOR_SLOW_TIMEOUT)
+
 # Checks on the tree and on the installed tool (scripts/, Python standard library and POSIX shell).
 option(MEMSNAV_STRUCTURE_STRICT "Make the file-length and function-length checks fail the structure test" ON)
 set(_structure_args "")
