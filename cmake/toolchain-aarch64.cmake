@@ -61,10 +61,18 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT "${_memsnav_rpath_link}")
 set(CMAKE_SHARED_LINKER_FLAGS_INIT "${_memsnav_rpath_link}")
 unset(_memsnav_rpath_link)
 
-# Run arm64 executables on the build machine (ctest, gtest_discover_tests): qemu-user with the cross
-# toolchain's C library as the root of the target's dynamic loader and libraries that are not found
-# there (the multiarch libraries in /usr/lib/aarch64-linux-gnu are found through the host paths).
+# Run arm64 executables on the build machine (ctest, gtest_discover_tests) with qemu-user, on the arm64
+# C library and dynamic loader of the multiarch package libc6:arm64 (/lib/ld-linux-aarch64.so.1; every
+# :arm64 library depends on it), the one a Debian 12 board runs. Not the cross toolchain's copy in
+# /usr/aarch64-linux-gnu (`-L /usr/aarch64-linux-gnu`): under Debian 12's qemu-user 7.2 its
+# pthread_create never returns (libc6-arm64-cross 2.36-8cross1; libc6:arm64 2.36-9+deb12u15 works), so
+# every test that starts a thread hung until its timeout. That copy is used only when libc6:arm64 is
+# missing.
 find_program(MEMSNAV_QEMU_AARCH64 qemu-aarch64 NO_CMAKE_FIND_ROOT_PATH)
 if(MEMSNAV_QEMU_AARCH64)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${MEMSNAV_QEMU_AARCH64} -L /usr/${MEMSNAV_CROSS_TRIPLET})
+  if(EXISTS /lib/ld-linux-aarch64.so.1)
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${MEMSNAV_QEMU_AARCH64} -L /)
+  else()
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${MEMSNAV_QEMU_AARCH64} -L /usr/${MEMSNAV_CROSS_TRIPLET})
+  endif()
 endif()
