@@ -186,11 +186,12 @@ TEST(IioSource, RawModeReadsDevicesWithoutABufferPacedAtTheRate) {
     EXPECT_EQ(f.seq, 1U);
   }
   {
-    // The next slot is due 5 ms after this frame's: a poll that returns before then has nothing.
-    const std::int64_t prev_t = f.t_ns;
+    // Slot k is due 5k ms after the first: a poll that returns before then has nothing. (Not 5 ms
+    // after the previous frame: a frame sampled late in its slot, as on a loaded machine or under an
+    // emulator, is followed by the next slot's sooner.)
     const auto st = src->poll(f, 0ns);
     if (st == PollStatus::frame)
-      EXPECT_GE(f.t_ns - prev_t, 4'000'000) << "a frame before its slot";
+      EXPECT_GE(f.t_ns - t0, static_cast<std::int64_t>(f.seq) * 5'000'000 - 1'000'000) << "a frame before its slot";
     else
       EXPECT_EQ(st, PollStatus::timeout);
   }
