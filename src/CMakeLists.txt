@@ -4,6 +4,13 @@ add_library(memsnav_core STATIC ${MEMSNAV_CORE_SOURCES})
 add_library(memsnav::core ALIAS memsnav_core)
 target_include_directories(memsnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_compile_features(memsnav_core PUBLIC cxx_std_20)
+# Arithmetic as written, on every machine: GCC's default -ffp-contract=fast fuses a*b+c into one fma
+# wherever the target has it, across statements too (aarch64 always; x86-64 only with -mfma). That
+# made the same build differ between a PC and the board (an even 100 Hz clock had an interval std of
+# 6.5e-12 s instead of 0 on arm64: t*1e-9 fused differently at each use; experiment JSON differed in
+# the last digits). PUBLIC: every target that includes core headers (inline code) gets it too. The
+# baseline x86-64 build has no fma instructions, so its output does not change.
+target_compile_options(memsnav_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 # FFTW, Boost.Math and threads are implementation details: no public core header includes them.
 target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen memsnav::sanitize
   PRIVATE PkgConfig::FFTW3 Boost::headers Threads::Threads memsnav::warnings)
