@@ -19,10 +19,10 @@
 #  4. build the arm64 .deb with CPack (Depends computed by dpkg-shlibdeps from the arm64 libraries);
 #  5. print a summary: tests passed/failed/not run per executable, time taken, the .deb and its Depends.
 # Usage: scripts/cross-arm64.sh [--all] [--no-install] [--no-test] [--skip-slow]
-#   --skip-slow: do not run the tests labelled emulator_slow (minutes each under the emulator); they
+#   --skip-slow: do not run the tests labelled emulator_slow (the slowest under the emulator); they
 #   are listed and counted as not run.
 #   env: JOBS (default 2), MEMSNAV_ARM64_BUILD (default build/arm64), CTEST_SLOW_TIMEOUT (s per
-#   emulator_slow test, default 3600; every other test has the 600 s its discovery sets)
+#   emulator_slow test, default 1800; every other test has the 600 s its discovery sets)
 # Not part of CI (it installs ~200 packages and runs every test under an emulator).
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -30,7 +30,7 @@ cd "$src"
 build=${MEMSNAV_ARM64_BUILD:-$src/build/arm64}
 unpacked=$build-unpacked
 JOBS=${JOBS:-2}
-CTEST_SLOW_TIMEOUT=${CTEST_SLOW_TIMEOUT:-3600}
+CTEST_SLOW_TIMEOUT=${CTEST_SLOW_TIMEOUT:-1800}
 triplet=aarch64-linux-gnu
 all=0; install=1; run_tests=1; skip_slow=0
 for a in "$@"; do
