@@ -6,10 +6,11 @@ target_include_directories(memsnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
 target_compile_features(memsnav_core PUBLIC cxx_std_20)
 # Arithmetic as written, on every machine: GCC's default -ffp-contract=fast fuses a*b+c into one fma
 # wherever the target has it, across statements too (aarch64 always; x86-64 only with -mfma). That
-# made the same build differ between a PC and the board (an even 100 Hz clock had an interval std of
-# 6.5e-12 s instead of 0 on arm64: t*1e-9 fused differently at each use; experiment JSON differed in
-# the last digits). PUBLIC: every target that includes core headers (inline code) gets it too. The
-# baseline x86-64 build has no fma instructions, so its output does not change.
+# made the same commit compute different numbers on the board and on a PC: on arm64 an even 100 Hz
+# clock had an interval std of 6.5e-12 s instead of 0 (t*1e-9 fused differently at each use), and the
+# experiment JSON and the legacy pipeline's files differed in the last digits. With it they are
+# byte-identical to the x86-64 build's (docs/board.md). PUBLIC: every target that includes core
+# headers (inline code) gets it too. The baseline x86-64 build has no fma instructions: unchanged.
 target_compile_options(memsnav_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 # FFTW, Boost.Math and threads are implementation details: no public core header includes them.
 target_link_libraries(memsnav_core PUBLIC Eigen3::Eigen memsnav::sanitize

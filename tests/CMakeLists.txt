@@ -32,12 +32,13 @@ set(MEMSNAV_LONG_TESTS
 )
 memsnav_label_tests(LABEL long LISTS ${MEMSNAV_TEST_LISTS} PATTERNS ${MEMSNAV_LONG_TESTS})
 
-# Label `emulator_slow`: the tests whose time grows most under qemu-user (scripts/cross-arm64.sh),
-# because their work is all in code that emulates slowly: xz compression of a 9 MB table, and a full
-# Allan analysis of a real .mat recording in a memsnav the test starts (29 s and 17 s under
-# qemu-aarch64 on the loaded 2-core build machine, 1.2 s and 0.6 s natively). The cross script runs
-# them in a pass of their own with the timeout it puts in MEMSNAV_EMULATOR_SLOW_TIMEOUT (--skip-slow,
-# for a slower emulator host: not run, and reported as not run); natively they are ordinary tests.
+# Label `emulator_slow`: two tests whose work is all in code that emulates slowly under qemu-user
+# (scripts/cross-arm64.sh): xz compression of a 9 MB table, and a full Allan analysis of a real .mat
+# recording in a memsnav the test starts (5-30 s under qemu-aarch64 on the loaded 2-core build machine,
+# 1.2 s and 0.6 s natively; once thought to take minutes, which was the cross C library's thread hang,
+# cmake/toolchain-aarch64.cmake). The cross script runs them in a pass of their own with the timeout it
+# puts in MEMSNAV_EMULATOR_SLOW_TIMEOUT (--skip-slow, for a slower emulator host: not run, and reported
+# as not run); natively they are ordinary tests.
 set(MEMSNAV_EMULATOR_SLOW_TESTS
   "^FastReader\\.XzStageDeliversEveryBlockInOrder$"
   "^OneReadingPath\\.ImuTkCountsAsAGenericTable$"
