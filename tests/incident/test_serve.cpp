@@ -168,6 +168,13 @@ TEST(Serve, HostileInputIsCountedAndHarmless) {
   walk_and_stand(e1, 2.0, 0.0);
   ASSERT_TRUE(e1.flush(5s));
   const auto good = e1.counters().produced;
+  // The unit's own QoS-1 redeliveries (a slow machine, an emulator) are duplicates too: counted from
+  // here, once every message of the walk is stored.
+  ASSERT_TRUE(wait_for([&] { return get_json(port, "/api/units/E1/track", cookie)["rows"].size() == good; }, 10s));
+  const auto reason_count = [](const json& st, const char* reason) {
+    return st.is_object() && st.contains("rejections_total") ? st["rejections_total"].value(reason, 0) : 0;
+  };
+  const int duplicates_before = reason_count(get_json(port, "/api/stats", cookie), "duplicate");
 
   // E1's own login sending garbage on its own topics, and E2 writing under E1's name.
   io::MqttOptions o1;
@@ -202,19 +209,17 @@ TEST(Serve, HostileInputIsCountedAndHarmless) {
   m.p_nb_n[0] = 1000;
   rogue.publish(t, tel::encode(m), 1, false);                       // ACL: E2 may not write as E1
 
+  const char* const reasons[] = {"malformed", "wrong_schema", "not_finite", "oversize", "unit_mismatch", "bad_topic"};
   json stats;
+  // Each hostile message has arrived once its reason is counted (a sum could be reached by redeliveries).
   ASSERT_TRUE(wait_for([&] {
     stats = get_json(port, "/api/stats", cookie);
-    return stats.is_object() && stats["rejected"].get<int>() + stats["duplicates"].get<int>() >= 7;
-  }, 5s)) << stats.dump();
-  const auto& r = stats["rejections_total"];
-  EXPECT_EQ(r["malformed"], 1);
-  EXPECT_EQ(r["wrong_schema"], 1);
-  EXPECT_EQ(r["not_finite"], 1);
-  EXPECT_EQ(r["oversize"], 1);
-  EXPECT_EQ(r["unit_mismatch"], 1);
-  EXPECT_EQ(r["duplicate"], 1);
-  EXPECT_EQ(r["bad_topic"], 1);
+    for (const char* reason : reasons)
+      if (reason_count(stats, reason) < 1) return false;
+    return reason_count(stats, "duplicate") > duplicates_before;
+  }, 10s)) << stats.dump();
+  for (const char* reason : reasons) EXPECT_EQ(reason_count(stats, reason), 1) << reason;
+  EXPECT_EQ(reason_count(stats, "duplicate"), duplicates_before + 1);
   std::this_thread::sleep_for(300ms);
   const json track = get_json(port, "/api/units/E1/track", cookie);
   EXPECT_EQ(track["rows"].size(), good);  // nothing of the above was stored
