@@ -137,6 +137,21 @@ TEST(PyShoeMat, TruncatedFileIsAnInputError) {
   EXPECT_THROW((void)io::open_source("pyshoe:" + txt.string()), InputError);
 }
 
+TEST(PyShoeMat, AVersionWordOtherThanV5IsRefusedBeforeLibmatioSeesIt) {
+  // libmatio takes a file whose version word is not 0x0100 for MATLAB v4 and trusts its headers (a
+  // fuzzed 1 kB file made it allocate 1.8 GB): the reader refuses such a file itself, naming the bytes.
+  const auto src_path = kPyshoe / "2017-11-22-11-22-03.mat";
+  std::string bytes(static_cast<std::size_t>(std::filesystem::file_size(src_path)), '\0');
+  std::ifstream(src_path, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  ASSERT_EQ(bytes.substr(124, 4), std::string("\x00\x01IM", 4));
+  EXPECT_NO_THROW((void)io::read_pyshoe_mat(write_file("version/good.mat", bytes), false));
+  bytes[125] = '\0';
+  const auto p = write_file("version/v0.mat", bytes);
+  const InputError e = catch_input([&] { (void)io::read_pyshoe_mat(p, false); });
+  EXPECT_EQ(e.file(), p.string());
+  EXPECT_NE(e.message().find("version 0x0100"), std::string::npos) << e.what();
+}
+
 TEST(PyShoeMat, NotStartingAtRestIsAnInputError) {
   // read_pyshoe_mat's variables are fine, but a source whose first 0.5 s is not near 1 g is refused
   // by the frame rule (checked on the rule itself: the source uses frd_from_rest).

@@ -63,6 +63,9 @@ bool check_v5_elements(const std::string& path) {
   std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (b.size() < 128 || !((b[126] == 'I' && b[127] == 'M') || (b[126] == 'M' && b[127] == 'I'))) return false;
   const bool little = b[126] == 'I';
+  // The version word before the mark: 0x0100 for v5/v7. With any other libmatio does not take the file
+  // as v5 and falls back to reading it as v4 (the 1.8 GB allocation above, from a fuzzed 1 kB file).
+  if ((little ? (b[124] | b[125] << 8) : (b[125] | b[124] << 8)) != 0x0100) return false;
   const auto u32 = [&](std::size_t at) {
     const std::uint32_t x0 = b[at], x1 = b[at + 1], x2 = b[at + 2], x3 = b[at + 3];
     return little ? (x0 | x1 << 8 | x2 << 16 | x3 << 24) : (x3 | x2 << 8 | x1 << 16 | x0 << 24);
@@ -273,8 +276,8 @@ PyShoeTrial read_pyshoe_mat(const std::filesystem::path& path, bool with_imu) {
   t.file = path.string();
   const std::string& file = t.file;
   if (!check_v5_elements(file))
-    throw InputError(file, 0, "", "not a MATLAB v5/v7 .mat file (no endian mark 'IM' or 'MI' at byte 126; "
-                                  "MATLAB v4 files are not read)");
+    throw InputError(file, 0, "", "not a MATLAB v5/v7 .mat file (no version 0x0100 and endian mark 'IM' or 'MI' at "
+                                  "bytes 124-127; MATLAB v4 files are not read)");
   MatFile f(file);
   if (!f.m) throw InputError(file, 0, "", "not a MATLAB .mat file (libmatio cannot open it)");
   const auto present = variable_names(file);
