@@ -48,12 +48,6 @@ double nis(const InsState& x, const Update& u) {
 
 namespace {
 
-// The Joseph form for a fixed dimension M, with the products arranged for the few states an update
-// touches (H has a handful of non-zero columns: ZUPT 3, ZUPT+ZARU 6, a position fix 6):
-//   HP = H P (sum over H's non-zero columns j of H(:,j) P(j,:)),  S = HP H' + R,  K' = S^-1 HP,
-//   A = (I - K H) P = P - K HP,   (I - K H) P (I - K H)' + K R K' = A + (K R - A H') K'.
-// Algebraically the Joseph form (no use of K being optimal), about 4000 multiplications instead of the
-// 8000 of the two dense 15x15 products, and fixed-size (no general matrix-product dispatch).
 // Adds the error estimate dx to the nominal state and resets it (the convention of ins.hpp).
 void inject(InsState& x, const ErrorVector& dx) {
   x.p_nb_n += dx.segment<3>(kPos);
