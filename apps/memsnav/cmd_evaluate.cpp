@@ -49,6 +49,7 @@ nlohmann::ordered_json result_json(const app::EvaluateResult& r) {
     f["final_error_xy_m"] = opt(row.final_error_xy_m);
     f["heading_drift_deg_per_min"] = opt(row.heading_drift_deg_per_min);
     f["stance_fraction"] = opt(row.stance_fraction);
+    if (row.detector_threshold) f["detector_threshold"] = *row.detector_threshold;
     f["steps"] = row.steps ? nlohmann::ordered_json(*row.steps) : nlohmann::ordered_json(nullptr);
     f["published_armse_m"] = opt(row.published_armse_m);
     j["files"].push_back(f);

@@ -4,6 +4,8 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -61,6 +63,15 @@ nlohmann::ordered_json result_json(const app::NavigateResult& r) {
                       {"final_error_xy_m", r.reference->armse.final_error_xy_m},
                       {"course_drift_deg_per_min", optional_json(r.reference->course_drift_deg_per_min)}};
   }
+  if (r.detector_choice) {
+    nlohmann::ordered_json c = nlohmann::ordered_json::array();
+    for (const auto& k : r.detector_choice->candidates)
+      c.push_back({{"threshold", k.threshold},
+                   {"zupts", k.zupts},
+                   {"residual_mps", std::isfinite(k.residual_mps) ? nlohmann::ordered_json(k.residual_mps)
+                                                                  : nlohmann::ordered_json(nullptr)}});
+    j["detector_auto"] = {{"threshold", r.detector_choice->threshold}, {"candidates", c}};
+  }
   if (r.retime)
     j["retimed"] = {{"rate_hz", r.retime->rate_hz},
                     {"rate_given", r.retime->rate_given},
@@ -90,6 +101,16 @@ void print_text(const app::NavigateResult& r) {
   else
     fmt::print("Stance: the method flags no still periods; steps: {}\n",
                r.steps ? std::to_string(*r.steps) : std::string("n/a"));
+  if (r.detector_choice) {
+    const auto& c = *r.detector_choice;
+    const auto best = std::find_if(c.candidates.begin(), c.candidates.end(),
+                                   [&c](const auto& k) { return k.threshold == c.threshold; });
+    fmt::print("Detector auto: SHOE threshold {:.4g} chosen of {} candidates {:.4g} .. {:.4g} (its {} updates met "
+               "{:.4g} m/s, cubic mean)\n",
+               c.threshold, c.candidates.size(), c.candidates.front().threshold, c.candidates.back().threshold,
+               best != c.candidates.end() ? best->zupts : 0,
+               best != c.candidates.end() ? best->residual_mps : std::nan(""));
+  }
   if (r.still_heading_drift_deg_per_min)
     fmt::print("Heading drift while still: {:.4g} deg/min\n", *r.still_heading_drift_deg_per_min);
   if (r.reference) {

@@ -60,6 +60,7 @@ EvaluateRow evaluate_one(const EvaluateRequest& q, const std::string& source, co
   row.stance_fraction = r.stance_fraction;
   row.steps = r.steps;
   row.heading_drift_deg_per_min = r.still_heading_drift_deg_per_min;
+  if (r.detector_choice) row.detector_threshold = r.detector_choice->threshold;
   if (r.reference) {
     row.armse_2d_m = r.reference->armse.armse_m;
     row.final_error_xy_m = r.reference->armse.final_error_xy_m;

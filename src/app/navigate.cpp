@@ -13,6 +13,7 @@
 #include "memsnav/io/trajectory_csv.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/imu_sample.hpp"
+#include "memsnav/nav/zupt_tuning.hpp"
 #include "navigate_plot.hpp"
 
 namespace memsnav::app {
@@ -306,6 +307,27 @@ void compare_reference(const io::ReferenceTrack& ref_in, const NavTrack& tr, Nav
   res.reference = std::move(m);
 }
 
+// Detector "auto": the whole recording is read into head (so that the run after it pushes the same
+// frames), converted, and every candidate threshold is run over it (nav/zupt_tuning.hpp).
+nav::ThresholdChoice choose_threshold(Run& r, std::vector<Frame>& head, const nav::NavInit& init) {
+  Frame f;
+  while (r.src->next(f)) head.push_back(f);
+  std::vector<nav::ImuSample> samples(head.size());
+  for (std::size_t i = 0; i < head.size(); ++i) r.conv->convert(head[i], samples[i]);
+  std::function<void(std::size_t, std::size_t)> progress;
+  if (r.q.progress)
+    progress = [&r](std::size_t done, std::size_t total) {
+      r.q.progress("detector auto: threshold " + std::to_string(done) + " of " + std::to_string(total) + ", " +
+                       r.q.source,
+                   done, total);
+    };
+  try {
+    return nav::choose_zupt_threshold(samples, r.cfg, init, progress);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(r.q.source, 0, "", e.what());
+  }
+}
+
 }  // namespace
 
 nav::NavConfig effective_config(const NavigateRequest& q, std::optional<io::ChannelMap>* channel_map) {
@@ -320,6 +342,14 @@ nav::NavConfig effective_config(const NavigateRequest& q, std::optional<io::Chan
 NavigateResult navigate(const NavigateRequest& q) {
   std::optional<io::ChannelMap> config_map;
   nav::NavConfig cfg = effective_config(q, &config_map);
+  // detector "auto": the zupt-ins filter with a SHOE threshold chosen from this recording (below).
+  const bool auto_detector = cfg.detector.kind == nav::kAutoDetector;
+  if (auto_detector) {
+    if (q.method != "zupt-ins")
+      throw RequestError("method", "the detector 'auto' (detector kind in the configuration) needs method zupt-ins, not '" +
+                                       q.method + "'");
+    cfg.detector.kind = "shoe";
+  }
   NavigateRequest req = q;
   if (!req.rate_hz && cfg.rate_hz > 0.0) req.rate_hz = cfg.rate_hz;  // a rate in the config is checked too
   check_request(req, cfg);
@@ -366,9 +396,17 @@ NavigateResult navigate(const NavigateRequest& q) {
   res.calibration = init.calibration;
   if (req.trajectory_out) r.traj.emplace(*req.trajectory_out);
   nav::ImuSample s;
-  for (const Frame& f : head) r.push(f, s);
-  Frame f;
-  while (r.src->next(f)) r.push(f, s);
+  if (auto_detector) {
+    res.detector_choice = choose_threshold(r, head, init);
+    r.cfg.detector.threshold = res.detector_choice->threshold;
+    r.navigator = nav::make_navigator(req.method, r.cfg);
+    r.navigator->reset(init);
+    for (const Frame& f : head) r.push(f, s);
+  } else {
+    for (const Frame& f : head) r.push(f, s);
+    Frame f;
+    while (r.src->next(f)) r.push(f, s);
+  }
   finish_checks(r, res);
   summarise(r, res);
   res.fixes_used = r.fixes_used;

@@ -136,9 +136,10 @@ void add_noise_and_detector(std::vector<Entry>& v) {
     e.section = "detector";
     e.key = "kind";
     e.stem = "kind";
-    e.help = "zero-velocity detector: shoe | ared | amv | mag | adaptive";
+    e.help = "zero-velocity detector: shoe | ared | amv | mag | adaptive | auto (zupt-ins on a recorded file: "
+             "the SHOE threshold chosen from the recording, docs/nav_ins.md)";
     e.type = Type::text;
-    e.choices = {"shoe", "ared", "amv", "mag", "adaptive"};
+    e.choices = {"shoe", "ared", "amv", "mag", "adaptive", "auto"};
     e.str = [](C& c) -> std::string& { return c.detector.kind; };
     v.push_back(e);
   }
@@ -179,10 +180,10 @@ void add_detector_tuning_and_saturation(std::vector<Entry>& v) {
       "adaptive: span of the running min/max of log10 of the statistic",
       [](C& c) -> double& { return c.detector.adaptive_horizon_s; }, 0.0, true));
   v.push_back(number("detector", "threshold_floor", "threshold_floor", "",
-                     "adaptive: lowest threshold (statistic units); 0 = documented default",
+                     "adaptive: lowest threshold; auto: lowest candidate (statistic units); 0 = documented default",
                      [](C& c) -> double& { return c.detector.threshold_floor; }));
   v.push_back(number("detector", "threshold_ceiling", "threshold_ceiling", "",
-                     "adaptive: highest threshold (statistic units); 0 = documented default",
+                     "adaptive: highest threshold; auto: highest candidate (statistic units); 0 = documented default",
                      [](C& c) -> double& { return c.detector.threshold_ceiling; }));
   v.push_back(number("saturation", "acc_excess_sigma_mps2", "acc_excess_sigma", "m/s^2",
                      "1-sigma of what a clipped accelerometer axis may hide",

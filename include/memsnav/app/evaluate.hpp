@@ -42,6 +42,8 @@ struct EvaluateRow {
   /// The data publisher's own 2-D ARMSE for this trial, m (PyShoe: trial_error with SHOE at its per-trial
   /// optimal threshold), when the reference carries one.
   std::optional<double> published_armse_m;
+  /// Detector "auto": the SHOE threshold chosen for this recording (statistic units, nav/zupt_tuning.hpp).
+  std::optional<double> detector_threshold;
 };
 
 /// Statistics of one column over the files that have it.

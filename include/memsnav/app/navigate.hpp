@@ -29,6 +29,7 @@
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/gnss_outage.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/nav/zupt_tuning.hpp"
 
 namespace memsnav::app {
 
@@ -108,6 +109,8 @@ struct NavigateResult {
   std::size_t fixes_withheld = 0;             ///< fixes inside an outage
   /// Horizontal error at the end of each outage against all the fixes (with outages and a kept track).
   std::optional<nav::gnss::OutageReport> outage_report;
+  /// Detector "auto": the threshold chosen and every candidate's residual (nav/zupt_tuning.hpp).
+  std::optional<nav::ThresholdChoice> detector_choice;
   nav::ImuCalibration calibration;           ///< calibration in force at reset
   NavTrack track;                            ///< empty when !keep_track
   std::vector<std::string> notes;            ///< things a user should know (clipped samples, time gaps)

@@ -53,6 +53,8 @@ class InsNavigator final : public Navigator {
   const ins::Alignment& alignment() const { return align_result_; }
   /// Zero-velocity updates applied since reset.
   std::size_t zupt_count() const { return zupts_; }
+  /// Sum over those updates of |v_nb_n|^3 just before each, m^3/s^3 (the velocity each update met).
+  double zupt_velocity_cubed_sum() const { return zupt_v3_; }
 
  private:
   void finish_alignment(const ImuSample& s);
@@ -78,6 +80,7 @@ class InsNavigator final : public Navigator {
   bool still_ = true;
   std::int64_t t_ns_ = 0;
   std::size_t samples_ = 0, zupts_ = 0;
+  double zupt_v3_ = 0.0;
 };
 
 }  // namespace memsnav::nav

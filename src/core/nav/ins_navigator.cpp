@@ -63,6 +63,7 @@ void InsNavigator::reset(const NavInit& init) {
   still_ = true;
   t_ns_ = init.t_ns;
   samples_ = zupts_ = 0;
+  zupt_v3_ = 0.0;
   ins::InsState x;
   x.t_ns = init.t_ns;
   x.p_nb_n = init.p_nb_n;
@@ -97,6 +98,8 @@ void InsNavigator::still_update(const ImuSample& s) {
     x.P.block<6, 6>(ins::kAccBias, ins::kAccBias) = p0.block<6, 6>(ins::kAccBias, ins::kAccBias);
     recalibrate_pending_ = false;
   }
+  const double v = x.v_nb_n.norm();  // the velocity this update meets (nav/zupt_tuning.hpp)
+  zupt_v3_ += v * v * v;
   eskf_.update(ins::zupt_zaru_update(x, s.w_ib_b, cfg_.aiding.zupt_sigma_mps, cfg_.aiding.foot_zaru_sigma_radps));
   ++zupts_;
 }

@@ -35,6 +35,11 @@ DetectorKind parse_detector_kind(std::string_view name) {
   if (name == "amv") return DetectorKind::amv;
   if (name == "mag") return DetectorKind::mag;
   if (name == "adaptive") return DetectorKind::adaptive;
+  if (name == "auto")
+    throw std::invalid_argument(
+        "zero-velocity detector 'auto' chooses its threshold from a whole recording (nav/zupt_tuning.hpp): "
+        "navigate and evaluate offer it with method zupt-ins; a live or streaming run needs a causal "
+        "detector (shoe, ared, amv, mag, adaptive)");
   throw std::invalid_argument("unknown zero-velocity detector '" + std::string(name) +
                               "' (shoe, ared, amv, mag, adaptive)");
 }
