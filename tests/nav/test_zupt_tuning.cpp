@@ -9,11 +9,16 @@
 #include <string>
 #include <vector>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
 #include "memsnav/app/evaluate.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/zero_velocity.hpp"
 #include "memsnav/nav/zupt_tuning.hpp"
+#include "scratch.hpp"
 
 using namespace memsnav;
 namespace fs = std::filesystem;
@@ -99,6 +104,40 @@ TEST(ZuptTuning, ChoiceIsTheSmallestResidualAndFollowsTheGait) {
     chosen.push_back(c.threshold);
   }
   EXPECT_GT(chosen[0], 100.0 * chosen[1]);
+}
+
+TEST(ZuptTuning, NavigateReportsTheChoiceAndRefusesOtherMethods) {
+  const test::ScratchDir d("zupt-auto");
+  const fs::path cfg = d / "auto.yaml";
+  std::ofstream(cfg) << "detector:\n  kind: auto\n";
+  const std::string trial = (kTuningPyShoe / "2017-11-22-11-22-03.mat").string();
+  auto r = test::run_memsnav("navigate '" + trial + "' --method zupt-ins --config '" + cfg.string() + "' --json",
+                             test::Streams::stdout_only);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("detector_auto")) << r.out;
+  const auto& c = j["detector_auto"]["candidates"];
+  ASSERT_EQ(c.size(), 35U);
+  const double chosen = j["detector_auto"]["threshold"].get<double>();
+  double best = 1e300;
+  for (const auto& k : c)
+    if (!k["residual_mps"].is_null()) best = std::min(best, k["residual_mps"].get<double>());
+  bool found = false;
+  for (const auto& k : c)
+    if (k["threshold"].get<double>() == chosen) {
+      found = true;
+      EXPECT_EQ(k["residual_mps"].get<double>(), best);
+    }
+  EXPECT_TRUE(found);
+  r = test::run_memsnav("navigate '" + trial + "' --method zupt-ins --config '" + cfg.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("Detector auto: SHOE threshold"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m/s, cubic mean"), std::string::npos) << r.out;
+  // Another method with the auto detector: a usage error naming the option, not a crash or a silent default.
+  r = test::run_memsnav("navigate '" + trial + "' --method pdr --config '" + cfg.string() + "'");
+  EXPECT_EQ(r.rc, 64) << r.out;
+  EXPECT_NE(r.out.find("--method"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("needs method zupt-ins"), std::string::npos) << r.out;
 }
 
 TEST(ZuptTuningData, PyShoeMeanArmseWithTheAutoDetectorLong) {
