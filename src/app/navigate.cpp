@@ -132,7 +132,7 @@ struct Run {
       throw InputError(src->position().file, src->position_line(), "", e.what());
     }
     feed_fixes(s.t_ns);
-    record(navigator->state(), s.t_ns);
+    record(navigator->state_without_covariance(), s.t_ns);
     if (q.progress && st.n % kProgressEvery == 0)
       q.progress("navigate " + q.source, st.n, q.source_options.frames_hint);
     if (!rate_checked && q.rate_hz) {

@@ -102,7 +102,7 @@ void run_navigator(const ProcessRequest& r, const legacy::Params& p, const fs::p
       first = false;
     }
     navigator->push(s);
-    if (track) track->push(f.t_ns, navigator->state().p_nb_n, navigator->heading_deg());
+    if (track) track->push(f.t_ns, navigator->state_without_covariance().p_nb_n, navigator->heading_deg());
   }
   if (reader.samples() < 2)
     throw InputError((r.dir / io::legacy_files::kTiming).string(), reader.samples(), "t_s",
@@ -189,7 +189,7 @@ void run_source(const ProcessRequest& r, const legacy::Params& p, const fs::path
     } catch (const std::invalid_argument& e) {
       throw InputError(spec, src->position().line, "", e.what());
     }
-    if (track) track->push(fr.t_ns, navigator->state().p_nb_n, navigator->heading_deg());
+    if (track) track->push(fr.t_ns, navigator->state_without_covariance().p_nb_n, navigator->heading_deg());
   };
   for (const Frame& h : head) push(h);
   while (src->next(f)) {

@@ -32,6 +32,7 @@ class InsNavigator final : public Navigator {
   void reset(const NavInit& init) override;
   void push(const ImuSample& s) override;
   NavState state() const override;
+  NavState state_without_covariance() const override;
   void still_start(std::int64_t t_ns) override;
   void still_end(std::int64_t t_ns) override;
   /// Opens the bias covariance to its initial sigmas at the next still period, so the biases are

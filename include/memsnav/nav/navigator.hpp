@@ -157,6 +157,14 @@ class Navigator {
   virtual void push(const ImuSample& s) = 0;
   /// State after the samples pushed so far.
   virtual NavState state() const = 0;
+  /// The same without the covariance (NavState::P empty): what a per-sample consumer such as a track
+  /// needs, without copying a filter's covariance to the heap at every sample. Filters override it
+  /// (their state() is this plus P); the default drops P from state().
+  virtual NavState state_without_covariance() const {
+    NavState s = state();
+    s.P.reset();
+    return s;
+  }
   /// Heading in degrees, clockwise positive. Navigators that integrate in degrees (legacy) return their
   /// own value, so reports stay bit-identical to the report's arithmetic.
   virtual double heading_deg() const;

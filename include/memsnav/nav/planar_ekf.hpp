@@ -143,6 +143,7 @@ class PlanarEkfNavigator final : public Navigator {
   void reset(const NavInit& init) override;
   void push(const ImuSample& s) override;
   NavState state() const override;
+  NavState state_without_covariance() const override;
   void still_start(std::int64_t t_ns) override;
   void still_end(std::int64_t t_ns) override;
   /// Starts a still period now (the report's button): the filter re-estimates its biases itself.

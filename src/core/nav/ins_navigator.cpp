@@ -132,6 +132,12 @@ void InsNavigator::push(const ImuSample& s) {
 }
 
 NavState InsNavigator::state() const {
+  NavState st = state_without_covariance();
+  st.P = Eigen::MatrixXd(eskf_.state().P);
+  return st;
+}
+
+NavState InsNavigator::state_without_covariance() const {
   const auto& x = eskf_.state();
   NavState st;
   st.t_ns = t_ns_;
@@ -139,7 +145,6 @@ NavState InsNavigator::state() const {
   st.v_nb_n = x.v_nb_n;
   st.q_nb = x.q_nb;
   st.psi_nb = ins::yaw_of(x.q_nb);
-  st.P = Eigen::MatrixXd(x.P);
   st.still = still_;
   st.samples = samples_;
   if (det_.valid) {

@@ -345,12 +345,17 @@ void PlanarEkfNavigator::process(const ImuSample& s) {
 }
 
 NavState PlanarEkfNavigator::state() const {
+  NavState st = state_without_covariance();
+  st.P = Eigen::MatrixXd(x_.P);
+  return st;
+}
+
+NavState PlanarEkfNavigator::state_without_covariance() const {
   NavState st;
   st.t_ns = x_.t_ns;
   st.p_nb_n = Eigen::Vector3d(x_.p_nb_n.x(), x_.p_nb_n.y(), 0.0);
   st.v_nb_n = Eigen::Vector3d(x_.v_nb_n.x(), x_.v_nb_n.y(), 0.0);
   st.psi_nb = x_.psi_nb;
-  st.P = Eigen::MatrixXd(x_.P);
   st.still = still_;
   st.samples = pushed_;
   return st;

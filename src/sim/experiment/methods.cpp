@@ -80,7 +80,7 @@ Track run_navigator(const Recording& rec, const std::string& name, const legacy:
     f.value[2] = g;
     conv.convert(f, s);
     navigator->push(s);
-    const nav::NavState st = navigator->state();
+    const nav::NavState st = navigator->state_without_covariance();
     tr.x_m.push_back(st.p_nb_n.x());
     tr.y_m.push_back(st.p_nb_n.y());
     tr.heading_deg.push_back(navigator->heading_deg());
