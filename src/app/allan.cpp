@@ -11,11 +11,8 @@
 #include <mutex>
 #include <thread>
 
-#if defined(__linux__)
-#include <sched.h>
-#endif
-
 #include "clock.hpp"
+#include "memsnav/core/cores.hpp"
 #include "memsnav/core/error.hpp"
 #include "memsnav/core/time_axis.hpp"
 #include "memsnav/io/channels.hpp"
@@ -52,24 +49,113 @@ void check_request(const AllanRequest& q) {
     throw RequestError("unit", "unknown unit '" + q.unit + "' (dps, radps, g, mg, mps2, counts, V, mV)");
 }
 
-constexpr std::size_t kBlock = 65536;  // large pushes let the estimator split levels across threads
+// The estimators take the rows in pushes of at most kPush rows, cut at every kPush-th row of the file
+// and at every time gap. The cuts fix the grouping of the estimator's sums (each push is one batch),
+// hence the last bits of every deviation: they are those of the 65 536-row blocks this command has
+// always pushed, whatever the size of the reads below. Large pushes also let the estimator split its
+// levels across threads.
+constexpr std::size_t kPush = 65536;
+// Rows per read from the stream. A read block holds a row's time, line, saturation flags and values
+// (28 bytes for one channel); a unit (below) only what the estimators and the clock need (8 bytes), so
+// small reads keep the pipe's memory at about that of its units.
+constexpr std::size_t kReadRows = 4096;
 
-// Reads the stream's blocks on a thread of its own, one block ahead of the caller, so that reading
-// (parsing the text, the source's checks) overlaps with the estimator on a second core. Blocks come
-// out in the order read, each with the time gaps it holds (copied: the caller must not look at the
-// source while the reader runs); an error of the reader is rethrown by next() where the block it
-// stopped at would have come, so errors are those of a single-threaded read.
-class BlockPipe {
+// Up to kPush consecutive rows as the estimators take them: values per channel, the time gaps before
+// rows of the unit, each gap-free piece's first and last time, and the clipped samples per channel.
+struct PushUnit {
+  std::size_t rows = 0;
+  std::vector<std::vector<double>> values;  // values[c][row]
+  std::vector<std::size_t> gap_before;      // rows of this unit preceded by a time gap (increasing)
+  std::vector<TimeGap> gaps;                // the gap before each gap_before row
+  // piece p: rows [gap_before[p-1], gap_before[p]) (0 and rows at the ends); times of non-empty pieces, ns
+  std::vector<std::int64_t> t_first, t_last;
+  std::vector<std::uint64_t> clipped;       // samples flagged clipped, per channel
+  std::size_t piece_begin(std::size_t p) const { return p == 0 ? 0 : gap_before[p - 1]; }
+  std::size_t piece_end(std::size_t p) const { return p < gap_before.size() ? gap_before[p] : rows; }
+};
+
+// Reads the stream in kReadRows blocks and cuts it into units aligned to the kPush-th rows of the file.
+// The first block is read by the caller (the clock is judged on the stream's probe before any row).
+class PushReader {
  public:
-  struct Item {
-    io::ChannelColumns block;
-    std::vector<TimeGap> gaps;  // gaps()[g] of the time-axis check for each block.gap_before[g]
-  };
-  // `next_gap`: gaps already handed out (with the first block, read before the pipe starts).
-  BlockPipe(io::ChannelStream& stream, std::size_t next_gap) : stream_(stream), next_gap_(next_gap) {
-    thread_ = std::thread([this] { produce(); });
+  PushReader(io::ChannelStream& stream, io::ChannelColumns first, std::size_t channels)
+      : stream_(stream), axis_(stream.source().time_axis()), block_(std::move(first)), channels_(channels) {}
+
+  /// Fills u with the next unit; false (u empty) at the end of the stream.
+  bool fill(PushUnit& u) {
+    u.rows = 0;
+    u.values.resize(channels_);
+    for (auto& v : u.values) {
+      v.clear();
+      v.reserve(kPush);
+    }
+    u.gap_before.clear();
+    u.gaps.clear();
+    u.t_first.assign(1, 0);
+    u.t_last.assign(1, 0);
+    u.clipped.assign(channels_, 0);
+    while (u.rows < kPush) {
+      if (pos_ == block_.rows()) {
+        if (ended_) break;
+        pos_ = 0;
+        next_gap_in_block_ = 0;
+        if (!stream_.next_block(block_, kReadRows)) {  // leaves the block empty
+          ended_ = true;
+          break;
+        }
+      }
+      take(u, std::min(block_.rows() - pos_, kPush - u.rows));
+    }
+    return u.rows > 0;
   }
-  ~BlockPipe() {
+
+ private:
+  // Rows [pos_, pos_ + n) of the read block join the unit.
+  void take(PushUnit& u, std::size_t n) {
+    const std::size_t b = pos_, e = pos_ + n;
+    for (std::size_t c = 0; c < channels_; ++c)
+      u.values[c].insert(u.values[c].end(), block_.values[c].begin() + static_cast<std::ptrdiff_t>(b),
+                         block_.values[c].begin() + static_cast<std::ptrdiff_t>(e));
+    for (std::size_t r = b; r < e; ++r)
+      if (const std::uint32_t sat = block_.saturated[r]; sat != 0)
+        for (std::size_t c = 0; c < channels_; ++c) u.clipped[c] += (sat >> c) & 1U;
+    std::size_t r = b;  // start of the current piece in the block
+    const auto close_piece = [&](std::size_t end) {
+      if (end <= r) return;
+      const std::size_t p = u.gap_before.size();
+      if (u.piece_begin(p) == u.rows + (r - b)) u.t_first[p] = block_.t_ns[r];  // the piece starts here
+      u.t_last[p] = block_.t_ns[end - 1];
+    };
+    while (next_gap_in_block_ < block_.gap_before.size() && block_.gap_before[next_gap_in_block_] < e) {
+      const std::size_t g = block_.gap_before[next_gap_in_block_++];
+      close_piece(g);
+      u.gap_before.push_back(u.rows + (g - b));
+      u.gaps.push_back(axis_->gaps()[gaps_seen_++]);
+      u.t_first.push_back(0);
+      u.t_last.push_back(0);
+      r = g;
+    }
+    close_piece(e);
+    u.rows += n;
+    pos_ = e;
+  }
+
+  io::ChannelStream& stream_;
+  const TimeAxisCheck* axis_;
+  io::ChannelColumns block_;
+  std::size_t channels_;
+  std::size_t pos_ = 0, next_gap_in_block_ = 0, gaps_seen_ = 0;
+  bool ended_ = false;
+};
+
+// Fills units on a thread of its own, one unit ahead of the caller, so that reading (parsing the text,
+// the source's checks) overlaps with the estimator on a second core. Units come out in the order read;
+// an error of the reader is rethrown by next() where the unit it stopped in would have come, so errors
+// are those of a single-threaded read. The caller must not look at the stream while the pipe runs.
+class PushPipe {
+ public:
+  explicit PushPipe(PushReader& reader) : reader_(reader) { thread_ = std::thread([this] { produce(); }); }
+  ~PushPipe() {
     {
       std::lock_guard<std::mutex> g(mu_);
       stop_ = true;
@@ -77,13 +163,13 @@ class BlockPipe {
     cv_.notify_all();
     thread_.join();
   }
-  BlockPipe(const BlockPipe&) = delete;
-  BlockPipe& operator=(const BlockPipe&) = delete;
+  PushPipe(const PushPipe&) = delete;
+  PushPipe& operator=(const PushPipe&) = delete;
 
-  /// The next block (valid until the next call), or nullptr at the end of the stream.
-  Item* next() {
+  /// The next unit (valid until the next call), or nullptr at the end of the stream.
+  const PushUnit* next() {
     std::unique_lock<std::mutex> lk(mu_);
-    if (holding_) {  // the caller is done with the previous block: its slot is free again
+    if (holding_) {  // the caller is done with the previous unit: its slot is free again
       ++consumed_;
       holding_ = false;
       cv_.notify_all();
@@ -98,10 +184,9 @@ class BlockPipe {
   }
 
  private:
-  static constexpr std::size_t kSlots = 2;  // one being read, one being estimated
+  static constexpr std::size_t kSlots = 2;  // one being filled, one being estimated
   void produce() {
     try {
-      const TimeAxisCheck* axis = stream_.source().time_axis();
       for (;;) {
         std::uint64_t slot = 0;
         {
@@ -110,10 +195,7 @@ class BlockPipe {
           if (stop_) return;
           slot = produced_;
         }
-        Item& it = slots_[slot % kSlots];
-        const bool more = stream_.next_block(it.block, kBlock);
-        it.gaps.clear();
-        for (std::size_t g = 0; g < it.block.gap_before.size(); ++g) it.gaps.push_back(axis->gaps()[next_gap_++]);
+        const bool more = reader_.fill(slots_[slot % kSlots]);
         std::lock_guard<std::mutex> g(mu_);
         if (!more) {
           ended_ = true;
@@ -130,48 +212,26 @@ class BlockPipe {
       cv_.notify_all();
     }
   }
-  io::ChannelStream& stream_;
-  std::size_t next_gap_;
-  std::array<Item, kSlots> slots_;
+  PushReader& reader_;
+  std::array<PushUnit, kSlots> slots_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::uint64_t produced_ = 0, consumed_ = 0;  // blocks filled / released by the caller
+  std::uint64_t produced_ = 0, consumed_ = 0;  // units filled / released by the caller
   bool holding_ = false, ended_ = false, stop_ = false;
   std::exception_ptr failure_;
   std::thread thread_;
 };
 
-// Cores this process may run on (its affinity: taskset, cpusets), at least 1.
-unsigned usable_cores() {
-#if defined(__linux__)
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return static_cast<unsigned>(std::max(1, CPU_COUNT(&set)));
-#endif
-  return std::max(1U, std::thread::hardware_concurrency());
-}
-
-// Hands every block of the stream to consume(block, gaps), gaps[g] being the time gap before row
-// block.gap_before[g]: `first` (read already) and then the rest, read on a thread of their own when
-// `pipe`, else in turn.
+// Hands every unit of the stream to consume(unit): read on a thread of their own when `pipe`, else in
+// turn.
 template <class Consume>
-void feed_blocks(io::ChannelStream& stream, const TimeAxisCheck* axis, io::ChannelColumns& first, bool pipe,
-                 Consume&& consume) {
-  std::size_t seen = 0;  // gaps handed out so far
-  const auto gaps_of = [&](const io::ChannelColumns& blk) {
-    std::vector<TimeGap> g;
-    for (std::size_t i = 0; i < blk.gap_before.size(); ++i) g.push_back(axis->gaps()[seen++]);
-    return g;
-  };
-  const std::vector<TimeGap> first_gaps = gaps_of(first);
+void feed_units(PushReader& reader, bool pipe, Consume&& consume) {
   if (pipe) {
-    BlockPipe reader(stream, seen);  // reads ahead while the first block is estimated
-    consume(first, first_gaps);
-    first = io::ChannelColumns{};  // the pipe's blocks take over: no third block resident
-    for (BlockPipe::Item* it = reader.next(); it; it = reader.next()) consume(it->block, it->gaps);
+    PushPipe units(reader);
+    for (const PushUnit* u = units.next(); u; u = units.next()) consume(*u);
   } else {
-    consume(first, first_gaps);
-    while (stream.next_block(first, kBlock)) consume(first, gaps_of(first));
+    PushUnit u;
+    while (reader.fill(u)) consume(u);
   }
 }
 
@@ -416,7 +476,7 @@ AllanResult allan(const AllanRequest& q) {
     run.notes.push_back("sample rate given: time column '" + ignored_time->name + "' ignored (no gap detection)");
 
   io::ChannelColumns block;
-  bool more = stream.next_block(block, kBlock);  // the clock is judged on the probe before any row arrives
+  const bool more = stream.next_block(block, kReadRows);  // the clock is judged on the probe before any row arrives
   const TimeAxisCheck* axis = stream.source().time_axis();
   double gap_s = 0.0;
   const double tau0_guess = first_tau0(q, rate_replaces_time, use_time, axis, stream.source(), run, gap_s);
@@ -435,17 +495,17 @@ AllanResult allan(const AllanRequest& q) {
 
   const bool keep_all = q.taus == TauGrid::all;
   std::vector<std::vector<std::vector<double>>> segs(names.size(), std::vector<std::vector<double>>(1));
-  // Rows [b, e) of the block, all in one segment.
-  const auto push = [&](const io::ChannelColumns& blk, std::size_t b, std::size_t e) {
+  // Rows [b, e) of the unit, all in one segment.
+  const auto push = [&](const PushUnit& u, std::size_t b, std::size_t e) {
     if (e <= b) return;
     for (std::size_t c = 0; c < names.size(); ++c) {
-      const std::span<const double> y(blk.values[c].data() + b, e - b);
+      const std::span<const double> y(u.values[c].data() + b, e - b);
       if (q.integrated) est[c].push_phase(y);
       else est[c].push_rate(y);
       if (keep_all) segs[c].back().insert(segs[c].back().end(), y.begin(), y.end());
     }
   };
-  // Gaps come from the one time-axis check (gap_before of each block); the rate is the mean interval
+  // Gaps come from the one time-axis check (gap_before of each unit); the rate is the mean interval
   // within the segments.
   std::int64_t t_prev = 0, seg_t0 = 0, duration_ns = 0;
   std::uint64_t seg_rows = 0, intervals = 0;
@@ -455,26 +515,25 @@ AllanResult allan(const AllanRequest& q) {
       duration_ns += t_prev - seg_t0;
     }
   };
-  // Rows [b, e) of the block join the current segment.
-  const auto account = [&](const io::ChannelColumns& blk, std::size_t b, std::size_t e) {
+  // Piece p of the unit (the rows between two gaps) joins the current segment.
+  const auto account = [&](const PushUnit& u, std::size_t p) {
+    const std::size_t b = u.piece_begin(p), e = u.piece_end(p);
     if (e <= b) return;
-    if (seg_rows == 0) seg_t0 = blk.t_ns[b];
+    if (seg_rows == 0) seg_t0 = u.t_first[p];
     seg_rows += e - b;
-    t_prev = blk.t_ns[e - 1];
+    t_prev = u.t_last[p];
   };
   std::vector<std::uint64_t> clipped(names.size(), 0);
-  // One block of rows into the estimators (feed_blocks).
-  const auto consume = [&](const io::ChannelColumns& blk, const std::vector<TimeGap>& gaps) {
-    for (const std::uint32_t sat : blk.saturated)
-      if (sat != 0)
-        for (std::size_t c = 0; c < names.size(); ++c) clipped[c] += (sat >> c) & 1U;
+  // One unit of rows into the estimators (feed_units).
+  const auto consume = [&](const PushUnit& u) {
+    for (std::size_t c = 0; c < names.size(); ++c) clipped[c] += u.clipped[c];
     std::size_t b = 0;
     if (use_time) {
-      std::size_t next_gap = 0;
-      for (std::size_t g : blk.gap_before) {
-        push(blk, b, g);
-        account(blk, b, g);
-        const TimeGap& tg = gaps[next_gap++];
+      for (std::size_t p = 0; p < u.gap_before.size(); ++p) {
+        const std::size_t g = u.gap_before[p];
+        push(u, b, g);
+        account(u, p);
+        const TimeGap& tg = u.gaps[p];
         run.gaps.push_back({static_cast<double>(tg.t_ns) * 1e-9, static_cast<double>(tg.dt_ns) * 1e-9, tg.line});
         close_segment();
         for (auto& e : est) e.break_segment();
@@ -484,14 +543,17 @@ AllanResult allan(const AllanRequest& q) {
         ++run.segments;
         b = g;
       }
-      account(blk, b, blk.rows());
+      account(u, u.gap_before.size());
     }
-    push(blk, b, blk.rows());
+    push(u, b, u.rows);
     const std::uint64_t before = run.rows;
-    run.rows += blk.rows();
+    run.rows += u.rows;
     if (q.progress && (before >> 20) != (run.rows >> 20)) q.progress("rows", run.rows, 0);
   };
-  if (more) feed_blocks(stream, axis, block, pipe, consume);
+  if (more) {
+    PushReader reader(stream, std::move(block), names.size());
+    feed_units(reader, pipe, consume);
+  }
   if (run.rows < 2) throw InputError(run.file, 0, names.front(), "fewer than 2 samples");
   double tau0 = tau0_guess;
   if (use_time) {

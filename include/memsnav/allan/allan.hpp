@@ -100,7 +100,8 @@ struct StreamOptions {
   /// exact, ring <= 34 MB (Allan) / 50 MB (Hadamard)); 2^15 for mdev/tdev (one window ring per level).
   std::size_t max_exact_m = 0;
   std::size_t max_strided_r = 8192;  ///< lag (in stride units) of the strided levels
-  /// Threads for the exact levels (0 = min(2, hardware)); results are identical for any value.
+  /// Threads for the exact levels (0 = min(2, usable_cores()), the cores this process may run on);
+  /// results are identical for any value.
   unsigned threads = 0;
 };
 

@@ -22,8 +22,10 @@ namespace memsnav::allan::detail {
 constexpr std::size_t kChunk = 65536;         // phase points per internal batch (one thread hand-off)
 constexpr std::size_t kMaxBatch = kChunk + 1;  // + the segment's leading x_0 = 0
 
-// Uninitialised double array; large ones are 2 MiB aligned and marked for transparent huge pages, which
-// removes most of the page-fault cost of first touching a 34 MB ring.
+// Uninitialised double array; large ones are 2 MiB aligned and their whole 2 MiB pages are marked for
+// transparent huge pages, which removes most of the page-fault cost of first touching a 34 MB ring. The
+// tail after the last whole huge page is not marked: a huge page there would make up to 2 MiB resident
+// that the ring never uses (1.5 MB for the 2^21 ring: 33.3 MB of data in 17 huge pages).
 struct FreeDeleter {
   void operator()(double* p) const { std::free(p); }
 };
@@ -35,7 +37,7 @@ inline Buffer make_buffer(std::size_t n) {
   if (bytes >= kHuge) {
     p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (p) madvise(p, (bytes + kHuge - 1) / kHuge * kHuge, MADV_HUGEPAGE);
+    if (p) madvise(p, bytes / kHuge * kHuge, MADV_HUGEPAGE);
 #endif
   } else {
     p = std::malloc(bytes);

@@ -20,6 +20,7 @@
 
 #include "kernels.hpp"
 #include "memsnav/allan/allan.hpp"
+#include "memsnav/core/cores.hpp"
 #include "ring.hpp"
 
 namespace memsnav::allan {
@@ -149,7 +150,7 @@ struct StreamingAllan::Impl {
       if (levels[i].stride_idx == 0) lv0.push_back(i);
     cost.assign(lv0.size(), 0.0);
     split = lv0.size();
-    threads = opt.threads == 0 ? std::min<unsigned>(2, std::max(1u, std::thread::hardware_concurrency())) : opt.threads;
+    threads = opt.threads == 0 ? std::min(2U, usable_cores()) : opt.threads;
   }
   unsigned threads = 1;
 
