@@ -42,8 +42,18 @@ pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 target_link_libraries(memsnav_io PRIVATE PkgConfig::SERIALPORT ${CMAKE_DL_LIBS})
 # nlohmann/json appears in public io headers; YAML, fmt, xz, matio and the number parser do not.
 target_link_libraries(memsnav_io PUBLIC memsnav::core memsnav::sim nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::MATIO PkgConfig::LIBIIO PkgConfig::LIBGPIOD
+  PRIVATE yaml-cpp fmt::fmt LibLZMA::LibLZMA FastFloat::fast_float PkgConfig::LIBGPIOD
   SQLite::SQLite3 Threads::Threads memsnav::warnings)
+# libmatio and libiio are not linked: src/io/lazy_libs.cpp opens them (dlopen, by their SONAME) when a
+# command first reads a .mat file or an iio: device, so that the other commands do not load their ~45
+# dependent libraries (HDF5, libcurl, GnuTLS, libxml2, ICU, ...: about 6 MB resident at start-up).
+include(${PROJECT_SOURCE_DIR}/cmake/memsnav_soname.cmake)
+memsnav_soname(MEMSNAV_MATIO_SONAME matio "${MATIO_LINK_LIBRARIES}")
+memsnav_soname(MEMSNAV_LIBIIO_SONAME iio "${LIBIIO_LINK_LIBRARIES}")
+target_include_directories(memsnav_io SYSTEM PRIVATE ${MATIO_INCLUDE_DIRS} ${LIBIIO_INCLUDE_DIRS})
+target_compile_options(memsnav_io PRIVATE ${MATIO_CFLAGS_OTHER} ${LIBIIO_CFLAGS_OTHER})
+set_source_files_properties(io/lazy_libs.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MEMSNAV_MATIO_SONAME=\"${MEMSNAV_MATIO_SONAME}\";MEMSNAV_LIBIIO_SONAME=\"${MEMSNAV_LIBIIO_SONAME}\"")
 # Incident telemetry (src/io/mqtt.cpp, incident_store.cpp, users.cpp): Debian's libmosquitto-dev and libssl-dev
 # (PBKDF2 password hashes, TLS). SQLite3 is found once in the top-level CMakeLists.txt (the run store).
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
