@@ -18,13 +18,15 @@
 namespace memsnav::io {
 
 namespace {
-// Block size of a read. The fuzz build (fuzz/CMakeLists.txt) makes it small, so inputs of a few KiB cross
-// block boundaries and grow the buffer as megabyte files do here.
+// Block size of a read: 256 KiB is as fast as 1 MiB (a read(2) per 256 KiB costs nothing beside parsing
+// it) and keeps the reader's buffer (two blocks) at 0.5 MiB of a process's memory. The fuzz build
+// (fuzz/CMakeLists.txt) makes it small, so inputs of a few KiB cross block boundaries and grow the
+// buffer as megabyte files do here.
 #ifndef MEMSNAV_LINE_READER_CHUNK
-#define MEMSNAV_LINE_READER_CHUNK (1 << 20)
+#define MEMSNAV_LINE_READER_CHUNK (1 << 18)
 #endif
 constexpr std::size_t kChunk = MEMSNAV_LINE_READER_CHUNK;
-constexpr std::size_t kXzBlocks = 4;  // decompressed blocks in flight: bounds memory to ~4 MiB
+constexpr std::size_t kXzBlocks = 4;  // decompressed blocks in flight: bounds memory to ~1 MiB
 
 // read(2) that retries on EINTR and fills as much of [p, p+n) as the file has; returns bytes read.
 std::size_t read_some(int fd, char* p, std::size_t n) {

@@ -1,6 +1,6 @@
 #pragma once
 // Streaming line reader for plain and xz-compressed text (".xz" suffix -> liblzma). Constant memory:
-// plain files are read in 1 MiB blocks; xz files are decompressed by a thread of their own into a
+// plain files are read in 256 KiB blocks; xz files are decompressed by a thread of their own into a
 // small bounded queue of blocks, so decompression overlaps with parsing. The returned view is valid
 // until the next call. A UTF-8 byte-order mark at the start of the file is skipped.
 #include <cstddef>
