@@ -37,8 +37,26 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${MEMSNAV_PACKAGE_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # memsnav_<version>_<arch>.deb
-# Runtime dependencies computed from the binary's shared libraries (dpkg-shlibdeps, from dpkg-dev).
+# Runtime dependencies computed from the binary's shared libraries (dpkg-shlibdeps, from dpkg-dev), plus
+# the libraries it opens on first use (src/io/lazy_libs.cpp), which dpkg-shlibdeps cannot see: their
+# Debian package names follow from the SONAME (libmatio.so.11 -> libmatio11, libiio.so.0 -> libiio0;
+# a name ending in a digit takes a hyphen: libfoo2.so.1 -> libfoo2-1). CPack appends the computed list.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+get_property(_memsnav_dlopen GLOBAL PROPERTY MEMSNAV_DLOPEN_SONAMES)
+set(_memsnav_deps "")
+foreach(_so IN LISTS _memsnav_dlopen)
+  if(NOT _so MATCHES "^(lib.+)\\.so\\.([0-9.]+)$")
+    message(FATAL_ERROR "memsnav_install: cannot name the Debian package of ${_so}")
+  endif()
+  set(_name "${CMAKE_MATCH_1}")
+  set(_version "${CMAKE_MATCH_2}")
+  if(_name MATCHES "[0-9]$")
+    list(APPEND _memsnav_deps "${_name}-${_version}")
+  else()
+    list(APPEND _memsnav_deps "${_name}${_version}")
+  endif()
+endforeach()
+list(JOIN _memsnav_deps ", " CPACK_DEBIAN_PACKAGE_DEPENDS)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS OFF)
 # CPack asks dpkg for the architecture, which is the build machine's: a cross build names the target's
 # (aarch64-linux-gnu -> arm64, cmake/toolchain-aarch64.cmake).

@@ -1,7 +1,9 @@
 # memsnav_soname(<var> <name> <libraries>): the SONAME (what dlopen is given, e.g. libmatio.so.11) of the
 # shared library lib<name> among <libraries> (full paths, as pkg_check_modules' <PREFIX>_LINK_LIBRARIES
 # lists them), read from its dynamic section at configure time. readelf reads any ELF machine, so a
-# cross build (cmake/toolchain-aarch64.cmake) gets the target library's name.
+# cross build (cmake/toolchain-aarch64.cmake) gets the target library's name. Each SONAME is also kept
+# in the global property MEMSNAV_DLOPEN_SONAMES: the Debian package must depend on these libraries
+# itself (dpkg-shlibdeps only sees the linked ones; cmake/memsnav_install.cmake).
 function(memsnav_soname var name libraries)
   set(_lib "")
   foreach(l IN LISTS libraries)
@@ -23,5 +25,6 @@ function(memsnav_soname var name libraries)
     message(FATAL_ERROR "memsnav_soname: cannot read the SONAME of ${_lib}")
   endif()
   set(${var} "${CMAKE_MATCH_1}" PARENT_SCOPE)
+  set_property(GLOBAL APPEND PROPERTY MEMSNAV_DLOPEN_SONAMES "${CMAKE_MATCH_1}")
   message(STATUS "lib${name}: opened at run time as ${CMAKE_MATCH_1}")
 endfunction()
