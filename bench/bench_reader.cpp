@@ -294,6 +294,7 @@ void BM_AllanWholeCommand(benchmark::State& state) {
 
   double best_wall = 1e9, cpu = 0, best_cpu = 1e9, rss = 0, np_fromfile = 0, np_loadtxt = 0, np_oadev = 0;
   double np_fromfile_cpu = 0, np_loadtxt_cpu = 0, np_oadev_cpu = 0, textbook = 1e9, textbook_cpu = 1e9;
+  double start_cpu = 1e9, start_rss = 0;
   const double parent_rss = resident_mb();
   const double load = load_average();
   for (auto _ : state) {
@@ -307,6 +308,13 @@ void BM_AllanWholeCommand(benchmark::State& state) {
       best_wall = std::min(best_wall, run.wall_s);
       best_cpu = std::min(best_cpu, run.cpu_s);
       rss = std::max(rss, run.max_rss_mb);
+    }
+    // Process start alone (the dynamic loader mapping and relocating the libraries, static
+    // initialisers, the command line): the floor under any command's time and resident memory.
+    for (int k = 0; k < 3; ++k) {
+      const ChildRun run = run_quiet({exe.string(), "--version"});
+      start_cpu = std::min(start_cpu, run.cpu_s);
+      start_rss = std::max(start_rss, run.max_rss_mb);
     }
     const std::string cmd = "/usr/bin/python3 " + script.string() + " " + file.string();
     FILE* py = popen(cmd.c_str(), "r");
@@ -343,7 +351,9 @@ void BM_AllanWholeCommand(benchmark::State& state) {
   state.counters["memsnav_s"] = best_wall;
   state.counters["memsnav_cpu_s"] = cpu;
   state.counters["memsnav_best_cpu_s"] = best_cpu;
-  state.counters["memsnav_maxrss_MB"] = rss;
+  state.counters["memsnav_maxrss_MB"] = rss;  // MiB (ru_maxrss / 1024), the peak of the 3 runs
+  state.counters["memsnav_start_maxrss_MB"] = start_rss;  // `memsnav --version`: libraries + program
+  state.counters["memsnav_start_cpu_s"] = start_cpu;
   state.counters["parent_rss_MB"] = parent_rss;
   state.counters["load_1min"] = load;
   state.counters["numpy_fromfile_s"] = np_fromfile;
