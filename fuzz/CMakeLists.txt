@@ -38,8 +38,9 @@ target_include_directories(memsnav_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/inc
 target_compile_features(memsnav_fuzz_parsers PUBLIC cxx_std_20)
 target_compile_definitions(memsnav_fuzz_parsers PRIVATE MEMSNAV_VERSION="${PROJECT_VERSION}"
   MEMSNAV_DATA_RELDIR="${MEMSNAV_DATA_RELDIR}"
-  # 512-byte read blocks instead of 1 MiB (src/io/line_reader.cpp): fuzz inputs of a few KiB then cross
-  # block boundaries, and no input pays for zeroing a 2 MiB buffer (~60 times faster executions).
+  # 512-byte read blocks instead of 256 KiB (src/io/line_reader.cpp): fuzz inputs of a few KiB then cross
+  # block boundaries, and no input pays for zeroing the reader's buffer (with the 2 MiB buffer of 1 MiB
+  # blocks, when this was measured: ~60 times faster executions).
   MEMSNAV_LINE_READER_CHUNK=512)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # PyShoe .mat (as in src/CMakeLists.txt)
 pkg_check_modules(LIBIIO REQUIRED IMPORTED_TARGET libiio)

@@ -113,6 +113,8 @@ class StreamingAllan {
   StreamingAllan& operator=(StreamingAllan&&) noexcept;
 
   /// Rate samples (units of y). The first sample of the first segment is used as bias reference.
+  /// Each push is summed as batches of at most 65 536 points: the same record cut into other pushes
+  /// agrees to rounding, not to the last bit (app::allan always cuts at every 65 536th row and at gaps).
   void push_rate(std::span<const double> y);
   void push_rate(double y) { push_rate(std::span<const double>(&y, 1)); }
   /// Phase samples (units of y*s).
