@@ -100,7 +100,8 @@ struct StreamOptions {
   /// exact, ring <= 34 MB (Allan) / 50 MB (Hadamard)); 2^15 for mdev/tdev (one window ring per level).
   std::size_t max_exact_m = 0;
   std::size_t max_strided_r = 8192;  ///< lag (in stride units) of the strided levels
-  /// Threads for the exact levels (0 = min(2, hardware)); results are identical for any value.
+  /// Threads for the exact levels (0 = min(2, usable_cores()), the cores this process may run on);
+  /// results are identical for any value.
   unsigned threads = 0;
 };
 
@@ -112,6 +113,8 @@ class StreamingAllan {
   StreamingAllan& operator=(StreamingAllan&&) noexcept;
 
   /// Rate samples (units of y). The first sample of the first segment is used as bias reference.
+  /// Each push is summed as batches of at most 65 536 points: the same record cut into other pushes
+  /// agrees to rounding, not to the last bit (app::allan always cuts at every 65 536th row and at gaps).
   void push_rate(std::span<const double> y);
   void push_rate(double y) { push_rate(std::span<const double>(&y, 1)); }
   /// Phase samples (units of y*s).

@@ -9,17 +9,16 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
-#include <new>
 #include <stdexcept>
 #include <thread>
 #include <utility>
 
 #include "kernels.hpp"
 #include "memsnav/allan/allan.hpp"
+#include "memsnav/core/cores.hpp"
 #include "ring.hpp"
 
 namespace memsnav::allan {
@@ -149,7 +148,7 @@ struct StreamingAllan::Impl {
       if (levels[i].stride_idx == 0) lv0.push_back(i);
     cost.assign(lv0.size(), 0.0);
     split = lv0.size();
-    threads = opt.threads == 0 ? std::min<unsigned>(2, std::max(1u, std::thread::hardware_concurrency())) : opt.threads;
+    threads = opt.threads == 0 ? std::min(2U, usable_cores()) : opt.threads;
   }
   unsigned threads = 1;
 
