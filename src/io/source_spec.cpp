@@ -59,21 +59,40 @@ struct SpecWriter {
   }
 };
 
+// The one scheme -> parser table: parse_source_spec and open_source's factories for these schemes
+// (sources.cpp: one factory a scheme of spec_source_schemes()) both go through it.
+struct SpecScheme {
+  const char* name;
+  SourceSpec (*parse)(const std::string& rest);
+};
+constexpr SpecScheme kSpecSchemes[] = {
+    {"sim", [](const std::string& r) -> SourceSpec { return parse_sim_spec(r); }},
+    {"iio", [](const std::string& r) -> SourceSpec { return parse_iio_source_spec(r); }},
+    {"i2c", [](const std::string& r) -> SourceSpec { return parse_i2c_source_spec(r); }},
+    {"serial", [](const std::string& r) -> SourceSpec { return parse_serial_spec(r); }},
+    {"imu_tk",
+     [](const std::string& r) -> SourceSpec {
+       const auto [acc, gyro] = parse_imu_tk_spec(r);
+       return ImuTkSpec{acc, gyro};
+     }},
+};
+
 }  // namespace
+
+std::vector<std::string> spec_source_schemes() {
+  std::vector<std::string> out;
+  for (const auto& s : kSpecSchemes) out.emplace_back(s.name);
+  return out;
+}
 
 std::optional<SourceSpec> parse_source_spec(const std::string& spec) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos) return std::nullopt;
   const std::string scheme = spec.substr(0, colon), rest = spec.substr(colon + 1);
-  if (scheme == "sim" || scheme == "iio" || scheme == "i2c" || scheme == "serial" || scheme == "imu_tk")
+  for (const auto& s : kSpecSchemes) {
+    if (scheme != s.name) continue;
     if (rest.empty()) throw InputError(spec, 0, "", "nothing after '" + scheme + ":'");
-  if (scheme == "sim") return parse_sim_spec(rest);
-  if (scheme == "iio") return parse_iio_source_spec(rest);
-  if (scheme == "i2c") return parse_i2c_source_spec(rest);
-  if (scheme == "serial") return parse_serial_spec(rest);
-  if (scheme == "imu_tk") {
-    const auto [acc, gyro] = parse_imu_tk_spec(rest);
-    return ImuTkSpec{acc, gyro};
+    return s.parse(rest);
   }
   return std::nullopt;
 }

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <system_error>
+#include <variant>
 
 #include "memsnav/core/error.hpp"
 #include "memsnav/io/ads1x15.hpp"
@@ -23,6 +24,7 @@
 #include "memsnav/io/parse.hpp"
 #include "memsnav/io/retimed_source.hpp"
 #include "memsnav/io/run_store.hpp"
+#include "memsnav/io/source_spec.hpp"
 
 namespace memsnav::io {
 
@@ -97,6 +99,21 @@ void check_file(const std::string& path, const std::string& what) {
   if (fs::is_directory(path, ec)) throw InputError(path, 0, "", "is a directory, expected " + what);
 }
 
+// A parsed spec opened: the device or the files it names.
+struct SpecOpener {
+  const std::string& spec;  // its text, for the errors of what is opened
+  const SourceOptions& o;
+  std::unique_ptr<Source> operator()(const SimSpec& s) const { return open_sim_source(s, spec, o); }
+  std::unique_ptr<Source> operator()(const IioSourceSpec& s) const { return open_iio_source(s, o); }  // Linux IIO
+  std::unique_ptr<Source> operator()(const I2cSourceSpec& s) const { return open_i2c_source(s, o); }  // ADS1x15
+  std::unique_ptr<Source> operator()(const SerialSpec& s) const { return open_serial_source(s, o); }
+  std::unique_ptr<Source> operator()(const ImuTkSpec& s) const {
+    if (!s.acc.empty()) check_file(s.acc.string(), "an imu_tk text file");
+    if (!s.gyro.empty()) check_file(s.gyro.string(), "an imu_tk text file");
+    return std::make_unique<ImuTkSource>(s.acc, s.gyro, o);
+  }
+};
+
 void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("legacy", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     return std::make_unique<LegacyFolderSource>(rest, o.adc_bits);
@@ -108,12 +125,6 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("mpu6050", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     check_file(rest, "an MPU6050 CSV file");
     return open_mpu6050(rest, o);
-  });
-  s.emplace("imu_tk", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
-    const auto [acc, gyro] = parse_imu_tk_spec(rest);
-    if (!acc.empty()) check_file(acc.string(), "an imu_tk text file");
-    if (!gyro.empty()) check_file(gyro.string(), "an imu_tk text file");
-    return std::make_unique<ImuTkSource>(acc, gyro, o);
   });
   s.emplace("pyshoe", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     check_file(rest, "a PyShoe .mat file");
@@ -130,14 +141,16 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   s.emplace("rundb", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     return open_run_source(rest, o);
   });
-  s.emplace("sim", open_sim_source);
   // Any recording, delivered at its own time stamps (io/paced_source.hpp).
   s.emplace("replay", [](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
     return std::make_unique<PacedSource>(open_source(rest, o));
   });
-  s.emplace("i2c", open_i2c_source);  // ADS1115/ADS1015 on /dev/i2c-N (io/ads1x15.hpp)
-  s.emplace("iio", open_iio_source);  // Linux IIO devices (io/iio_source.hpp)
-  s.emplace("serial", open_serial_source);
+  // sim, iio, i2c, serial, imu_tk: parsed by parse_source_spec (io/source_spec.hpp), then opened.
+  for (const std::string& scheme : spec_source_schemes())
+    s.emplace(scheme, [scheme](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
+      const std::string spec = scheme + ":" + rest;
+      return std::visit(SpecOpener{spec, o}, *parse_source_spec(spec));
+    });
 }
 }  // namespace
 

@@ -65,7 +65,7 @@ I2cSourceSpec parse_i2c_source_spec(const std::string& rest);
 std::unique_ptr<Source> make_ads1x15_source(std::unique_ptr<I2cBus> bus, const I2cSourceSpec& spec,
                                             const SourceOptions& options = {});
 
-/// "i2c:" in open_source: the spec parsed, /dev/i2c-N opened, the source made.
-std::unique_ptr<Source> open_i2c_source(const std::string& rest, const SourceOptions& options);
+/// "i2c:" in open_source: the parsed spec's /dev/i2c-N opened, the source made.
+std::unique_ptr<Source> open_i2c_source(const I2cSourceSpec& spec, const SourceOptions& options);
 
 }  // namespace memsnav::io

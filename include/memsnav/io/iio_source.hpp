@@ -85,7 +85,7 @@ IioDeviceDesc describe_iio_libiio(const std::string& uri, const std::string& dev
 std::int64_t libiio_convert(const std::string& uri, const std::string& device, const std::string& channel,
                             std::span<const std::uint8_t> storage);
 
-/// "iio:" in open_source.
-std::unique_ptr<Source> open_iio_source(const std::string& rest, const SourceOptions& options);
+/// "iio:" in open_source: the parsed spec's device opened (libiio, or the sysfs-laid-out tree of root=).
+std::unique_ptr<Source> open_iio_source(const IioSourceSpec& spec, const SourceOptions& options);
 
 }  // namespace memsnav::io

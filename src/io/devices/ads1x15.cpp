@@ -233,8 +233,7 @@ std::unique_ptr<Source> make_ads1x15_source(std::unique_ptr<I2cBus> bus, const I
   return std::make_unique<Ads1x15Source>(std::move(bus), spec, options);
 }
 
-std::unique_ptr<Source> open_i2c_source(const std::string& rest, const SourceOptions& options) {
-  const I2cSourceSpec spec = parse_i2c_source_spec(rest);
+std::unique_ptr<Source> open_i2c_source(const I2cSourceSpec& spec, const SourceOptions& options) {
   return make_ads1x15_source(open_linux_i2c_bus(spec.bus), spec, options);
 }
 

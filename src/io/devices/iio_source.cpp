@@ -289,8 +289,7 @@ IioSourceSpec parse_iio_source_spec(const std::string& rest) {
   return s;
 }
 
-std::unique_ptr<Source> open_iio_source(const std::string& rest, const SourceOptions& options) {
-  const IioSourceSpec spec = parse_iio_source_spec(rest);
+std::unique_ptr<Source> open_iio_source(const IioSourceSpec& spec, const SourceOptions& options) {
   auto backend = spec.root.empty() ? devices::make_iio_libiio_backend(spec.uri, spec.device)
                                    : devices::make_iio_sysfs_backend(spec.root, spec.device);
   return std::make_unique<IioSource>(std::move(backend), spec, options);

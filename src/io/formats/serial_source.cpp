@@ -228,8 +228,8 @@ PollStatus SerialSource::poll(Frame& out, std::chrono::nanoseconds timeout) {
   }
 }
 
-std::unique_ptr<Source> open_serial_source(const std::string& rest, const SourceOptions& options) {
-  return std::make_unique<SerialSource>(parse_serial_spec(rest), options);
+std::unique_ptr<Source> open_serial_source(const SerialSpec& spec, const SourceOptions& options) {
+  return std::make_unique<SerialSource>(spec, options);
 }
 
 }  // namespace memsnav::io

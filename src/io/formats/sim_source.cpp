@@ -100,9 +100,7 @@ SimSpec parse_sim_spec(const std::string& rest) {
   return s;
 }
 
-std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& opt) {
-  const std::string spec = "sim:" + rest;
-  const SimSpec ss = parse_sim_spec(rest);
+std::unique_ptr<Source> open_sim_source(const SimSpec& ss, const std::string& spec, const SourceOptions& opt) {
   const std::string& scenario = ss.scenario;
   const std::string& errors = ss.errors;
   const std::string& enable = ss.enable;

@@ -83,7 +83,7 @@ class SerialSource : public PollingSource {
   std::int64_t first_t_us_ = 0;
 };
 
-/// "serial:REST" -> SerialSource.
-std::unique_ptr<Source> open_serial_source(const std::string& rest, const SourceOptions& options);
+/// A parsed "serial:" spec -> SerialSource.
+std::unique_ptr<Source> open_serial_source(const SerialSpec& spec, const SourceOptions& options);
 
 }  // namespace memsnav::io

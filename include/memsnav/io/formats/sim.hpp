@@ -63,7 +63,8 @@ struct SimSpec {
 /// negative unit.
 SimSpec parse_sim_spec(const std::string& rest);
 
-/// "sim:REST" -> SimSource (parse_sim_spec, then the scenario and the test bed are loaded).
-std::unique_ptr<Source> open_sim_source(const std::string& rest, const SourceOptions& options);
+/// A parsed "sim:" spec -> SimSource (the scenario and the test bed are loaded). `where` is the spec's
+/// text, named as the file of the InputErrors (unknown scenario, test bed, bad simulator settings).
+std::unique_ptr<Source> open_sim_source(const SimSpec& spec, const std::string& where, const SourceOptions& options);
 
 }  // namespace memsnav::io
