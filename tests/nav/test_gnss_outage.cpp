@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/gnss_outage.hpp"
 
 using namespace memsnav::nav;
@@ -140,10 +141,16 @@ TEST(GnssOutage, TrackVsFixesCountsSigmas) {
 TEST(GnssOutage, InterpolateAndBadTracks) {
   const std::vector<std::int64_t> t{0, 10, 20};
   const std::vector<Eigen::Vector3d> p{{0, 0, 0}, {1, 2, 3}, {3, 2, 1}};
-  EXPECT_TRUE(gnss::interpolate(t, p, 15)->isApprox(Eigen::Vector3d(2, 2, 2)));
-  EXPECT_TRUE(gnss::interpolate(t, p, 10)->isApprox(Eigen::Vector3d(1, 2, 3)));
-  EXPECT_FALSE(gnss::interpolate(t, p, 21));
-  EXPECT_FALSE(gnss::interpolate(t, p, -1));
+  EXPECT_TRUE(interpolate_track(t, p, 15)->isApprox(Eigen::Vector3d(2, 2, 2)));
+  EXPECT_TRUE(interpolate_track(t, p, 10)->isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_FALSE(interpolate_track(t, p, 21));
+  EXPECT_FALSE(interpolate_track(t, p, -1));
+  // A repeated time: the last sample at it, and from there on to the next.
+  const std::vector<std::int64_t> rep{0, 10, 10, 20};
+  const std::vector<Eigen::Vector3d> rp{{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {4, 4, 4}};
+  EXPECT_TRUE(interpolate_track(rep, rp, 10)->isApprox(Eigen::Vector3d(2, 2, 2)));
+  EXPECT_TRUE(interpolate_track(rep, rp, 15)->isApprox(Eigen::Vector3d(3, 3, 3)));
+  EXPECT_THROW(interpolate_track(t, rp, 5), std::invalid_argument);
   const std::vector<std::int64_t> back{0, 10, 10};
   EXPECT_THROW(gnss::track_vs_fixes(back, p, {}), std::invalid_argument);
   const std::vector<Eigen::Vector3d> short_p{{0, 0, 0}};

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace memsnav::nav {
@@ -35,7 +36,13 @@ struct ReturnToStart {
 /// std::invalid_argument for an empty track.
 ReturnToStart return_to_start(const std::vector<Eigen::Vector3d>& p_nb_n);
 
-/// The estimate at the reference's times: linear interpolation of est_p (at est_t_ns, strictly
+/// Track position at at_ns by linear interpolation between the samples around it, m (t_ns increasing,
+/// ns; at a sample's time that sample, the last one when times repeat). nullopt outside
+/// [t_ns.front(), t_ns.back()] or for an empty track. Throws std::invalid_argument on size mismatch.
+std::optional<Eigen::Vector3d> interpolate_track(std::span<const std::int64_t> t_ns,
+                                                 std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns);
+
+/// The estimate at the reference's times: interpolate_track of est_p (at est_t_ns, strictly
 /// increasing) at each ref_t_ns inside [est_t_ns.front(), est_t_ns.back()]. `index` holds, per
 /// returned point, the reference sample it belongs to. Throws std::invalid_argument on size mismatch.
 struct PairedTracks {

@@ -90,10 +90,6 @@ struct TrackVsFixes {
 TrackVsFixes track_vs_fixes(std::span<const std::int64_t> t_ns, std::span<const Eigen::Vector3d> p_nb_n,
                             std::span<const PositionFix> fixes);
 
-/// Trajectory position at t_ns by linear interpolation (m); nullopt outside [t_ns.front(), t_ns.back()].
-std::optional<Eigen::Vector3d> interpolate(std::span<const std::int64_t> t_ns,
-                                           std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns);
-
 /// Ties the navigation frame n (origin at the start, x initial forward: docs/conventions.md) to the
 /// frame of the fixes (local NED of the GNSS) without a magnetometer, causally:
 ///  1. while the fixes stay within still_radius_m of the first one (the walk has not started), they are

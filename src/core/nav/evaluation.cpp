@@ -63,25 +63,28 @@ ReturnToStart return_to_start(const std::vector<Eigen::Vector3d>& p) {
   return r;
 }
 
+std::optional<Eigen::Vector3d> interpolate_track(std::span<const std::int64_t> t_ns,
+                                                 std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns) {
+  if (t_ns.size() != p_nb_n.size()) throw std::invalid_argument("interpolate_track: times and positions differ in size");
+  if (t_ns.empty() || at_ns < t_ns.front() || at_ns > t_ns.back()) return std::nullopt;
+  // The last sample at or before at_ns; when it is before, the next one is after (at_ns <= back).
+  const auto j = static_cast<std::size_t>(std::upper_bound(t_ns.begin(), t_ns.end(), at_ns) - t_ns.begin()) - 1;
+  if (t_ns[j] == at_ns) return p_nb_n[j];
+  const double w = static_cast<double>(at_ns - t_ns[j]) / static_cast<double>(t_ns[j + 1] - t_ns[j]);
+  return ((1.0 - w) * p_nb_n[j] + w * p_nb_n[j + 1]).eval();
+}
+
 PairedTracks pair_tracks(const std::vector<std::int64_t>& est_t, const std::vector<Eigen::Vector3d>& est_p,
                          const std::vector<std::int64_t>& ref_t, const std::vector<Eigen::Vector3d>& ref_p) {
   if (est_t.size() != est_p.size() || ref_t.size() != ref_p.size())
     throw std::invalid_argument("pair_tracks: times and positions differ in size");
   PairedTracks out;
-  if (est_t.empty()) return out;
-  std::size_t j = 0;  // est_t[j] <= t < est_t[j + 1]
   for (std::size_t i = 0; i < ref_t.size(); ++i) {
-    const std::int64_t t = ref_t[i];
-    if (t < est_t.front() || t > est_t.back()) continue;
-    while (j + 1 < est_t.size() && est_t[j + 1] <= t) ++j;
-    Eigen::Vector3d p = est_p[j];
-    if (j + 1 < est_t.size() && t > est_t[j]) {
-      const double w = static_cast<double>(t - est_t[j]) / static_cast<double>(est_t[j + 1] - est_t[j]);
-      p = (1.0 - w) * est_p[j] + w * est_p[j + 1];
-    }
-    out.est.push_back(p);
+    const auto p = interpolate_track(est_t, est_p, ref_t[i]);
+    if (!p) continue;
+    out.est.push_back(*p);
     out.ref.push_back(ref_p[i]);
-    out.t_ns.push_back(t);
+    out.t_ns.push_back(ref_t[i]);
     out.index.push_back(i);
   }
   return out;

@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "memsnav/nav/evaluation.hpp"
+
 namespace memsnav::nav::gnss {
 
 namespace {
@@ -87,16 +89,6 @@ std::vector<PositionFix> fixes_in_use(const OutageSchedule& s, std::span<const P
   return out;
 }
 
-std::optional<Eigen::Vector3d> interpolate(std::span<const std::int64_t> t_ns, std::span<const Eigen::Vector3d> p,
-                                           std::int64_t at_ns) {
-  if (t_ns.empty() || at_ns < t_ns.front() || at_ns > t_ns.back()) return std::nullopt;
-  const auto it = std::lower_bound(t_ns.begin(), t_ns.end(), at_ns);
-  const auto i = static_cast<std::size_t>(it - t_ns.begin());
-  if (t_ns[i] == at_ns) return p[i];
-  const double w = static_cast<double>(at_ns - t_ns[i - 1]) / static_cast<double>(t_ns[i] - t_ns[i - 1]);
-  return ((1.0 - w) * p[i - 1] + w * p[i]).eval();
-}
-
 std::optional<Eigen::Vector3d> reference_at(std::span<const PositionFix> reference, std::int64_t at_ns,
                                             double max_gap_s, double* sigma_h_m) {
   const auto it = std::lower_bound(reference.begin(), reference.end(), at_ns,
@@ -153,7 +145,7 @@ TrackVsFixes track_vs_fixes(std::span<const std::int64_t> t_ns, std::span<const 
   double sum2 = 0.0;
   std::size_t in1 = 0, in2 = 0, in3 = 0;
   for (const auto& f : fixes) {
-    const auto p = interpolate(t_ns, p_nb_n, f.t_ns);
+    const auto p = interpolate_track(t_ns, p_nb_n, f.t_ns);
     if (!p) continue;
     const double e = (p->head<2>() - f.p_nb_n.head<2>()).norm();
     const double sh = sigma_h(f);
@@ -223,8 +215,8 @@ OutageReport reanchored_outage_errors(const OutageSchedule& s, std::span<const s
     const std::int64_t t_end = *(it - 1);
     const std::int64_t t_start = at(o.start_s);
     const std::int64_t t_w = at(o.start_s - heading_window_s);
-    const auto a0 = interpolate(t_ns, p_n, t_w);
-    const auto a1 = interpolate(t_ns, p_n, t_start);
+    const auto a0 = interpolate_track(t_ns, p_n, t_w);
+    const auto a1 = interpolate_track(t_ns, p_n, t_start);
     const auto r0 = reference_at(reference, t_w, max_ref_gap_s);
     double sh = 0.0;
     const auto r1 = reference_at(reference, t_start, max_ref_gap_s);
