@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "memsnav/core/error.hpp"
@@ -42,14 +44,24 @@ struct Recorder : run::RunObserver {
   void on_sample(const run::GatheredSample& s) override { samples.push_back(s); }
 };
 
-run::RunConfig cfg(std::size_t n, std::size_t m) {
+run::RunConfig cfg(std::size_t n, std::size_t m, std::string method = "legacy") {
   run::RunConfig c;
   c.calibration_points = n;
   c.samples = m;
+  c.method = std::move(method);
   return c;
 }
 
 nav::ImuConverter map() { return run::converter_for(tb_layout(), run::RunConfig{}, "test"); }
+
+// Source ready, Start, then `frames` still frames at the 512-count bias (frames 0 .. frames - 1: the
+// calibrations first, 2 N frames, then gathered samples). Returns the next frame index.
+std::int64_t start_still(run::RunFlow& flow, std::int64_t frames) {
+  flow.source_ready();
+  flow.start();
+  for (std::int64_t i = 0; i < frames; ++i) flow.sample(frame(i, 512, 512, 512));
+  return frames;
+}
 
 // Segment 1 of the two-segment tests: calibrate on one frame, then turn in place clockwise. 12.5
 // mV/(deg/s) and 4.8876 mV/count: 100 counts above bias are 39.1 deg/s; 15 samples turn close to 90 deg
@@ -154,9 +166,7 @@ TEST(RunFlow, FullFlowCalibratesGyroThenAccelerometersThenGathers) {
 
 TEST(RunFlow, StopDuringGatheringProcessesWhatWasGathered) {
   run::RunFlow flow(cfg(2, 0), map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 4; ++i) flow.sample(frame(i, 512, 512, 512));
+  start_still(flow, 4);
   ASSERT_EQ(flow.state(), State::Gathering);
   for (int i = 4; i < 9; ++i) flow.sample(frame(i, 512, 512, 512));
   EXPECT_EQ(flow.state(), State::Gathering);  // M = 0: no target
@@ -169,9 +179,7 @@ TEST(RunFlow, StopDuringGatheringProcessesWhatWasGathered) {
 
 TEST(RunFlow, StopTransitionCarriesTheReasonGiven) {
   run::RunFlow flow(cfg(2, 0), map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  start_still(flow, 6);
   ASSERT_EQ(flow.state(), State::Gathering);
   EXPECT_TRUE(flow.stop("duration"));
   EXPECT_EQ(flow.log().back().reason, "duration");
@@ -185,9 +193,7 @@ TEST(RunFlow, StopTransitionCarriesTheReasonGiven) {
 
 TEST(RunFlow, EndOfSourceActsAsStopWhileGathering) {
   run::RunFlow flow(cfg(1, 100), map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 5; ++i) flow.sample(frame(i, 512, 512, 512));
+  start_still(flow, 5);
   EXPECT_TRUE(flow.source_exhausted());
   EXPECT_EQ(flow.state(), State::Processing);
   EXPECT_EQ(flow.samples_gathered(), 3U);
@@ -195,9 +201,7 @@ TEST(RunFlow, EndOfSourceActsAsStopWhileGathering) {
 
 TEST(RunFlow, SourceEndingDuringCalibrationFails) {
   run::RunFlow flow(cfg(50, 0), map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 60; ++i) flow.sample(frame(i, 512, 512, 512));
+  start_still(flow, 60);
   EXPECT_EQ(flow.state(), State::CalibratingAccelerometers);
   flow.source_exhausted();
   EXPECT_EQ(flow.state(), State::Failed);
@@ -222,10 +226,7 @@ TEST(RunFlow, StopBeforeStartOrDuringFirstCalibrationFails) {
 TEST(RunFlow, RecalibrateHoldsPositionZeroesVelocityAndUsesNewBias) {
   Recorder rec;
   run::RunFlow flow(cfg(2, 0), map(), &rec);
-  flow.source_ready();
-  flow.start();
-  std::int64_t i = 0;
-  for (; i < 4; ++i) flow.sample(frame(i, 512, 512, 512));
+  std::int64_t i = start_still(flow, 4);
   // Accelerate forward (10 counts above the 512 bias) for 5 samples.
   for (int k = 0; k < 5; ++k, ++i) flow.sample(frame(i, 522, 512, 512));
   const run::Position before = flow.position();
@@ -254,10 +255,7 @@ TEST(RunFlow, RecalibrateHoldsPositionZeroesVelocityAndUsesNewBias) {
   EXPECT_DOUBLE_EQ(flow.segments()[1].start.x_m, before.x_m);
   // Without recalibration the old velocity would have carried on.
   run::RunFlow ref(cfg(2, 0), map());
-  ref.source_ready();
-  ref.start();
-  std::int64_t j = 0;
-  for (; j < 4; ++j) ref.sample(frame(j, 512, 512, 512));
+  std::int64_t j = start_still(ref, 4);
   for (int k = 0; k < 5; ++k, ++j) ref.sample(frame(j, 522, 512, 512));
   for (int k = 0; k < 6; ++k, ++j) ref.sample(frame(j + 4, 512, 512, 512));
   EXPECT_GT(ref.position().x_m, before.x_m + 0.1);
@@ -381,12 +379,8 @@ TEST(RunConfig, UnknownMethodIsRejectedListingTheNavigators) {
 TEST(RunFlow, PlanarMethodIntegratesTheSameFlow) {
   // Same flow as the legacy test above, the planar navigator: a constant forward push gives
   // x = a t^2 / 2 with the trapezoidal rule exactly, no y, no heading.
-  run::RunConfig c = cfg(3, 5);
-  c.method = "planar";
-  run::RunFlow flow(c, map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  run::RunFlow flow(cfg(3, 5, "planar"), map());
+  start_still(flow, 6);
   ASSERT_EQ(flow.state(), State::Gathering);
   for (int i = 6; i < 11; ++i) flow.sample(frame(i, 522, 512, 512));
   EXPECT_EQ(flow.state(), State::Processing);
@@ -398,12 +392,8 @@ TEST(RunFlow, PlanarMethodIntegratesTheSameFlow) {
 }
 
 TEST(RunFlow, PositionCarriesTheNavigatorsVelocityAndNoCovarianceWithoutAFilter) {
-  run::RunConfig c = cfg(3, 5);
-  c.method = "planar";
-  run::RunFlow flow(c, map());
-  flow.source_ready();
-  flow.start();
-  for (int i = 0; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  run::RunFlow flow(cfg(3, 5, "planar"), map());
+  start_still(flow, 6);
   for (int i = 6; i < 10; ++i) flow.sample(frame(i, 522, 512, 512));
   ASSERT_EQ(flow.state(), State::Gathering);
   const auto st = flow.navigator().state();
@@ -416,13 +406,8 @@ TEST(RunFlow, PositionCarriesTheNavigatorsVelocityAndNoCovarianceWithoutAFilter)
 }
 
 TEST(RunFlow, PositionCarriesTheFiltersCovarianceAndStillDecision) {
-  run::RunConfig c = cfg(3, 0);
-  c.method = "planar-ekf";
-  run::RunFlow flow(c, map());
-  flow.source_ready();
-  flow.start();
-  std::int64_t i = 0;
-  for (; i < 6; ++i) flow.sample(frame(i, 512, 512, 512));
+  run::RunFlow flow(cfg(3, 0, "planar-ekf"), map());
+  std::int64_t i = start_still(flow, 6);
   ASSERT_EQ(flow.state(), State::Gathering);
   bool seen_still = false, seen_moving = false;
   for (int k = 0; k < 40; ++k, ++i) {
