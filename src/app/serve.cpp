@@ -186,8 +186,8 @@ class Journal {
 
 class Ingest {
  public:
-  Ingest(ServeCore& core, std::function<std::int64_t()> clock)
-      : core_(core), clock_(std::move(clock)), monitor_(core.request.limits), journal_(core.request.db) {
+  Ingest(ServeCore& core, std::function<std::int64_t()> clock, std::function<std::int64_t()> steady)
+      : core_(core), clock_(std::move(clock)), steady_(std::move(steady)), monitor_(core.request.limits), journal_(core.request.db) {
     for (const auto& a : core_.store.alarms(true)) alarm_ids_[{a.unit, a.kind}] = a.id;
     for (const auto& u : core_.store.units()) {
       std::vector<tel::SeqRange> given_up;
@@ -260,10 +260,8 @@ class Ingest {
   // and still count as an attempt.
   void request_resends() {
     if (publish_ && core_.broker_connected) {
-      const std::int64_t now =
-          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
       std::vector<detail::ResendPlanner::Request> given_up;
-      const auto requests = planner_.due(now, given_up);
+      const auto requests = planner_.due(steady_(), given_up);
       for (const auto& g : given_up)
         for (const auto& r : g.ranges) give_up(g.unit, r, "no_answer");
       for (const auto& q : requests) {
@@ -352,7 +350,8 @@ class Ingest {
   }
 
   ServeCore& core_;
-  std::function<std::int64_t()> clock_;
+  std::function<std::int64_t()> clock_;   // wall, ns since 1970: stamps and the alarm monitor
+  std::function<std::int64_t()> steady_;  // steady, ns: the resend planner
   AlarmMonitor monitor_;
   std::map<std::pair<std::string, std::string>, std::int64_t> alarm_ids_;
   std::mutex mu_;
@@ -380,6 +379,11 @@ std::int64_t system_wall_ns() {
       .count();
 }
 
+std::int64_t system_steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace
 
 ServeResult serve(const ServeRequest& request) {
@@ -392,7 +396,8 @@ ServeResult serve(const ServeRequest& request) {
   }
   ServeCore core(request, io::UsersFile::load(request.users));
   auto clock = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
-  Ingest ingest(core, clock);
+  auto steady = request.steady_clock_ns ? request.steady_clock_ns : std::function<std::int64_t()>(system_steady_ns);
+  Ingest ingest(core, clock, steady);
   ingest.recover();
 
   io::MqttOptions mqtt;

@@ -5,8 +5,9 @@
 // consecutive seqs), the highest seq the unit announced (status "last_seq") and the seqs given up; the
 // holes are the seqs up to the highest known that are neither stored nor given up. A hole older than
 // the grace time is asked for (rate-limited per unit, retried) until it is filled, the unit says it is
-// gone, or it stays unanswered for max_attempts requests. Pure bookkeeping on a steady clock passed in;
-// the ingest loop (serve.cpp) publishes the requests and records the given-up gaps in the store.
+// gone, or it stays unanswered for max_attempts requests. Pure bookkeeping on a steady clock passed in
+// (ServeRequest::steady_clock_ns); the ingest loop (serve.cpp) publishes the requests and records the
+// given-up gaps in the store.
 #include <cstddef>
 #include <cstdint>
 #include <map>

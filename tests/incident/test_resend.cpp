@@ -7,11 +7,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +51,86 @@ std::vector<tel::SeqRange> holes_of(const SeqSet& have, std::uint64_t top, const
   (void)have.holes(top, other, 100, 1'000'000, out);
   return out;
 }
+
+// A unit by hand, E2 of incident fire7, that has lost seqs 3, 4, 6 and 7: send() publishes 1, 2 and 5
+// and announces 7 as its last; it answers every resend request with "gone" (a hole in the middle and
+// one at the end).
+class GoneUnit {
+ public:
+  explicit GoneUnit(const std::string& broker_url) : client_(io::parse_broker_url(broker_url), options(), callbacks()) {
+    client_.start();
+  }
+  /// Subscribed to its resend topic, then the three states and the status published.
+  bool send() {
+    if (!wait_for([&] { return subscribed_.load(); }, 10s)) return false;
+    for (const std::uint64_t seq : {1, 2, 5}) {
+      tel::StateMessage m;
+      m.unit = "E2";
+      m.seq = seq;
+      if (!client_.publish(tel::topic("fire7", "E2", tel::Channel::state), tel::encode(m), 1, false)) return false;
+    }
+    return client_.publish(tel::topic("fire7", "E2", tel::Channel::status),
+                           tel::encode(tel::StatusMessage{"E2", true, 0, "connect", 7}), 1, false).has_value();
+  }
+  void stop() { client_.stop(); }
+  std::atomic<int> asked{0};  ///< resend requests received
+
+ private:
+  static io::MqttOptions options() {
+    io::MqttOptions o;
+    o.username = "E2";
+    o.password = kIncidentLogins.at("E2");
+    return o;
+  }
+  io::MqttClient::Callbacks callbacks() {
+    io::MqttClient::Callbacks cb;
+    cb.on_connect = [this] { subscribed_ = client_.subscribe(tel::topic("fire7", "E2", tel::Channel::resend), 1); };
+    cb.on_message = [this](const std::string& t, const std::string& p) {
+      const auto in = tel::decode(t, p, "fire7");
+      if (!in.resend) return;
+      ++asked;
+      client_.publish(tel::topic("fire7", "E2", tel::Channel::gone),
+                      tel::encode(tel::GoneMessage{"E2", in.resend->ranges, 0}), 1, false);
+    };
+    return cb;
+  }
+  std::atomic<bool> subscribed_{false};
+  io::MqttClient client_;
+};
+
+// serve on a fresh mosquitto with the request's steady clock (empty: the real one), logged in.
+struct ResendServer {
+  ResendServer(const char* name, std::function<std::int64_t()> steady_clock_ns)
+      : dir(name),
+        broker(dir.path(), kIncidentLogins),
+        req(request(dir.path(), broker.url(), std::move(steady_clock_ns))),
+        srv(req),
+        cookie(memsnav::test::login_cookie(srv.port())) {}
+  json get(const std::string& path) const { return memsnav::test::get_json(srv.port(), path, cookie); }
+  /// The server subscribed at the broker (within 10 s).
+  bool connected() const { return wait_for([&] { return get("/api/stats").value("broker_connected", false); }, 10s); }
+  /// /api/units into `units` until it shows one unit for which ok(unit) holds (within 15 s).
+  bool one_unit(json& units, const std::function<bool(const json&)>& ok) const {
+    return wait_for([&] {
+      units = get("/api/units");
+      return units["units"].size() == 1 && ok(units["units"][0]);
+    }, 15s);
+  }
+
+  memsnav::test::ScratchDir dir;
+  memsnav::test::MosquittoBroker broker;
+  memsnav::app::ServeRequest req;
+  memsnav::test::ServeRunner srv;
+  std::string cookie;
+
+ private:
+  static memsnav::app::ServeRequest request(const std::filesystem::path& dir, const std::string& url,
+                                            std::function<std::int64_t()> steady_clock_ns) {
+    auto r = memsnav::test::local_serve_request(dir, url, kIncidentLogins.at("command-post"));
+    r.steady_clock_ns = std::move(steady_clock_ns);
+    return r;
+  }
+};
 
 }  // namespace
 
@@ -298,67 +381,48 @@ TEST(ResendUnit, AnswersFromHistoryThenArchiveAndSaysGone) {
 }
 
 TEST(ResendServe, GoneSeqsBecomeKnownGapsInTheStoreAndApi) {
-  memsnav::test::ScratchDir dir("resend-serve");
-  memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
-  const auto req = memsnav::test::local_serve_request(dir.path(), broker.url(), kIncidentLogins.at("command-post"));
-  memsnav::test::ServeRunner srv(req);
-  const std::string cookie = memsnav::test::login_cookie(srv.port());
-  ASSERT_TRUE(wait_for([&] { return memsnav::test::get_json(srv.port(), "/api/stats", cookie).value("broker_connected", false); }, 10s));
-
-  // A unit by hand that has lost seqs 3, 4, 6 and 7: it sends 1, 2 and 5, announces 7 as its last, and
-  // answers every resend request with "gone" (a hole in the middle and one at the end).
-  std::atomic<int> asked{0};
-  io::MqttOptions o;
-  o.username = "E2";
-  o.password = kIncidentLogins.at("E2");
-  io::MqttClient* self = nullptr;
-  io::MqttClient::Callbacks cb;
-  std::atomic<bool> subscribed{false};
-  cb.on_connect = [&] { subscribed = self->subscribe(tel::topic("fire7", "E2", tel::Channel::resend), 1); };
-  cb.on_message = [&](const std::string& t, const std::string& p) {
-    const auto in = tel::decode(t, p, "fire7");
-    if (!in.resend) return;
-    ++asked;
-    self->publish(tel::topic("fire7", "E2", tel::Channel::gone), tel::encode(tel::GoneMessage{"E2", in.resend->ranges, 0}), 1, false);
-  };
-  io::MqttClient unit(io::parse_broker_url(broker.url()), o, cb);
-  self = &unit;
-  unit.start();
-  ASSERT_TRUE(wait_for([&] { return subscribed.load(); }, 10s));
-  for (const std::uint64_t seq : {1, 2, 5}) {
-    tel::StateMessage m;
-    m.unit = "E2";
-    m.seq = seq;
-    ASSERT_TRUE(unit.publish(tel::topic("fire7", "E2", tel::Channel::state), tel::encode(m), 1, false));
-  }
-  ASSERT_TRUE(unit.publish(tel::topic("fire7", "E2", tel::Channel::status),
-                           tel::encode(tel::StatusMessage{"E2", true, 0, "connect", 7}), 1, false));
-
+  ResendServer server("resend-serve", {});
+  ASSERT_TRUE(server.connected());
+  GoneUnit unit(server.broker.url());
+  ASSERT_TRUE(unit.send());
   json units;
-  ASSERT_TRUE(wait_for([&] {
-    units = memsnav::test::get_json(srv.port(), "/api/units", cookie);
-    return units["units"].size() == 1 && units["units"][0]["gaps"].size() == 2;
-  }, 15s)) << units.dump();
+  ASSERT_TRUE(server.one_unit(units, [](const json& u) { return u["gaps"].size() == 2; })) << units.dump();
   const auto& u = units["units"][0];
   EXPECT_EQ(u["gaps"][0]["from"], 3);
   EXPECT_EQ(u["gaps"][0]["to"], 4);
   EXPECT_EQ(u["gaps"][0]["reason"], "gone");
   EXPECT_EQ(u["gaps"][1]["from"], 6);
   EXPECT_EQ(u["gaps"][1]["to"], 7);
-  ASSERT_TRUE(wait_for([&] {
-    return memsnav::test::get_json(srv.port(), "/api/units", cookie)["units"][0]["missing"] == 0;
-  }, 5s));
-  const auto stats = memsnav::test::get_json(srv.port(), "/api/stats", cookie);
+  ASSERT_TRUE(wait_for([&] { return server.get("/api/units")["units"][0]["missing"] == 0; }, 5s));
+  const auto stats = server.get("/api/stats");
   EXPECT_EQ(stats["gap_seqs"], 4);
   EXPECT_GE(stats["resend_requests"].get<int>(), 1);
   // Given up means not asked again.
-  const int asked_then = asked.load();
+  const int asked_then = unit.asked;
   std::this_thread::sleep_for(2500ms);
-  EXPECT_EQ(asked.load(), asked_then);
+  EXPECT_EQ(unit.asked, asked_then);
   unit.stop();
-  srv.stop();
+  server.srv.stop();
   // The store keeps the gaps (a restarted server seeds its planner with them: not asked for again).
-  const io::IncidentStore store(req.db, "fire7");
+  const io::IncidentStore store(server.req.db, "fire7");
   ASSERT_EQ(store.gaps("E2").size(), 2u);
   EXPECT_EQ(store.gaps("E2")[1].range, (tel::SeqRange{6, 7}));
+}
+
+// The planner's grace time runs on the request's steady clock: standing still, holes are seen but not
+// asked for however long the server runs; one grace time (1 s, ResendPolicy) on, they are.
+TEST(ResendServe, RequestsWaitForTheInjectedSteadyClock) {
+  std::atomic<std::int64_t> steady_ns{0};
+  ResendServer server("resend-clock", [&steady_ns] { return steady_ns.load(); });
+  ASSERT_TRUE(server.connected());
+  GoneUnit unit(server.broker.url());
+  ASSERT_TRUE(unit.send());
+  json units;
+  ASSERT_TRUE(server.one_unit(units, [](const json& u) { return u["missing"] == 4; })) << units.dump();
+  std::this_thread::sleep_for(2000ms);  // twice the grace time, on the real clocks
+  EXPECT_EQ(unit.asked, 0);
+  steady_ns += ResendPolicy{}.grace_ns;
+  EXPECT_TRUE(wait_for([&] { return unit.asked > 0; }, 10s));
+  unit.stop();
+  server.srv.stop();
 }
