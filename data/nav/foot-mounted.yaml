@@ -34,7 +34,7 @@ process_floor:
 
 # Zero-velocity (stance) detection: docs/nav_ins.md.
 detector:
-  kind: adaptive        # shoe | ared | amv | mag | adaptive
+  kind: adaptive        # shoe | ared | amv | mag | adaptive; auto = chosen from a recorded file (foot-mounted-auto)
   window_samples: 5     # samples in the test window
   threshold: 0          # dimensionless (the statistic's own units); 0 = the kind's documented default
   sigma_a_mps2: 0       # accelerometer noise per sample for the statistic, m/s^2; 0 = from noise (ins, zupt-ins: 0.01)

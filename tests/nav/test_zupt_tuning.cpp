@@ -129,7 +129,8 @@ TEST(ZuptTuning, NavigateReportsTheChoiceAndRefusesOtherMethods) {
       EXPECT_EQ(k["residual_mps"].get<double>(), best);
     }
   EXPECT_TRUE(found);
-  r = test::run_memsnav("navigate '" + trial + "' --method zupt-ins --config '" + cfg.string() + "'");
+  // The bundled overlay by name says the same.
+  r = test::run_memsnav("navigate '" + trial + "' --method zupt-ins --config foot-mounted-auto");
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("Detector auto: SHOE threshold"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("m/s, cubic mean"), std::string::npos) << r.out;
