@@ -310,6 +310,10 @@ void compare_reference(const io::ReferenceTrack& ref_in, const NavTrack& tr, Nav
 // Detector "auto": the whole recording is read into head (so that the run after it pushes the same
 // frames), converted, and every candidate threshold is run over it (nav/zupt_tuning.hpp).
 nav::ThresholdChoice choose_threshold(Run& r, std::vector<Frame>& head, const nav::NavInit& init) {
+  if (dynamic_cast<const PollingSource*>(r.src.get()) != nullptr)
+    throw RequestError("source", "the detector 'auto' chooses its threshold from a whole recording; '" + r.q.source +
+                                     "' is a device that streams until stopped: record it first, or use the causal "
+                                     "'adaptive' detector");
   Frame f;
   while (r.src->next(f)) head.push_back(f);
   std::vector<nav::ImuSample> samples(head.size());
@@ -348,6 +352,10 @@ NavigateResult navigate(const NavigateRequest& q) {
     if (q.method != "zupt-ins")
       throw RequestError("method", "the detector 'auto' (detector kind in the configuration) needs method zupt-ins, not '" +
                                        q.method + "'");
+    if (cfg.detector.threshold != 0.0)
+      throw InputError(q.config_files.empty() ? "<config>" : q.config_files.back().string(), 0, "detector.threshold",
+                       "the detector 'auto' chooses the threshold itself: leave it 0 (threshold_floor and "
+                       "threshold_ceiling bound the search)");
     cfg.detector.kind = "shoe";
   }
   NavigateRequest req = q;

@@ -14,6 +14,8 @@
 
 #include "cli_run.hpp"
 #include "memsnav/app/evaluate.hpp"
+#include "memsnav/app/navigate.hpp"
+#include "memsnav/app/request.hpp"
 #include "memsnav/io/sources.hpp"
 #include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/zero_velocity.hpp"
@@ -43,6 +45,22 @@ double tuning_mean(const std::vector<double>& v, std::size_t first, std::size_t 
   for (std::size_t i = first; i < v.size(); i += step, ++n) s += v[i];
   return s / static_cast<double>(n);
 }
+
+// A device-like source (it waits for frames: PollingSource) replaying a file.
+class TuningDeviceSource final : public PollingSource {
+ public:
+  explicit TuningDeviceSource(std::unique_ptr<Source> inner) : inner_(std::move(inner)) {}
+  const Layout& layout() const override { return inner_->layout(); }
+  const RecordingInfo& info() const override { return inner_->info(); }
+  PollStatus poll(Frame& out, std::chrono::nanoseconds) override {
+    if (!inner_->next(out)) return PollStatus::end;
+    stamp(out);
+    return PollStatus::frame;
+  }
+
+ private:
+  std::unique_ptr<Source> inner_;
+};
 
 }  // namespace
 
@@ -139,6 +157,33 @@ TEST(ZuptTuning, NavigateReportsTheChoiceAndRefusesOtherMethods) {
   EXPECT_EQ(r.rc, 64) << r.out;
   EXPECT_NE(r.out.find("--method"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("needs method zupt-ins"), std::string::npos) << r.out;
+  // A threshold beside auto would be ignored: refused, naming the key.
+  const fs::path both = d / "both.yaml";
+  std::ofstream(both) << "detector:\n  kind: auto\n  threshold: 5e4\n";
+  r = test::run_memsnav("navigate '" + trial + "' --method zupt-ins --config '" + both.string() + "'");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("detector.threshold"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("chooses the threshold itself"), std::string::npos) << r.out;
+}
+
+TEST(ZuptTuning, AutoRefusesADeviceThatStreamsUntilStopped) {
+  // Reading "the whole recording" of a device would never end and hold every frame: refused up front.
+  io::register_source_scheme("zupt-auto-device", [](const std::string& rest, const io::SourceOptions& o) {
+    return std::unique_ptr<Source>(std::make_unique<TuningDeviceSource>(io::open_source("pyshoe:" + rest, o)));
+  });
+  app::NavigateRequest q;
+  q.source = "zupt-auto-device:" + (kTuningPyShoe / "2017-11-22-11-22-03.mat").string();
+  q.method = "zupt-ins";
+  q.config.detector.kind = nav::kAutoDetector;
+  try {
+    (void)app::navigate(q);
+    FAIL() << "auto accepted on a device source";
+  } catch (const app::RequestError& e) {
+    EXPECT_EQ(e.field(), "source");
+    EXPECT_NE(std::string(e.what()).find("streams until stopped"), std::string::npos) << e.what();
+  }
+  q.config.detector.kind = "adaptive";  // the causal detector runs on it
+  EXPECT_GT(app::navigate(q).samples, 1000U);
 }
 
 TEST(ZuptTuningData, PyShoeMeanArmseWithTheAutoDetectorLong) {
