@@ -74,7 +74,7 @@ bool EventHub::closed() const {
 std::string Sessions::create(const std::string& user) {
   std::string token = io::random_hex(32);
   std::lock_guard<std::mutex> lock(mu_);
-  tokens_[token] = {user, std::chrono::steady_clock::now() + lifetime_};
+  tokens_[token] = {user, steady_ns_() + lifetime_ns_};
   return token;
 }
 
@@ -82,11 +82,19 @@ bool Sessions::valid(const std::string& token) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = tokens_.find(token);
   if (it == tokens_.end()) return false;
-  if (std::chrono::steady_clock::now() > it->second.second) {
+  if (steady_ns_() > it->second.second) {
     tokens_.erase(it);
     return false;
   }
   return true;
+}
+
+std::function<std::int64_t()> ServeCore::steady_clock(const ServeRequest& r) {
+  if (r.steady_clock_ns) return r.steady_clock_ns;
+  return [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
 }
 
 void Sessions::remove(const std::string& token) {
@@ -370,17 +378,13 @@ void check_request(const ServeRequest& r) {
     throw RequestError(r.tls_cert ? "tls_key" : "tls_cert", "give both the TLS certificate and its key");
   if (r.users.empty()) throw RequestError("users", "a users file is required (no positions without a login)");
   if (!(r.commit_interval_s > 0 && r.commit_interval_s <= 5)) throw RequestError("commit_interval_s", "not in (0, 5] s");
+  if (!(r.session_hours > 0 && r.session_hours <= 8760)) throw RequestError("session_hours", "not in (0, 8760] h");
   if (!(r.limits.motionless_s > 0) || !(r.limits.silence_s > 0) || !(r.limits.sigma_limit_m > 0))
     throw RequestError("limits", "alarm limits must be positive");
 }
 
 std::int64_t system_wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-std::int64_t system_steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -396,8 +400,7 @@ ServeResult serve(const ServeRequest& request) {
   }
   ServeCore core(request, io::UsersFile::load(request.users));
   auto clock = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
-  auto steady = request.steady_clock_ns ? request.steady_clock_ns : std::function<std::int64_t()>(system_steady_ns);
-  Ingest ingest(core, clock, steady);
+  Ingest ingest(core, clock, ServeCore::steady_clock(request));
   ingest.recover();
 
   io::MqttOptions mqtt;

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -40,23 +41,29 @@ class EventHub {
   bool closed_ = false;
 };
 
-/// Login sessions (random 256-bit tokens in a cookie).
+/// Login sessions (random 256-bit tokens in a cookie), timed on the server's steady clock
+/// (ServeRequest::steady_clock_ns: a step of the wall clock neither ends nor extends a login).
 class Sessions {
  public:
-  explicit Sessions(double hours) : lifetime_(std::chrono::duration_cast<std::chrono::seconds>(std::chrono::duration<double, std::ratio<3600>>(hours))) {}
+  /// hours: lifetime of a login; steady_ns: ns from any fixed origin.
+  Sessions(double hours, std::function<std::int64_t()> steady_ns)
+      : lifetime_ns_(static_cast<std::int64_t>(hours * 3600.0 * 1e9)), steady_ns_(std::move(steady_ns)) {}
   std::string create(const std::string& user);
   bool valid(const std::string& token);
   void remove(const std::string& token);
 
  private:
   std::mutex mu_;
-  std::chrono::seconds lifetime_;
-  std::map<std::string, std::pair<std::string, std::chrono::steady_clock::time_point>> tokens_;
+  std::int64_t lifetime_ns_;
+  std::function<std::int64_t()> steady_ns_;
+  std::map<std::string, std::pair<std::string, std::int64_t>> tokens_;  ///< token -> (user, expiry ns)
 };
 
 struct ServeCore {
   ServeCore(const ServeRequest& r, io::UsersFile u)
-      : request(r), store(r.db, r.incident), users(std::move(u)), sessions(r.session_hours) {}
+      : request(r), store(r.db, r.incident), users(std::move(u)), sessions(r.session_hours, steady_clock(r)) {}
+  /// The request's steady clock, or std::chrono::steady_clock when it has none (ns).
+  static std::function<std::int64_t()> steady_clock(const ServeRequest& r);
   const ServeRequest& request;
   io::IncidentStore store;
   io::UsersFile users;

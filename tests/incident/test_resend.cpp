@@ -426,3 +426,20 @@ TEST(ResendServe, RequestsWaitForTheInjectedSteadyClock) {
   unit.stop();
   server.srv.stop();
 }
+
+TEST(ServeClock, LoginEndsWhenTheInjectedSteadyClockPassesItsLifetime) {
+  // Logins are timed on the steady clock the request injects, not on the wall clock.
+  std::atomic<std::int64_t> steady_ns{0};
+  ResendServer server("session-clock", [&steady_ns] { return steady_ns.load(); });
+  ASSERT_FALSE(server.cookie.empty());
+  EXPECT_FALSE(server.get("/api/stats").is_null());
+  const auto lifetime_ns = static_cast<std::int64_t>(server.req.session_hours * 3600.0 * 1e9);
+  steady_ns = lifetime_ns;  // the last instant of the login
+  EXPECT_FALSE(server.get("/api/stats").is_null());
+  steady_ns = lifetime_ns + 1;
+  EXPECT_EQ(memsnav::test::http_request(server.srv.port(), "GET", "/api/stats", server.cookie).status, 401);
+  // A new login works on the same clock.
+  EXPECT_FALSE(memsnav::test::get_json(server.srv.port(), "/api/stats", memsnav::test::login_cookie(server.srv.port()))
+                   .is_null());
+  server.srv.stop();
+}
