@@ -149,7 +149,7 @@ void add_builtins(std::map<std::string, SourceFactoryFn>& s) {
   for (const std::string& scheme : spec_source_schemes())
     s.emplace(scheme, [scheme](const std::string& rest, const SourceOptions& o) -> std::unique_ptr<Source> {
       const std::string spec = scheme + ":" + rest;
-      return std::visit(SpecOpener{spec, o}, *parse_source_spec(spec));
+      return std::visit(SpecOpener{spec, o}, parse_source_spec(spec).value());  // a covered scheme: never empty
     });
 }
 }  // namespace
