@@ -132,7 +132,11 @@ ChannelMap channel_map_from_yaml(const std::string& yaml, const std::string& whe
     throw InputError(where, 0, "channel_map", "expected a mapping OUT: \"[-]COLUMN[:UNIT]\" or the text form");
   ChannelMap m;
   for (const auto& kv : root) {
-    const std::string out = kv.first.as<std::string>();
+    // A YAML key may itself be a mapping or a list ("? {a: b}: ..."): a channel name is a scalar.
+    if (!kv.first.IsScalar())
+      throw InputError(where, static_cast<std::size_t>(kv.first.Mark().line + 1), "channel_map",
+                       "a key must be a channel name (" + channel_map_outputs() + "), not a mapping or a list");
+    const std::string out = kv.first.Scalar();
     const YAML::Node& v = kv.second;
     const auto line = static_cast<std::size_t>(v.Mark().line + 1);
     try {
@@ -144,7 +148,8 @@ ChannelMap channel_map_from_yaml(const std::string& yaml, const std::string& whe
       ChannelMapEntry e;
       e.channel = out;
       for (const auto& f : v) {
-        const std::string key = f.first.as<std::string>();
+        if (!f.first.IsScalar()) throw InputError(where, line, out, "a key must be column, unit or sign");
+        const std::string key = f.first.Scalar();
         const std::string val = yaml_scalar(f.second, out + "." + key, where);
         if (key == "column") {
           e.column = val;

@@ -1,0 +1,4 @@
+channel_map:
+  acc_x:
+    ? [column]
+    : "a"
