@@ -6,6 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "cli_run.hpp"
@@ -21,8 +25,34 @@ memsnav::test::CmdResult traced(const std::string& args) {
   o.env = "LD_DEBUG=files";
   return run_memsnav(args, o);
 }
+// Whether `name` (a library's file name, or "memsnav") was loaded for memsnav, following what loaded it.
+bool for_memsnav(const std::multimap<std::string, std::string>& requesters, const std::string& name,
+                 std::set<std::string>& seen) {
+  if (name == "memsnav") return true;
+  if (!seen.insert(name).second) return false;
+  const auto [b, e] = requesters.equal_range(name);
+  for (auto it = b; it != e; ++it)
+    if (for_memsnav(requesters, it->second, seen)) return true;
+  return false;
+}
+
+// True when the trace shows `lib` (a name prefix, "libmatio.so") loaded for memsnav: needed by memsnav or
+// by a library loaded for it, or dlopened by one of them. Under an emulator (qemu-user, the arm64 cross
+// build) the host's loader traces the emulator's own libraries in the same output (qemu needs GnuTLS):
+// those chains lead to the emulator, not to memsnav, and do not count.
 bool loaded(const memsnav::test::CmdResult& r, const std::string& lib) {
-  return r.err.find("file=" + lib) != std::string::npos;
+  std::multimap<std::string, std::string> requesters;  // library file name -> base name of what loaded it
+  std::istringstream in(r.err);
+  const std::regex line(R"(file=(\S+) \[\d+\];\s+(?:needed by|dynamically loaded by) (\S+))");
+  for (std::string l; std::getline(in, l);) {
+    std::smatch m;
+    if (std::regex_search(l, m, line)) requesters.emplace(m[1].str(), fs::path(m[2].str()).filename().string());
+  }
+  for (const auto& [name, by] : requesters) {
+    std::set<std::string> seen;
+    if (name.rfind(lib, 0) == 0 && for_memsnav(requesters, name, seen)) return true;
+  }
+  return false;
 }
 }  // namespace
 
