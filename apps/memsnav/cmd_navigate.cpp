@@ -72,6 +72,7 @@ nlohmann::ordered_json result_json(const app::NavigateResult& r) {
                                                                   : nlohmann::ordered_json(nullptr)}});
     j["detector_auto"] = {{"threshold", r.detector_choice->threshold}, {"candidates", c}};
   }
+  if (r.smoothed_samples > 0) j["smoother"] = {{"method", "rts"}, {"samples", r.smoothed_samples}};
   if (r.retime)
     j["retimed"] = {{"rate_hz", r.retime->rate_hz},
                     {"rate_given", r.retime->rate_given},
@@ -111,6 +112,10 @@ void print_text(const app::NavigateResult& r) {
                best != c.candidates.end() ? best->zupts : 0,
                best != c.candidates.end() ? best->residual_mps : std::nan(""));
   }
+  if (r.smoothed_samples > 0)
+    fmt::print("Smoother rts: {} samples smoothed (track, path length and reference metrics are the smoothed "
+               "track's; the final position is the filter's)\n",
+               r.smoothed_samples);
   if (r.still_heading_drift_deg_per_min)
     fmt::print("Heading drift while still: {:.4g} deg/min\n", *r.still_heading_drift_deg_per_min);
   if (r.reference) {

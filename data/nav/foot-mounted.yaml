@@ -13,6 +13,7 @@ rate_hz: 0             # nominal sample rate, Hz; 0 = from the timestamps (a giv
 align_s: 0.5           # still time at the start for roll/pitch and bias alignment, s
 align_gyro_bias: auto  # initial gyro bias: auto (ins: window, zupt-ins: zero) | window (the alignment mean rate) | zero
 gyro_bias_sigma_radps: 0 # 1-sigma of that initial gyro bias, rad/s; 0 = the method's default (ins 1e-3, zupt-ins 1e-4)
+smoother: none         # none | rts: a recorded file smoothed backward after the forward pass (ins, zupt-ins; offline)
 threshold_mps2: 0      # legacy method only: |a| below this is zeroed, m/s^2; 0 = off
 
 # Sensor noise, Kalibr imu.yaml names and units (continuous-time densities: a filter at f Hz uses

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "memsnav/core/error.hpp"
@@ -86,6 +87,10 @@ struct RunState {
   std::size_t n = 0;
   Eigen::Vector3d p_first = Eigen::Vector3d::Zero(), p_prev = Eigen::Vector3d::Zero();
   double distance_m = 0.0;
+  /// The antenna of the fixes (p_nb_n + R_nb lever_arm_b) per track sample, for the outage errors: the
+  /// fixes measure the antenna. Filled when outages are scheduled; p_nb_n for a navigator without a
+  /// 3-D attitude.
+  std::vector<Eigen::Vector3d> p_antenna;
 };
 
 struct Run {
@@ -100,6 +105,12 @@ struct Run {
   bool rate_checked = false;
   std::size_t next_fix = 0;
   std::size_t fixes_used = 0, fixes_withheld = 0;
+  bool smoothing = false;  // NavConfig::smoother "rts": the trajectory is written after the backward pass
+  bool antenna = false;    // fill RunState::p_antenna (outages with fixes)
+
+  Eigen::Vector3d antenna_of(const Eigen::Vector3d& p_nb_n, const std::optional<Eigen::Quaterniond>& q_nb) const {
+    return q_nb ? Eigen::Vector3d(p_nb_n + *q_nb * q.fixes.front().lever_arm_b) : p_nb_n;
+  }
 
   // Fixes up to the sample just pushed (Navigator::fix: no later than the last sample).
   void feed_fixes(std::int64_t t_ns) {
@@ -174,12 +185,13 @@ struct Run {
     st.prev_still = still;
     const bool det = ns.zv_statistic.has_value();
     if (det) st.have_detector = true;
-    if (traj) traj->push(t_ns, ns.p_nb_n, yaw);
+    if (traj && !smoothing) traj->push(t_ns, ns.p_nb_n, yaw);
     if (!keep) return;
     st.track.t_ns.push_back(t_ns);
     st.track.p_nb_n.push_back(ns.p_nb_n);
     st.track.yaw_deg.push_back(yaw);
     st.track.still.push_back(still);
+    if (antenna) st.p_antenna.push_back(antenna_of(ns.p_nb_n, ns.q_nb));
     if (det || st.have_detector) {
       // Fill the samples before the first output so the vectors stay aligned with t_ns.
       st.track.detector_statistic.resize(st.track.t_ns.size() - 1, std::nan(""));
@@ -307,13 +319,39 @@ void compare_reference(const io::ReferenceTrack& ref_in, const NavTrack& tr, Nav
   res.reference = std::move(m);
 }
 
+// NavConfig::smoother "rts": the kept track, from the end of the navigator's alignment on, is replaced
+// by the smoothed states (matched by time; nav/rts_smoother.hpp), and the path length is measured on it.
+// The final position is the filter's: smoothing does not change the last state.
+void apply_smoother(Run& r, NavigateResult& res) {
+  const std::vector<nav::NavState> sm = r.navigator->smoothed_track();
+  NavTrack& tr = r.st.track;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < tr.size() && j < sm.size(); ++i) {
+    while (j < sm.size() && sm[j].t_ns < tr.t_ns[i]) ++j;
+    if (j == sm.size() || sm[j].t_ns != tr.t_ns[i]) continue;
+    tr.p_nb_n[i] = sm[j].p_nb_n;
+    ++res.smoothed_samples;
+    tr.yaw_deg[i] = sm[j].psi_nb * 180.0 / std::numbers::pi;
+    if (r.antenna) r.st.p_antenna[i] = r.antenna_of(sm[j].p_nb_n, sm[j].q_nb);
+  }
+  double distance = 0.0;
+  for (std::size_t i = 1; i < tr.size(); ++i) distance += (tr.p_nb_n[i] - tr.p_nb_n[i - 1]).norm();
+  res.distance_travelled_m = distance;
+  if (r.traj)
+    for (std::size_t i = 0; i < tr.size(); ++i) r.traj->push(tr.t_ns[i], tr.p_nb_n[i], tr.yaw_deg[i]);
+}
+
+// Offline steps (detector "auto", smoother "rts") need the whole recording: a device streams until stopped.
+void require_recording(const Run& r, const std::string& what, const std::string& causal) {
+  if (dynamic_cast<const PollingSource*>(r.src.get()) != nullptr)
+    throw RequestError("source", what + " from a whole recording; '" + r.q.source +
+                                     "' is a device that streams until stopped: record it first, or use " + causal);
+}
+
 // Detector "auto": the whole recording is read into head (so that the run after it pushes the same
 // frames), converted, and every candidate threshold is run over it (nav/zupt_tuning.hpp).
 nav::ThresholdChoice choose_threshold(Run& r, std::vector<Frame>& head, const nav::NavInit& init) {
-  if (dynamic_cast<const PollingSource*>(r.src.get()) != nullptr)
-    throw RequestError("source", "the detector 'auto' chooses its threshold from a whole recording; '" + r.q.source +
-                                     "' is a device that streams until stopped: record it first, or use the causal "
-                                     "'adaptive' detector");
+  require_recording(r, "the detector 'auto' chooses its threshold", "the causal 'adaptive' detector");
   Frame f;
   while (r.src->next(f)) head.push_back(f);
   std::vector<nav::ImuSample> samples(head.size());
@@ -378,6 +416,12 @@ NavigateResult navigate(const NavigateRequest& q) {
         0,
         0,
         0};
+  r.smoothing = cfg.smoother == "rts";
+  if (r.smoothing && !r.navigator->smooths())
+    throw RequestError("method", "the smoother 'rts' (smoother in the configuration) needs method ins or zupt-ins, not '" +
+                                     req.method + "'");
+  if (r.smoothing) r.keep = true;
+  r.antenna = req.outages.has_value() && !req.fixes.empty();
   io::SourceOptions so = req.source_options;
   if (req.rate_hz && !so.table_rate_hz) so.table_rate_hz = req.rate_hz;
   if (!so.channel_map) so.channel_map = config_map;
@@ -386,6 +430,7 @@ NavigateResult navigate(const NavigateRequest& q) {
   const Layout& layout = r.src->layout();
   r.conv.emplace(layout, cfg.front_end, req.source);
   r.conv->require(r.navigator->required_axes(), r.navigator->needs_counts());
+  if (r.smoothing) require_recording(r, "the smoother 'rts' smooths a track", "smoother: none");
 
   std::vector<Frame> head = read_head(*r.src, cfg.align_s);
   if (head.empty()) throw InputError(req.source, 0, "", "no samples");
@@ -417,10 +462,14 @@ NavigateResult navigate(const NavigateRequest& q) {
   }
   finish_checks(r, res);
   summarise(r, res);
+  if (r.smoothing) apply_smoother(r, res);
   res.fixes_used = r.fixes_used;
   res.fixes_withheld = r.fixes_withheld;
   if (req.outages && !req.fixes.empty() && r.keep)
-    res.outage_report = nav::gnss::outage_end_errors(*req.outages, r.st.track.t_ns, r.st.track.p_nb_n, req.fixes);
+    res.outage_report = nav::gnss::outage_end_errors(*req.outages, r.st.track.t_ns, r.st.p_antenna, req.fixes);
+  if (r.smoothing && res.outage_report)
+    res.notes.push_back("smoother rts: the outage errors are those of the smoothed track, which uses the fixes after "
+                        "each outage (a post-processed bridge, not a coast)");
   std::vector<Eigen::Vector3d> ref_aligned;
   if (req.reference) compare_reference(*req.reference, r.st.track, res, ref_aligned);
   if (r.keep && res.samples > 1)

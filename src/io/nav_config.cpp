@@ -79,6 +79,16 @@ void add_top_and_front_end(std::vector<Entry>& v) {
     e.str = [](C& c) -> std::string& { return c.align_gyro_bias; };
     v.push_back(e);
   }
+  {
+    Entry e;
+    e.key = "smoother";
+    e.stem = "smoother";
+    e.help = "none | rts: a recorded file is smoothed backward after the forward pass (ins, zupt-ins; offline)";
+    e.type = Type::text;
+    e.choices = {"none", "rts"};
+    e.str = [](C& c) -> std::string& { return c.smoother; };
+    v.push_back(e);
+  }
   v.push_back(number("", "gyro_bias_sigma_radps", "gyro_bias_sigma", "rad/s",
                      "1-sigma of the initial gyro bias of ins/zupt-ins; 0 = the method's default (ins 1e-3, zupt-ins 1e-4)",
                      [](C& c) -> double& { return c.gyro_bias_sigma_radps; }));

@@ -139,7 +139,7 @@ TEST(NavConfig, FormatReadsBackToTheSameConfiguration) {
 
 namespace {
 // The built-in defaults with every value outside front_end changed (numbers x 1.25 or 0 -> 0.125, windows + 1, texts to
-// "shoe" or "window"), as YAML: a base under which a key missing from a file shows.
+// "shoe", "window" or "rts"), as YAML: a base under which a key missing from a file shows.
 std::string perturbed_defaults() {
   std::istringstream in(io::format_nav_config(nav::NavConfig{}));
   std::string line, out;
@@ -154,7 +154,7 @@ std::string perturbed_defaults() {
     }
     const std::string key = line.substr(0, colon + 1), value = line.substr(colon + 2, hash - colon - 5);
     // Texts: another valid value of their closed set.
-    std::string changed = key == "align_gyro_bias:" ? "window" : "shoe";
+    std::string changed = key == "align_gyro_bias:" ? "window" : key == "smoother:" ? "rts" : "shoe";
     try {
       std::size_t pos = 0;
       const double v = std::stod(value, &pos);

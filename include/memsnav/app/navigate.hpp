@@ -14,6 +14,10 @@
 // calibration in force (analog axes: zero-input volts; SI axes: acc x, y and the gyros), the report's
 // "average the first points" (5.3); every sample is navigated.
 // Outputs (trajectory CSV, figure) are written only when the whole run succeeded.
+// NavConfig::smoother "rts" (ins, zupt-ins; a recorded file, not a device): after the forward pass the
+// track is replaced by the smoothed one (nav/rts_smoother.hpp), and the path length, the reference
+// metrics, the outage errors, the trajectory CSV and the figure are those of the smoothed track; the
+// final position is the filter's (the two agree at the last sample).
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -107,10 +111,14 @@ struct NavigateResult {
   std::optional<ReferenceMetrics> reference;  ///< when the request has a reference
   std::size_t fixes_used = 0;                 ///< fixes the navigator accepted (Navigator::fix true)
   std::size_t fixes_withheld = 0;             ///< fixes inside an outage
-  /// Horizontal error at the end of each outage against all the fixes (with outages and a kept track).
+  /// Horizontal error at the end of each outage against all the fixes (with outages and a kept track),
+  /// of the antenna the fixes measure (the track plus R_nb times the first fix's lever_arm_b).
   std::optional<nav::gnss::OutageReport> outage_report;
   /// Detector "auto": the threshold chosen and every candidate's residual (nav/zupt_tuning.hpp).
   std::optional<nav::ThresholdChoice> detector_choice;
+  /// NavConfig::smoother "rts": track samples replaced by smoothed states (those after the navigator's
+  /// alignment); 0 without smoothing.
+  std::size_t smoothed_samples = 0;
   nav::ImuCalibration calibration;           ///< calibration in force at reset
   NavTrack track;                            ///< empty when !keep_track
   std::vector<std::string> notes;            ///< things a user should know (clipped samples, time gaps)

@@ -73,12 +73,17 @@ class Eskf {
   InsState& state() { return x_; }
   const ImuNoise& noise() const { return noise_; }
   double gravity_mps2() const { return g_; }
+  /// Phi of the last propagation (transition_matrix of its interval): for the smoother (nav/rts_smoother.hpp).
+  ErrorCov last_transition() const { return transition_matrix(last_R_nb_, last_f_n_, last_dt_); }
 
  private:
   ImuNoise noise_;
   double g_;
   InsState x_;
   IncrementBuilder inc_;
+  Eigen::Matrix3d last_R_nb_ = Eigen::Matrix3d::Identity();  // the last interval's R_nb, f_n (m/s^2), dt (s)
+  Eigen::Vector3d last_f_n_ = Eigen::Vector3d::Zero();
+  double last_dt_ = 0.0;
 };
 
 }  // namespace memsnav::nav::ins

@@ -13,6 +13,7 @@
 
 #include "memsnav/nav/eskf.hpp"
 #include "memsnav/nav/navigator.hpp"
+#include "memsnav/nav/rts_smoother.hpp"
 #include "memsnav/nav/saturation.hpp"
 #include "memsnav/nav/strapdown.hpp"
 #include "memsnav/nav/zero_velocity.hpp"
@@ -44,6 +45,9 @@ class InsNavigator final : public Navigator {
   /// becomes the fixes' frame. Fixes during the alignment window are not used (the unit is at rest at
   /// its start). Returns true.
   bool fix(const PositionFix& f) override;
+  /// NavConfig::smoother "rts": every propagation and update is kept (nav/rts_smoother.hpp).
+  bool smooths() const override { return smoothing_; }
+  std::vector<NavState> smoothed_track() const override;
 
   /// The filter state (nominal + 15x15 covariance).
   const ins::InsState& ins_state() const { return eskf_.state(); }
@@ -69,6 +73,8 @@ class InsNavigator final : public Navigator {
   ins::Aligner aligner_;
   ins::Alignment align_result_;
   std::optional<ZeroVelocityDetector> detector_;
+  bool smoothing_ = false;
+  ins::RtsSmoother rts_;
   ZvDecision det_;
   bool aligned_ = false;
   bool fixes_seen_ = false;

@@ -119,6 +119,10 @@ struct NavConfig {
   /// 1-sigma of that initial gyro bias, rad/s; 0 = the method's default (ins: 1e-3 after the window
   /// mean; zupt-ins: 1e-4, a calibrated MEMS IMU's turn-on bias).
   double gyro_bias_sigma_radps = 0.0;
+  /// "none", or "rts": a recorded file is navigated forward and then smoothed backward (fixed-interval
+  /// Rauch-Tung-Striebel, nav/rts_smoother.hpp) by the navigators that can (ins, zupt-ins;
+  /// Navigator::smooths). Offline only: the track is known when the recording has ended.
+  std::string smoother = "none";
   ImuNoise noise;
   /// Least process noise of the 3-D filters (per entry: max(noise, process_floor)): a foot's unmodelled
   /// dynamics (heel strike, vibration, the linearisation over a fast swing) dwarf a MEMS part's own
@@ -182,6 +186,13 @@ class Navigator {
   /// Steps counted since reset (step-and-heading navigators); nullopt for navigators that do not
   /// detect steps (so that `navigate --json` can print "steps" for every method).
   virtual std::optional<std::size_t> steps() const { return std::nullopt; }
+  /// True when the navigator keeps what a fixed-interval smoother needs (NavConfig::smoother "rts" in
+  /// a navigator that supports it).
+  virtual bool smooths() const { return false; }
+  /// The smoothed states since the end of the navigator's start-up (alignment), one per sample after it
+  /// in time order (t_ns, p_nb_n, v_nb_n, psi_nb, q_nb; no P, still and detector fields as the last
+  /// state()); empty unless smooths(). Every sample pushed so far is used.
+  virtual std::vector<NavState> smoothed_track() const { return {}; }
 };
 
 /// A navigator by name; nullptr when the name is unknown (see navigator_names()).

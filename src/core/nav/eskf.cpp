@@ -106,9 +106,10 @@ bool Eskf::propagate(const ImuSample& s) {
     x_.t_ns = s.t_ns;
     return false;
   }
-  const Eigen::Matrix3d R_nb = x_.q_nb.toRotationMatrix();
-  const Eigen::Vector3d f_n = strapdown_step(x_, *inc, g_);
-  propagate_covariance(x_.P, R_nb, f_n, inc->dt, noise_);
+  last_R_nb_ = x_.q_nb.toRotationMatrix();
+  last_f_n_ = strapdown_step(x_, *inc, g_);
+  last_dt_ = inc->dt;
+  propagate_covariance(x_.P, last_R_nb_, last_f_n_, inc->dt, noise_);
   x_.t_ns = s.t_ns;
   return true;
 }

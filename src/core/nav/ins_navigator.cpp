@@ -40,6 +40,9 @@ InsNavigator::InsNavigator(const NavConfig& config, Mode mode)
   // window of a person standing holds sway (PyShoe: window means up to 0.04 rad/s, the heading then
   // drifting 2 deg/s): taking it as the bias cost 0.010 m of mean ARMSE on the 28 trials and 0.24 m of
   // horizontal return-to-start on the x-io loop (docs/nav_ins.md).
+  if (cfg_.smoother != "none" && cfg_.smoother != "rts")
+    throw std::invalid_argument("smoother must be none or rts (not '" + cfg_.smoother + "')");
+  smoothing_ = cfg_.smoother == "rts";
   window_gyro_bias_ = cfg_.align_gyro_bias == "window" || (cfg_.align_gyro_bias == "auto" && mode_ == Mode::free);
   if (cfg_.gyro_bias_sigma_radps > 0.0)
     sigmas_.gyro_bias_radps = cfg_.gyro_bias_sigma_radps;
@@ -57,6 +60,7 @@ void InsNavigator::reset(const NavInit& init) {
   aligner_ = ins::Aligner(cfg_.align_s);
   align_result_ = ins::Alignment{};
   detector_.reset();
+  rts_.clear();
   det_ = ZvDecision{};
   aligned_ = external_still_ = recalibrate_pending_ = fixes_seen_ = false;
   clip_guard_ = saturation::ClipGuard{};
@@ -117,13 +121,15 @@ void InsNavigator::push(const ImuSample& s) {
     still_ = true;
     return;
   }
-  eskf_.propagate(s);
+  if (smoothing_) rts_.corrected(eskf_.state());  // the previous sample's posterior, fixes included
+  const bool propagated = eskf_.propagate(s);
   w_last_b_ = s.w_ib_b;
   // Clipped samples (nav/saturation.hpp): the covariance grows by what the clipping may hide, and no
   // stance is declared from a window that holds one.
   saturation::note(clip_guard_, s);
   if (const auto infl = saturation::inflation(s, dt, cfg_.saturation); infl.any())
     saturation::inflate(eskf_.state().P, eskf_.state().q_nb, infl);
+  if (smoothing_ && propagated) rts_.predicted(eskf_.last_transition(), eskf_.state());
   det_ = detector_->push(s);
   const bool detected =
       mode_ == Mode::zupt && det_.still && saturation::zupt_allowed(clip_guard_, s.t_ns, window_s_, cfg_.saturation);
@@ -152,6 +158,23 @@ NavState InsNavigator::state_without_covariance() const {
     st.zv_threshold = det_.threshold;
   }
   return st;
+}
+
+std::vector<NavState> InsNavigator::smoothed_track() const {
+  std::vector<NavState> out;
+  if (!smoothing_ || rts_.empty()) return out;
+  const std::vector<ins::NominalState> sm = rts_.smooth(eskf_.state());
+  out.reserve(sm.size());
+  for (const auto& x : sm) {
+    NavState st;
+    st.t_ns = x.t_ns;
+    st.p_nb_n = x.p_nb_n;
+    st.v_nb_n = x.v_nb_n;
+    st.q_nb = x.q_nb;
+    st.psi_nb = ins::yaw_of(x.q_nb);
+    out.push_back(st);
+  }
+  return out;
 }
 
 void InsNavigator::still_start(std::int64_t /*t_ns*/) { external_still_ = true; }

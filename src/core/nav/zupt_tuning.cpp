@@ -35,6 +35,7 @@ ThresholdChoice choose_zupt_threshold(const std::vector<ImuSample>& samples, con
   const std::vector<double> grid = auto_threshold_grid(config.detector);
   NavConfig c = config;
   c.detector.kind = "shoe";
+  c.smoother = "none";  // the residual is the forward filter's; only the final run is smoothed
   double best = std::numeric_limits<double>::infinity();
   out.threshold = grid.back();
   for (std::size_t i = 0; i < grid.size(); ++i) {
