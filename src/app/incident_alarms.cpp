@@ -23,16 +23,18 @@ void AlarmMonitor::set(Unit& u, const std::string& unit, const std::string& kind
   out.push_back({unit, kind, on, detail});
 }
 
-void AlarmMonitor::contact(Unit& u, const std::string& unit, std::int64_t recv_ns, std::vector<AlarmChange>& out) {
-  if (recv_ns > u.last_recv_ns) u.last_recv_ns = recv_ns;
+void AlarmMonitor::contact(Unit& u, const std::string& unit, std::int64_t recv_steady_ns,
+                           std::vector<AlarmChange>& out) {
+  if (!u.last_contact_steady_ns || recv_steady_ns > *u.last_contact_steady_ns)
+    u.last_contact_steady_ns = recv_steady_ns;
   u.stopped = false;
   set(u, unit, "lost_contact", false, "contact again", out);
 }
 
-std::vector<AlarmChange> AlarmMonitor::on_state(const io::telemetry::StateMessage& m, std::int64_t recv_ns) {
+std::vector<AlarmChange> AlarmMonitor::on_state(const io::telemetry::StateMessage& m, std::int64_t recv_steady_ns) {
   std::vector<AlarmChange> out;
   Unit& u = units_[m.unit];
-  contact(u, m.unit, recv_ns, out);
+  contact(u, m.unit, recv_steady_ns, out);
   if (m.seq <= u.newest_seq) return out;
   u.newest_seq = m.seq;
   if (m.still) {
@@ -51,10 +53,10 @@ std::vector<AlarmChange> AlarmMonitor::on_state(const io::telemetry::StateMessag
   return out;
 }
 
-std::vector<AlarmChange> AlarmMonitor::on_event(const io::telemetry::EventMessage& m, std::int64_t recv_ns) {
+std::vector<AlarmChange> AlarmMonitor::on_event(const io::telemetry::EventMessage& m, std::int64_t recv_steady_ns) {
   std::vector<AlarmChange> out;
   Unit& u = units_[m.unit];
-  contact(u, m.unit, recv_ns, out);
+  contact(u, m.unit, recv_steady_ns, out);
   if (const auto a = io::telemetry::unit_alarm(m)) {
     set(u, m.unit, a->name, a->active, a->active ? "raised by the unit" : "cleared by the unit", out);
   } else if (m.kind == "stop") {
@@ -63,11 +65,11 @@ std::vector<AlarmChange> AlarmMonitor::on_event(const io::telemetry::EventMessag
   return out;
 }
 
-std::vector<AlarmChange> AlarmMonitor::on_status(const io::telemetry::StatusMessage& m, std::int64_t recv_ns) {
+std::vector<AlarmChange> AlarmMonitor::on_status(const io::telemetry::StatusMessage& m, std::int64_t recv_steady_ns) {
   std::vector<AlarmChange> out;
   Unit& u = units_[m.unit];
   if (m.online) {
-    contact(u, m.unit, recv_ns, out);
+    contact(u, m.unit, recv_steady_ns, out);
   } else if (m.reason == "stop") {
     u.stopped = true;
   } else {
@@ -76,11 +78,11 @@ std::vector<AlarmChange> AlarmMonitor::on_status(const io::telemetry::StatusMess
   return out;
 }
 
-std::vector<AlarmChange> AlarmMonitor::tick(std::int64_t now_ns) {
+std::vector<AlarmChange> AlarmMonitor::tick(std::int64_t now_steady_ns) {
   std::vector<AlarmChange> out;
   for (auto& [name, u] : units_) {
-    if (u.stopped || u.last_recv_ns == 0) continue;
-    const double silent_s = static_cast<double>(now_ns - u.last_recv_ns) * 1e-9;
+    if (u.stopped || !u.last_contact_steady_ns) continue;
+    const double silent_s = static_cast<double>(now_steady_ns - *u.last_contact_steady_ns) * 1e-9;
     if (silent_s > limits_.silence_s) set(u, name, "lost_contact", true, "silent for " + fixed1(silent_s) + " s", out);
   }
   return out;
@@ -91,12 +93,16 @@ std::set<std::string> AlarmMonitor::active(const std::string& unit) const {
   return it == units_.end() ? std::set<std::string>{} : it->second.active;
 }
 
-void AlarmMonitor::seed(const std::string& unit, std::int64_t last_recv_ns, bool online,
+void AlarmMonitor::seed(const std::string& unit, std::int64_t last_contact_steady_ns, bool online,
                         const std::set<std::string>& active) {
   Unit& u = units_[unit];
-  u.last_recv_ns = last_recv_ns;
+  u.last_contact_steady_ns = last_contact_steady_ns;
   u.stopped = !online && active.count("lost_contact") == 0;
   u.active = active;
+}
+
+std::int64_t steady_of_wall_stamp(std::int64_t stamp_wall_ns, std::int64_t now_wall_ns, std::int64_t now_steady_ns) {
+  return stamp_wall_ns >= now_wall_ns ? now_steady_ns : now_steady_ns - (now_wall_ns - stamp_wall_ns);
 }
 
 }  // namespace memsnav::app

@@ -106,9 +106,12 @@ void Sessions::remove(const std::string& token) {
 
 namespace {
 
+// recv_wall_ns stamps what is stored and shown (ns since 1970); recv_steady_ns times the unit's silence
+// (steady clock, ns; not journalled: another process's steady clock means nothing here).
 struct RawMessage {
   std::string topic, payload;
-  std::int64_t recv_ns = 0;
+  std::int64_t recv_wall_ns = 0;
+  std::int64_t recv_steady_ns = 0;
 };
 
 // Every message as received, appended (one write(2) each) before the ingest loop stores it. libmosquitto
@@ -142,7 +145,7 @@ class Journal {
         if (h.topic_len > kMaxField || h.payload_len > kMaxField || data.size() - at - kHeader < h.topic_len + h.payload_len)
           break;
         RawMessage m{data.substr(at + kHeader, h.topic_len), data.substr(at + kHeader + h.topic_len, h.payload_len),
-                     h.recv_ns};
+                     h.recv_wall_ns};
         all.emplace_back(h.index, std::move(m));
         at += kHeader + h.topic_len + h.payload_len;
       }
@@ -161,7 +164,7 @@ class Journal {
   }
   void append(const RawMessage& m) {
     if (m.topic.size() > kMaxField || m.payload.size() > kMaxField) return;  // refused as oversized anyway
-    const Header h{next_++, m.recv_ns, static_cast<std::uint32_t>(m.topic.size()),
+    const Header h{next_++, m.recv_wall_ns, static_cast<std::uint32_t>(m.topic.size()),
                    static_cast<std::uint32_t>(m.payload.size())};
     std::string rec(reinterpret_cast<const char*>(&h), kHeader);
     rec += m.topic;
@@ -181,7 +184,7 @@ class Journal {
  private:
   struct Header {
     std::uint64_t index;
-    std::int64_t recv_ns;
+    std::int64_t recv_wall_ns;
     std::uint32_t topic_len, payload_len;
   };
   static constexpr std::size_t kHeader = sizeof(Header);
@@ -194,9 +197,11 @@ class Journal {
 
 class Ingest {
  public:
-  Ingest(ServeCore& core, std::function<std::int64_t()> clock, std::function<std::int64_t()> steady)
-      : core_(core), clock_(std::move(clock)), steady_(std::move(steady)), monitor_(core.request.limits), journal_(core.request.db) {
+  Ingest(ServeCore& core, std::function<std::int64_t()> wall, std::function<std::int64_t()> steady)
+      : core_(core), wall_(std::move(wall)), steady_(std::move(steady)), monitor_(core.request.limits),
+        journal_(core.request.db) {
     for (const auto& a : core_.store.alarms(true)) alarm_ids_[{a.unit, a.kind}] = a.id;
+    const std::int64_t now_wall_ns = wall_(), now_steady_ns = steady_();
     for (const auto& u : core_.store.units()) {
       std::vector<tel::SeqRange> given_up;
       for (const auto& g : core_.store.gaps(u.name)) given_up.push_back(g.range);
@@ -205,7 +210,7 @@ class Ingest {
       std::set<std::string> active;
       for (const auto& [key, id] : alarm_ids_)
         if (key.first == u.name) active.insert(key.second);
-      monitor_.seed(u.name, u.last_recv_ns, u.online, active);
+      monitor_.seed(u.name, steady_of_wall_stamp(u.last_recv_ns, now_wall_ns, now_steady_ns), u.online, active);
     }
   }
 
@@ -213,6 +218,8 @@ class Ingest {
   /// starts), then starts journalling afresh.
   void recover() {
     queue_ = journal_.recover();
+    const std::int64_t now_wall_ns = wall_(), now_steady_ns = steady_();
+    for (auto& m : queue_) m.recv_steady_ns = steady_of_wall_stamp(m.recv_wall_ns, now_wall_ns, now_steady_ns);
     run_batch(false);
     journal_.open();
     journaling_ = true;
@@ -229,7 +236,7 @@ class Ingest {
       ++core_.overflow;
       return;
     }
-    queue_.push_back({topic, payload, clock_()});
+    queue_.push_back({topic, payload, wall_(), steady_()});
     if (journaling_) journal_.append(queue_.back());
   }
 
@@ -245,7 +252,7 @@ class Ingest {
     }
     core_.store.begin();
     for (const auto& m : batch) handle(m);
-    apply(monitor_.tick(clock_()));
+    apply(monitor_.tick(steady_()));
     request_resends();
     core_.store.commit();
     if (journaled) journal_.clear(file);
@@ -274,7 +281,7 @@ class Ingest {
         for (const auto& r : g.ranges) give_up(g.unit, r, "no_answer");
       for (const auto& q : requests) {
         if (!publish_(tel::topic(core_.request.incident, q.unit, tel::Channel::resend),
-                      tel::encode(tel::ResendRequest{q.unit, q.ranges, clock_()})))
+                      tel::encode(tel::ResendRequest{q.unit, q.ranges, wall_()})))
           continue;
         std::lock_guard<std::mutex> lock(core_.counters_mu);
         ++core_.counters.resend_requests;
@@ -286,7 +293,7 @@ class Ingest {
   }
 
   void give_up(const std::string& unit, const tel::SeqRange& r, const char* reason) {
-    core_.store.record_gap({unit, r, reason, clock_()});
+    core_.store.record_gap({unit, r, reason, wall_()});
     nlohmann::json j = {{"unit", unit}, {"from", r.from}, {"to", r.to}, {"reason", reason}};
     core_.hub.push("gap", j.dump());
     std::lock_guard<std::mutex> lock(core_.counters_mu);
@@ -305,33 +312,33 @@ class Ingest {
       return;
     }
     if (in.state) {
-      const bool backfilled = raw.recv_ns - in.state->wall_ns > 2'000'000'000;
+      const bool backfilled = raw.recv_wall_ns - in.state->wall_ns > 2'000'000'000;
       planner_.stored(in.state->unit, in.state->seq);
-      if (core_.store.add_state(*in.state, raw.recv_ns, backfilled)) {
+      if (core_.store.add_state(*in.state, raw.recv_wall_ns, backfilled)) {
         accepted();
-        core_.hub.push("state", detail::state_json({*in.state, raw.recv_ns, backfilled}));
+        core_.hub.push("state", detail::state_json({*in.state, raw.recv_wall_ns, backfilled}));
       } else {
         refuse(tel::Reject::duplicate, in.unit_hint);
       }
-      apply(monitor_.on_state(*in.state, raw.recv_ns));
+      apply(monitor_.on_state(*in.state, raw.recv_steady_ns));
     } else if (in.event) {
       planner_.stored(in.event->unit, in.event->seq);
-      if (core_.store.add_event(*in.event, raw.recv_ns)) {
+      if (core_.store.add_event(*in.event, raw.recv_wall_ns)) {
         accepted();
         nlohmann::json j = {{"unit", in.event->unit}, {"seq", in.event->seq}, {"t_ns", in.event->t_ns},
-                            {"recv_ns", raw.recv_ns}, {"kind", in.event->kind}, {"detail", in.event->detail}};
+                            {"recv_ns", raw.recv_wall_ns}, {"kind", in.event->kind}, {"detail", in.event->detail}};
         core_.hub.push("event", j.dump());
       } else {
         refuse(tel::Reject::duplicate, in.unit_hint);
       }
-      apply(monitor_.on_event(*in.event, raw.recv_ns));
+      apply(monitor_.on_event(*in.event, raw.recv_steady_ns));
     } else if (in.status) {
-      core_.store.set_status(*in.status, raw.recv_ns);
+      core_.store.set_status(*in.status, raw.recv_wall_ns);
       accepted();
       nlohmann::json j = {{"unit", in.status->unit}, {"online", in.status->online}, {"reason", in.status->reason},
-                          {"recv_ns", raw.recv_ns}};
+                          {"recv_ns", raw.recv_wall_ns}};
       core_.hub.push("status", j.dump());
-      apply(monitor_.on_status(*in.status, raw.recv_ns));
+      apply(monitor_.on_status(*in.status, raw.recv_steady_ns));
       planner_.status(in.status->unit, in.status->online, in.status->last_seq);
     } else if (in.gone) {
       for (const auto& r : planner_.gone(in.gone->unit, in.gone->ranges)) give_up(in.gone->unit, r, "gone");
@@ -340,7 +347,7 @@ class Ingest {
   }
 
   void apply(const std::vector<AlarmChange>& changes) {
-    const std::int64_t now = clock_();
+    const std::int64_t now = wall_();
     for (const auto& c : changes) {
       const std::pair<std::string, std::string> key{c.unit, c.kind};
       if (c.active) {
@@ -358,8 +365,8 @@ class Ingest {
   }
 
   ServeCore& core_;
-  std::function<std::int64_t()> clock_;   // wall, ns since 1970: stamps and the alarm monitor
-  std::function<std::int64_t()> steady_;  // steady, ns: the resend planner
+  std::function<std::int64_t()> wall_;    // wall, ns since 1970: every stamp stored, journalled or shown
+  std::function<std::int64_t()> steady_;  // steady, ns: the alarm monitor's silence and the resend planner
   AlarmMonitor monitor_;
   std::map<std::pair<std::string, std::string>, std::int64_t> alarm_ids_;
   std::mutex mu_;
@@ -399,8 +406,8 @@ ServeResult serve(const ServeRequest& request) {
     throw RequestError("broker", e.message());
   }
   ServeCore core(request, io::UsersFile::load(request.users));
-  auto clock = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
-  Ingest ingest(core, clock, ServeCore::steady_clock(request));
+  auto wall = request.wall_clock_ns ? request.wall_clock_ns : std::function<std::int64_t()>(system_wall_ns);
+  Ingest ingest(core, wall, ServeCore::steady_clock(request));
   ingest.recover();
 
   io::MqttOptions mqtt;

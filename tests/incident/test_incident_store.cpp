@@ -138,3 +138,48 @@ TEST(AlarmMonitor, Rules) {
   mon.on_event(e, 9 * s);
   EXPECT_TRUE(mon.active("E3").empty());
 }
+
+// Silence runs on the steady time the monitor is given (a clock that may start at 0), more than silence_s
+// after the last contact; a restarted server seeds the last contact from a wall stamp in its store.
+TEST(AlarmMonitor, SilenceOnTheSteadyClock) {
+  using memsnav::app::steady_of_wall_stamp;
+  constexpr std::int64_t s = 1'000'000'000, hour = 3600 * s, wall = 1'766'000'000 * s, limit = 5 * s;
+  {
+    memsnav::app::AlarmMonitor mon({30.0, 5.0, 10.0});
+    mon.on_state(state("E1", 1), 0);  // contact at steady 0 counts (not "never heard from")
+    EXPECT_TRUE(mon.tick(limit).empty());
+    const auto c = mon.tick(limit + 1);
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_EQ(c[0].kind, "lost_contact");
+    EXPECT_EQ(c[0].detail, "silent for 5.0 s");
+    // A contact older than the last one known (a late message handled after a newer one) does not
+    // move the last contact back.
+    mon.on_state(state("E1", 2), 10 * s);
+    mon.on_event({"E1", 3, 0, 0, "note", {}}, 8 * s);
+    EXPECT_TRUE(mon.tick(10 * s + limit).empty());
+    EXPECT_EQ(mon.tick(10 * s + limit + 1).size(), 1u);
+  }
+  // The stamp-to-steady rule: as long ago as the wall clock says, never in the future.
+  EXPECT_EQ(steady_of_wall_stamp(wall - 3 * s, wall, 100 * s), 97 * s);
+  EXPECT_EQ(steady_of_wall_stamp(wall, wall, 100 * s), 100 * s);
+  EXPECT_EQ(steady_of_wall_stamp(wall + hour, wall, 100 * s), 100 * s);
+  // A restart on a store whose last contact of E1 is stamped `wall`, the new process's steady clock at 7 s:
+  // 2 s later by a right wall clock; after the wall clock was stepped an hour back (the stamp is ahead of
+  // it: counts as now); and an hour forward (a restart cannot tell that from an hour of downtime).
+  struct Case {
+    std::int64_t now_wall_ns, alarm_at_steady_ns;
+  };
+  for (const Case& k : {Case{wall + 2 * s, 7 * s - 2 * s + limit + 1}, Case{wall - hour, 7 * s + limit + 1},
+                        Case{wall + hour, 7 * s - hour + limit + 1}}) {
+    memsnav::app::AlarmMonitor mon({30.0, 5.0, 10.0});
+    mon.seed("E1", steady_of_wall_stamp(wall, k.now_wall_ns, 7 * s), true, {});
+    EXPECT_TRUE(mon.tick(k.alarm_at_steady_ns - 1).empty()) << k.now_wall_ns - wall;
+    EXPECT_EQ(mon.tick(k.alarm_at_steady_ns).size(), 1u) << k.now_wall_ns - wall;
+  }
+  // A unit seeded offline after a clean stop stays quiet; one seeded in lost contact stays in it.
+  memsnav::app::AlarmMonitor mon({30.0, 5.0, 10.0});
+  mon.seed("E2", 0, false, {});
+  mon.seed("E3", 0, false, {"lost_contact"});
+  EXPECT_TRUE(mon.tick(hour).empty());
+  EXPECT_EQ(mon.active("E3").count("lost_contact"), 1u);
+}

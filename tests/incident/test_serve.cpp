@@ -266,6 +266,62 @@ TEST(Serve, LostContactFromLastWillAndRestartKeepsHistory) {
   EXPECT_EQ(get_json(again.port(), "/api/units/E3/track", cookie)["rows"].size(), stored);
 }
 
+// Silence is timed on the injected steady clock: with it frozen, a wall clock stepped an hour back neither
+// delays lost_contact nor, stepped an hour forward, raises it early. The alarm comes exactly when the
+// steady clock passes silence_s after the last message, stamped with the (stepped) wall time.
+TEST(ServeClock, SilenceAlarmFollowsTheSteadyClockNotAWallClockStep) {
+  constexpr std::int64_t second_ns = 1'000'000'000, hour_ns = 3600 * second_ns;
+  for (const std::int64_t step_ns : {-hour_ns, hour_ns}) {
+    SCOPED_TRACE(step_ns < 0 ? "wall clock stepped back" : "wall clock stepped forward");
+    memsnav::test::ScratchDir dir(step_ns < 0 ? "serve-silence-back" : "serve-silence-forward");
+    memsnav::test::MosquittoBroker broker(dir.path(), kIncidentLogins);
+    std::atomic<std::int64_t> steady_ns{0}, wall_ns{1'766'000'000 * second_ns};
+    auto req = memsnav::test::local_serve_request(dir.path(), broker.url(), kIncidentLogins.at("command-post"));
+    req.steady_clock_ns = [&steady_ns] { return steady_ns.load(); };
+    req.wall_clock_ns = [&wall_ns] { return wall_ns.load(); };
+    memsnav::test::ServeRunner srv(req);
+    const int port = srv.port();
+    const std::string cookie = login_cookie(port);
+    // E1 by hand (no will, nothing periodic): online, then states 1..3, every one received at steady 0.
+    io::MqttOptions o;
+    o.username = "E1";
+    o.password = kIncidentLogins.at("E1");
+    io::MqttClient e1(io::parse_broker_url(broker.url()), o, {});
+    e1.start();
+    ASSERT_TRUE(wait_for([&] { return e1.connected(); }, 5s));
+    ASSERT_TRUE(e1.publish(tel::topic("fire7", "E1", tel::Channel::status),
+                           tel::encode(tel::StatusMessage{"E1", true, 0, "connect", 3}), 1, false));
+    for (std::uint64_t seq = 1; seq <= 3; ++seq) {
+      tel::StateMessage m;
+      m.unit = "E1";
+      m.seq = seq;
+      ASSERT_TRUE(e1.publish(tel::topic("fire7", "E1", tel::Channel::state), tel::encode(m), 1, false));
+    }
+    json units;
+    ASSERT_TRUE(wait_for([&] {
+      units = get_json(port, "/api/units", cookie);
+      return units.is_object() && units["units"].size() == 1 && units["units"][0]["samples"] == 3 &&
+             units["units"][0]["online"].get<bool>();
+    }, 10s)) << units.dump();
+
+    wall_ns += step_ns;
+    const auto silence_ns = static_cast<std::int64_t>(std::llround(req.limits.silence_s * 1e9));
+    steady_ns = silence_ns;  // silent exactly silence_s: not yet (the rule is "more than")
+    std::this_thread::sleep_for(1000ms);  // ten batches, each with its silence check
+    units = get_json(port, "/api/units", cookie);
+    EXPECT_FALSE(has_alarm(units, "E1", "lost_contact")) << units.dump();
+    steady_ns = silence_ns + 1;
+    ASSERT_TRUE(wait_for([&] {
+      units = get_json(port, "/api/units", cookie);
+      return has_alarm(units, "E1", "lost_contact");
+    }, 5s)) << units.dump();
+    ASSERT_EQ(units["alarms"].size(), 1u) << units.dump();
+    EXPECT_EQ(units["alarms"][0]["raised_ns"].get<std::int64_t>(), wall_ns.load());  // stamps stay wall time
+    e1.stop();
+    srv.stop();
+  }
+}
+
 TEST(ServeCli, RefusesBadRequests) {
   memsnav::test::ScratchDir dir("serve-cli");
   const std::string db = (dir / "i.db").string();

@@ -41,11 +41,13 @@ struct ServeRequest {
   double session_hours = 12.0;              ///< login lifetime, h
   /// Polled a few times per second; serve returns when it yields true (SIGINT/SIGTERM in the CLI).
   std::function<bool()> should_stop;
-  /// Server wall clock, ns since 1970 UTC (empty: the system clock; tests inject one).
+  /// Server wall clock, ns since 1970 UTC (empty: the system clock; tests inject one): every time stored,
+  /// journalled or shown (receive stamps, alarms raised and cleared, gaps, resend requests).
   std::function<std::int64_t()> wall_clock_ns;
   /// Server steady clock, ns from any fixed origin (empty: std::chrono::steady_clock; tests inject one):
-  /// the resend requests' grace and retry times are measured on it, so that a step of the wall clock
-  /// neither holds them back nor hurries them.
+  /// a unit's silence (lost_contact after AlarmLimits::silence_s), the resend requests' grace and retry
+  /// times and the logins' lifetime are measured on it, so that a step of the wall clock neither holds
+  /// them back nor hurries them.
   std::function<std::int64_t()> steady_clock_ns;
   /// Called once the HTTP port is bound and the broker client started (port: the actual port).
   std::function<void(int http_port)> on_ready;
