@@ -2,7 +2,12 @@
 // the last 45 s) and the outage-end and track-vs-fix metrics on synthetic tracks with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <optional>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -155,6 +160,128 @@ TEST(GnssOutage, InterpolateAndBadTracks) {
   EXPECT_THROW(gnss::track_vs_fixes(back, p, {}), std::invalid_argument);
   const std::vector<Eigen::Vector3d> short_p{{0, 0, 0}};
   EXPECT_THROW(gnss::track_vs_fixes(t, short_p, {}), std::invalid_argument);
+}
+
+namespace {
+
+// reference_at and interpolate_track as they were written before both called interpolate_between: the
+// contract the regression below holds them to, bit for bit.
+std::optional<Eigen::Vector3d> reference_at_as_written(std::span<const PositionFix> reference, std::int64_t at_ns,
+                                                       double max_gap_s, double* sigma_h_m) {
+  const auto sigma_h = [](const PositionFix& f) { return std::hypot(f.sigma_m.x(), f.sigma_m.y()); };
+  const auto it = std::lower_bound(reference.begin(), reference.end(), at_ns,
+                                   [](const PositionFix& f, std::int64_t t) { return f.t_ns < t; });
+  if (it == reference.end()) return std::nullopt;
+  const auto max_gap_ns = static_cast<double>(max_gap_s) * 1e9;
+  if (it->t_ns == at_ns) {
+    if (sigma_h_m != nullptr) *sigma_h_m = sigma_h(*it);
+    return it->p_nb_n;
+  }
+  if (it == reference.begin()) return std::nullopt;
+  const PositionFix& a = *(it - 1);
+  const PositionFix& b = *it;
+  if (static_cast<double>(at_ns - a.t_ns) > max_gap_ns || static_cast<double>(b.t_ns - at_ns) > max_gap_ns)
+    return std::nullopt;
+  const double w = static_cast<double>(at_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  if (sigma_h_m != nullptr) *sigma_h_m = std::max(sigma_h(a), sigma_h(b));
+  return ((1.0 - w) * a.p_nb_n + w * b.p_nb_n).eval();
+}
+
+std::optional<Eigen::Vector3d> interpolate_track_as_written(std::span<const std::int64_t> t_ns,
+                                                            std::span<const Eigen::Vector3d> p_nb_n,
+                                                            std::int64_t at_ns) {
+  if (t_ns.empty() || at_ns < t_ns.front() || at_ns > t_ns.back()) return std::nullopt;
+  const auto j = static_cast<std::size_t>(std::upper_bound(t_ns.begin(), t_ns.end(), at_ns) - t_ns.begin()) - 1;
+  if (t_ns[j] == at_ns) return p_nb_n[j];
+  const double w = static_cast<double>(at_ns - t_ns[j]) / static_cast<double>(t_ns[j + 1] - t_ns[j]);
+  return ((1.0 - w) * p_nb_n[j] + w * p_nb_n[j + 1]).eval();
+}
+
+bool same_bits(const std::optional<Eigen::Vector3d>& a, const std::optional<Eigen::Vector3d>& b) {
+  return a.has_value() == b.has_value() && (!a || std::memcmp(a->data(), b->data(), 3 * sizeof(double)) == 0);
+}
+
+}  // namespace
+
+// 100 000 queries on random fix sets (repeated times, gaps beyond the limit, queries before the first fix,
+// after the last and exactly on fixes): reference_at and interpolate_track answer bit for bit as written.
+TEST(GnssOutage, ReferenceAtAndInterpolateTrackKeepTheirAnswersBitForBit) {
+  std::mt19937_64 rng(20261218);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto pick = [&](std::int64_t lo, std::int64_t hi) { return std::uniform_int_distribution<std::int64_t>(lo, hi)(rng); };
+  const double gaps_s[] = {0.0, 0.05, 0.3, 1.0, 5.0};
+  std::size_t mismatches = 0, hits = 0, before = 0, after = 0, refused = 0, interpolated = 0;
+  std::string first_mismatch;
+  for (int set = 0; set < 1000; ++set) {
+    std::vector<PositionFix> fixes(static_cast<std::size_t>(pick(0, 40)));
+    std::int64_t t = pick(-1'000'000'000'000, 1'000'000'000'000);
+    for (auto& f : fixes) {
+      const auto r = pick(0, 9);  // repeated time, a short step, a long one (beyond most gap limits)
+      t += r == 0 ? 0 : r < 7 ? pick(1, 250'000'000) : pick(250'000'001, 20'000'000'000);
+      f.t_ns = t;
+      f.p_nb_n = {uniform(-1e4, 1e4), uniform(-1e4, 1e4), uniform(-50, 50)};
+      f.sigma_m = {uniform(0.005, 3.0), uniform(0.005, 3.0), uniform(0.01, 5.0)};
+    }
+    std::vector<std::int64_t> t_ns;
+    std::vector<Eigen::Vector3d> p;
+    for (const auto& f : fixes) {
+      t_ns.push_back(f.t_ns);
+      p.push_back(f.p_nb_n);
+    }
+    for (int q = 0; q < 100; ++q) {
+      std::int64_t at = 0;
+      const auto kind = pick(0, 9);
+      if (fixes.empty()) at = pick(-1'000'000'000, 1'000'000'000);
+      else if (kind < 2) at = fixes[static_cast<std::size_t>(pick(0, static_cast<std::int64_t>(fixes.size()) - 1))].t_ns;
+      else if (kind == 2) at = fixes.front().t_ns - pick(1, 2'000'000'000);
+      else if (kind == 3) at = fixes.back().t_ns + pick(1, 2'000'000'000);
+      else if (kind < 7) at = pick(fixes.front().t_ns, fixes.back().t_ns);
+      else {  // between two neighbouring fixes (most of a span's time is in its long steps)
+        const auto j = static_cast<std::size_t>(pick(0, static_cast<std::int64_t>(fixes.size()) - 1));
+        at = pick(fixes[j].t_ns, fixes[std::min(j + 1, fixes.size() - 1)].t_ns);
+      }
+      const double gap_s = gaps_s[pick(0, 4)];
+      double sigma_old = -1.0, sigma_new = -1.0;
+      const auto old_ref = reference_at_as_written(fixes, at, gap_s, &sigma_old);
+      const auto new_ref = gnss::reference_at(fixes, at, gap_s, &sigma_new);
+      const auto old_track = interpolate_track_as_written(t_ns, p, at);
+      const auto new_track = interpolate_track(t_ns, p, at);
+      const bool exact = std::binary_search(t_ns.begin(), t_ns.end(), at);
+      hits += exact;
+      before += !fixes.empty() && at < fixes.front().t_ns;
+      after += !fixes.empty() && at > fixes.back().t_ns;
+      refused += !exact && old_track && !old_ref;
+      interpolated += !exact && old_ref.has_value();
+      const bool same = same_bits(old_ref, new_ref) && std::memcmp(&sigma_old, &sigma_new, sizeof(double)) == 0 &&
+                        same_bits(old_track, new_track);
+      if (!same && mismatches++ == 0)
+        first_mismatch = "set " + std::to_string(set) + " query " + std::to_string(q) + " at " + std::to_string(at);
+    }
+  }
+  EXPECT_EQ(mismatches, 0u) << first_mismatch;
+  // Every rule was exercised, often.
+  EXPECT_GT(hits, 10'000u);
+  EXPECT_GT(before, 5'000u);
+  EXPECT_GT(after, 5'000u);
+  EXPECT_GT(refused, 5'000u);
+  EXPECT_GT(interpolated, 10'000u);
+}
+
+TEST(GnssOutage, InterpolateBetweenTwoPoints) {
+  const Eigen::Vector3d a(1, 2, 3), b(5, -2, 3);
+  EXPECT_EQ(interpolate_between(10, a, 20, b, 10), a);
+  EXPECT_EQ(interpolate_between(10, a, 20, b, 20), b);
+  EXPECT_TRUE(interpolate_between(10, a, 20, b, 15).isApprox(Eigen::Vector3d(3, 0, 3)));
+  EXPECT_TRUE(interpolate_between(10, a, 20, b, 30).isApprox(Eigen::Vector3d(9, -6, 3)));  // beyond: the same line
+  // reference_at's own rules around it: the first of repeated times on an exact hit, nothing across a gap.
+  std::vector<PositionFix> fixes(3);
+  fixes[0].t_ns = 0;
+  fixes[1].t_ns = fixes[2].t_ns = 1'000'000'000;
+  fixes[1].p_nb_n = a;
+  fixes[2].p_nb_n = b;
+  EXPECT_EQ(*gnss::reference_at(fixes, 1'000'000'000, 0.3), a);
+  EXPECT_FALSE(gnss::reference_at(fixes, 500'000'000, 0.3));
+  EXPECT_TRUE(gnss::reference_at(fixes, 500'000'000, 0.5)->isApprox(0.5 * a));
 }
 
 TEST(GnssFrameAligner, HeadingOfTheNavigationFrameFromTheFirstMetresOfWalking) {

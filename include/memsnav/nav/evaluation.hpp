@@ -36,6 +36,12 @@ struct ReturnToStart {
 /// std::invalid_argument for an empty track.
 ReturnToStart return_to_start(const std::vector<Eigen::Vector3d>& p_nb_n);
 
+/// The point at at_ns on the straight line through p0_nb_n (at t0_ns) and p1_nb_n (at t1_ns != t0_ns), m:
+/// (1 - w) p0 + w p1 with w = (at_ns - t0_ns) / (t1_ns - t0_ns). The one two-point interpolation of
+/// positions (interpolate_track, gnss::reference_at).
+Eigen::Vector3d interpolate_between(std::int64_t t0_ns, const Eigen::Vector3d& p0_nb_n, std::int64_t t1_ns,
+                                    const Eigen::Vector3d& p1_nb_n, std::int64_t at_ns);
+
 /// Track position at at_ns by linear interpolation between the samples around it, m (t_ns increasing,
 /// ns; at a sample's time that sample, the last one when times repeat). nullopt outside
 /// [t_ns.front(), t_ns.back()] or for an empty track. Throws std::invalid_argument on size mismatch.

@@ -70,8 +70,9 @@ OutageReport outage_end_errors(const OutageSchedule& s, std::span<const std::int
                                std::span<const Eigen::Vector3d> p_nb_n, std::span<const PositionFix> reference,
                                double max_ref_gap_s = 0.3);
 
-/// The reference track at at_ns: linear interpolation between the bracketing fixes (sorted by time),
-/// each within max_gap_s of at_ns; nullopt otherwise. sigma_h_m: the larger horizontal sigma of the two.
+/// The reference track at at_ns, m: a fix at at_ns itself (the first of repeated times), else
+/// nav::interpolate_between of the bracketing fixes (sorted by time) when each is within max_gap_s (s) of
+/// at_ns; nullopt otherwise. sigma_h_m: the fix's horizontal sigma, or the larger of the two, m.
 std::optional<Eigen::Vector3d> reference_at(std::span<const PositionFix> reference, std::int64_t at_ns,
                                             double max_gap_s, double* sigma_h_m = nullptr);
 

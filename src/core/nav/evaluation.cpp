@@ -63,6 +63,12 @@ ReturnToStart return_to_start(const std::vector<Eigen::Vector3d>& p) {
   return r;
 }
 
+Eigen::Vector3d interpolate_between(std::int64_t t0_ns, const Eigen::Vector3d& p0_nb_n, std::int64_t t1_ns,
+                                    const Eigen::Vector3d& p1_nb_n, std::int64_t at_ns) {
+  const double w = static_cast<double>(at_ns - t0_ns) / static_cast<double>(t1_ns - t0_ns);
+  return ((1.0 - w) * p0_nb_n + w * p1_nb_n).eval();
+}
+
 std::optional<Eigen::Vector3d> interpolate_track(std::span<const std::int64_t> t_ns,
                                                  std::span<const Eigen::Vector3d> p_nb_n, std::int64_t at_ns) {
   if (t_ns.size() != p_nb_n.size()) throw std::invalid_argument("interpolate_track: times and positions differ in size");
@@ -70,8 +76,7 @@ std::optional<Eigen::Vector3d> interpolate_track(std::span<const std::int64_t> t
   // The last sample at or before at_ns; when it is before, the next one is after (at_ns <= back).
   const auto j = static_cast<std::size_t>(std::upper_bound(t_ns.begin(), t_ns.end(), at_ns) - t_ns.begin()) - 1;
   if (t_ns[j] == at_ns) return p_nb_n[j];
-  const double w = static_cast<double>(at_ns - t_ns[j]) / static_cast<double>(t_ns[j + 1] - t_ns[j]);
-  return ((1.0 - w) * p_nb_n[j] + w * p_nb_n[j + 1]).eval();
+  return interpolate_between(t_ns[j], p_nb_n[j], t_ns[j + 1], p_nb_n[j + 1], at_ns);
 }
 
 PairedTracks pair_tracks(const std::vector<std::int64_t>& est_t, const std::vector<Eigen::Vector3d>& est_p,

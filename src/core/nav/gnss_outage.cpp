@@ -104,9 +104,8 @@ std::optional<Eigen::Vector3d> reference_at(std::span<const PositionFix> referen
   const PositionFix& b = *it;
   if (static_cast<double>(at_ns - a.t_ns) > max_gap_ns || static_cast<double>(b.t_ns - at_ns) > max_gap_ns)
     return std::nullopt;
-  const double w = static_cast<double>(at_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
   if (sigma_h_m != nullptr) *sigma_h_m = std::max(sigma_h(a), sigma_h(b));
-  return ((1.0 - w) * a.p_nb_n + w * b.p_nb_n).eval();
+  return interpolate_between(a.t_ns, a.p_nb_n, b.t_ns, b.p_nb_n, at_ns);
 }
 
 OutageReport outage_end_errors(const OutageSchedule& s, std::span<const std::int64_t> t_ns,
