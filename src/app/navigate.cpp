@@ -14,6 +14,7 @@
 #include "memsnav/io/trajectory_csv.hpp"
 #include "memsnav/nav/evaluation.hpp"
 #include "memsnav/nav/imu_sample.hpp"
+#include "memsnav/nav/rts_smoother.hpp"
 #include "memsnav/nav/zupt_tuning.hpp"
 #include "navigate_plot.hpp"
 
@@ -144,6 +145,12 @@ struct Run {
     }
     feed_fixes(s.t_ns);
     record(navigator->state_without_covariance(), s.t_ns);
+    if (smoothing && st.n * nav::ins::RtsSmoother::kBytesPerNode > q.smoother_max_bytes)
+      throw InputError(src->position().file, src->position_line(), "",
+                       fmt::format("the smoother 'rts' keeps {} bytes per sample: {} samples exceed its {:.3g} GB "
+                                   "limit; split the recording, or use smoother: none",
+                                   nav::ins::RtsSmoother::kBytesPerNode, st.n,
+                                   static_cast<double>(q.smoother_max_bytes) * 1e-9));
     if (q.progress && st.n % kProgressEvery == 0)
       q.progress("navigate " + q.source, st.n, q.source_options.frames_hint);
     if (!rate_checked && q.rate_hz) {

@@ -309,6 +309,16 @@ TEST(RtsSmoother, NavigateRefusesAMethodOrASourceItCannotSmooth) {
     EXPECT_EQ(e.field(), "source");
     EXPECT_NE(std::string(e.what()).find("streams until stopped"), std::string::npos) << e.what();
   }
+  // A recording longer than the smoother's memory limit: refused naming the source, not an exhausted memory.
+  q.source = trial;
+  q.smoother_max_bytes = 1000 * RtsSmoother::kBytesPerNode;
+  try {
+    (void)app::navigate(q);
+    FAIL() << "a recording over the smoother's memory limit was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1001 samples exceed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2017-11-22-11-22-03.mat"), std::string::npos) << e.what();
+  }
   // Through the CLI: the option named, exit 64; a wrong value in a file: exit 2 naming the key.
   const test::ScratchDir d("rts-cli");
   std::ofstream(d / "rts.yaml") << "smoother: rts\n";

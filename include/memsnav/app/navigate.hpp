@@ -75,6 +75,10 @@ struct NavigateRequest {
   /// a reference needs it (metrics that need it are left out: still_heading_drift_deg_per_min).
   bool keep_track = true;
   ProgressFn progress;  ///< ("navigate FILE", samples so far, frames expected or 0)
+  /// NavConfig::smoother "rts" keeps about nav::ins::RtsSmoother::kBytesPerNode bytes per sample: a
+  /// recording that would need more than this is refused (InputError naming the source) when it gets
+  /// there, instead of exhausting memory. Bytes; default 2 GiB (about 1e6 samples: 87 min at 200 Hz).
+  std::size_t smoother_max_bytes = std::size_t{2} << 30;
 };
 
 /// The track against a reference (nav/evaluation.hpp), on the reference's samples inside the track.

@@ -20,7 +20,7 @@
 // as the filter's own linearisation does.
 //
 // Memory: one node per propagated sample, kBytesPerNode bytes (about 2 KB: C is 15 x 15 doubles),
-// about 1.5 MB per minute at 200 Hz and 3 MB per minute at 400 Hz.
+// about 25 MB per minute at 200 Hz and 50 MB per minute at 400 Hz.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
