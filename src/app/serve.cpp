@@ -423,7 +423,11 @@ ServeResult serve(const ServeRequest& request) {
     core.broker_connected = true;
     client_ptr->subscribe(filter, 1);
   };
-  cb.on_disconnect = [&](int) { core.broker_connected = false; };
+  cb.on_subscribe = [&](int) {
+    core.broker_subscribed = true;
+    if (request.on_subscribed) request.on_subscribed();
+  };
+  cb.on_disconnect = [&](int) { core.broker_connected = core.broker_subscribed = false; };
   cb.on_connect_refused = [&](int rc) { core.broker_refused = rc; };
   cb.on_message = [&](const std::string& t, const std::string& p) { ingest.enqueue(t, p); };
   io::MqttClient client(url, mqtt, cb);

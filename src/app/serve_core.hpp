@@ -73,6 +73,7 @@ struct ServeCore {
   ServeResult counters;
   std::atomic<std::uint64_t> overflow{0};  ///< messages dropped because ingest fell behind
   std::atomic<bool> broker_connected{false};
+  std::atomic<bool> broker_subscribed{false};  // the broker acknowledged the incident's subscription (SUBACK)
   std::atomic<int> broker_refused{-1};
   std::mutex resend_mu;
   std::map<std::string, ResendPlanner::View> resend;  ///< per unit, after every batch (the API's "missing")

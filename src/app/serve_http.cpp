@@ -171,6 +171,7 @@ struct HttpFrontEnd::Impl {
             {"rejected", core.counters.rejected}, {"alarms_raised", core.counters.alarms_raised},
             {"overflow", core.overflow.load()}, {"stored_states", core.store.total_states()},
             {"rejections_total", reasons}, {"broker_connected", core.broker_connected.load()},
+            {"broker_subscribed", core.broker_subscribed.load()},
             {"broker_refused_rc", core.broker_refused.load()}, {"resend_requests", core.counters.resend_requests},
             {"gap_seqs", core.counters.gap_seqs}};
   }

@@ -92,6 +92,10 @@ struct MqttClient::Impl {
     Impl& s = self(obj);
     if (s.callbacks.on_publish) s.callbacks.on_publish(mid);
   }
+  static void on_subscribe(mosquitto*, void* obj, int mid, int /*qos_count*/, const int* /*granted_qos*/) {
+    Impl& s = self(obj);
+    if (s.callbacks.on_subscribe) s.callbacks.on_subscribe(mid);
+  }
   static void on_message(mosquitto*, void* obj, const mosquitto_message* m) {
     Impl& s = self(obj);
     if (!s.callbacks.on_message || m == nullptr || m->topic == nullptr) return;
@@ -147,6 +151,7 @@ void MqttClient::start() {
   mosquitto_connect_callback_set(s.mosq, &Impl::on_connect);
   mosquitto_disconnect_callback_set(s.mosq, &Impl::on_disconnect);
   mosquitto_publish_callback_set(s.mosq, &Impl::on_publish);
+  mosquitto_subscribe_callback_set(s.mosq, &Impl::on_subscribe);
   mosquitto_message_callback_set(s.mosq, &Impl::on_message);
   // An unreachable broker is not an error here: the network thread keeps trying (reconnect back-off).
   const int rc = mosquitto_connect_async(s.mosq, s.broker.host.c_str(), s.broker.port, o.keepalive_s);

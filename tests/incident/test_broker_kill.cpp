@@ -74,7 +74,8 @@ TrialResult run_trial(int trial, std::chrono::milliseconds settle) {
                                     dir / "serve.log");
   EXPECT_TRUE(wait_for([&] { return memsnav::test::port_open(port); }, 10s));
   const std::string cookie = memsnav::test::login_cookie(port);
-  EXPECT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s));
+  // Subscribed (SUBACK), not only connected: a first start has no broker session to queue for it.
+  EXPECT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_subscribed", false); }, 10s));
 
   std::vector<std::unique_ptr<io::UnitPublisher>> units;
   for (const auto& name : kUnits) {

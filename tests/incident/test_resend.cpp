@@ -108,7 +108,7 @@ struct ResendServer {
         cookie(memsnav::test::login_cookie(srv.port())) {}
   json get(const std::string& path) const { return memsnav::test::get_json(srv.port(), path, cookie); }
   /// The server subscribed at the broker (within 10 s).
-  bool connected() const { return wait_for([&] { return get("/api/stats").value("broker_connected", false); }, 10s); }
+  bool connected() const { return wait_for([&] { return get("/api/stats").value("broker_subscribed", false); }, 10s); }
   /// /api/units into `units` until it shows one unit for which ok(unit) holds (within 15 s).
   bool one_unit(json& units, const std::function<bool(const json&)>& ok) const {
     return wait_for([&] {

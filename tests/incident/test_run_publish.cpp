@@ -43,7 +43,7 @@ TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   const int port = srv.port();
   const std::string cookie = memsnav::test::login_cookie(port);
   ASSERT_FALSE(cookie.empty());
-  ASSERT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s));
+  ASSERT_TRUE(wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_subscribed", false); }, 10s));
   std::ofstream(dir / "e1.pw") << "e1-pw\n";
 
   const auto r = run_memsnav("run --source sim:square --points 10 --samples 200 --mode standalone --out '" +

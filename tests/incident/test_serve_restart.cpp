@@ -88,7 +88,7 @@ TEST(ServeRestart, KilledWhileUnitsPublishReopensWithHistoryAndReceivesTheRest) 
   const auto ready = [&](int port, std::string& cookie) {
     if (!wait_for([&] { return memsnav::test::port_open(port); }, 10s)) return false;
     cookie = memsnav::test::login_cookie(port);
-    return wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_connected", false); }, 10s);
+    return wait_for([&] { return get_json(port, "/api/stats", cookie).value("broker_subscribed", false); }, 10s);
   };
 
   const int port1 = memsnav::test::free_loopback_port();

@@ -120,8 +120,16 @@ TEST(WebPageLong, ShowsEveryUnitAndManDownInChromium) {
   req.should_stop = [&] { return stop.load(); };
   std::promise<int> ready;
   req.on_ready = [&](int port) { ready.set_value(port); };
+  // The units publish right away: wait for the server's subscription (a first start has no broker
+  // session that would queue what comes before it).
+  std::promise<void> subscribed;
+  std::atomic<bool> once{false};
+  req.on_subscribed = [&] {
+    if (!once.exchange(true)) subscribed.set_value();
+  };
   std::thread server([&] { app::serve(req); });
   const int port = ready.get_future().get();
+  EXPECT_EQ(subscribed.get_future().wait_for(10s), std::future_status::ready) << "no SUBACK from the broker";
 
   for (const std::string name : {"E1", "E2", "E3"}) {
     io::MqttOptions o;

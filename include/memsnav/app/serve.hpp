@@ -51,6 +51,11 @@ struct ServeRequest {
   std::function<std::int64_t()> steady_clock_ns;
   /// Called once the HTTP port is bound and the broker client started (port: the actual port).
   std::function<void(int http_port)> on_ready;
+  /// Called (on the broker client's thread) each time the broker acknowledges the subscription to the
+  /// incident's topics, at the first connection and after every reconnect: from then on no unit message
+  /// is missed. Messages published before the first one reach the server only if the broker kept a
+  /// session for it (a server seen before by this broker, MqttOptions::clean_session false).
+  std::function<void()> on_subscribed;
 };
 
 struct ServeResult {

@@ -59,6 +59,7 @@ class MqttClient {
     std::function<void(int rc)> on_connect_refused;            ///< CONNACK refused (bad password: rc 5)
     std::function<void(int rc)> on_disconnect;                 ///< connection lost (rc != 0) or closed (0)
     std::function<void(int mid)> on_publish;                   ///< QoS 1: PUBACK for message id mid
+    std::function<void(int mid)> on_subscribe;                 ///< SUBACK for the subscription with id mid
     std::function<void(const std::string& topic, const std::string& payload)> on_message;
   };
 
