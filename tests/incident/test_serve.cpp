@@ -352,8 +352,11 @@ TEST(Serve, TlsOnBrokerAndHttps) {
   req.should_stop = [&] { return stop.load(); };
   std::promise<int> ready;
   req.on_ready = [&](int port) { ready.set_value(port); };
+  std::atomic<bool> subscribed{false};  // E1 publishes right away: the server must be subscribed first
+  req.on_subscribed = [&] { subscribed = true; };
   std::thread server([&] { app::serve(req); });
   const int port = ready.get_future().get();
+  EXPECT_TRUE(wait_for([&] { return subscribed.load(); }, 10s)) << "no SUBACK from the broker";
 
   io::MqttOptions o;
   o.password = kIncidentLogins.at("E1");

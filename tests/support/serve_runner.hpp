@@ -36,9 +36,13 @@ inline app::ServeRequest local_serve_request(const std::filesystem::path& dir, c
 
 class ServeRunner {
  public:
-  /// request: should_stop and on_ready are set here; http_port 0 picks a free port.
-  explicit ServeRunner(app::ServeRequest request) : request_(std::move(request)) {
+  /// request: should_stop, on_ready and on_subscribed are set here; http_port 0 picks a free port.
+  /// Returns once the server has bound its port and (wait_subscribed) the broker has acknowledged its
+  /// subscription: units that publish from then on are not missed (a first start has no broker
+  /// session to queue for the server).
+  explicit ServeRunner(app::ServeRequest request, bool wait_subscribed = true) : request_(std::move(request)) {
     request_.should_stop = [this] { return stop_.load(); };
+    request_.on_subscribed = [this] { subscribed_ = true; };
     std::promise<int> ready;
     auto fut = ready.get_future();
     request_.on_ready = [&ready](int port) { ready.set_value(port); };
@@ -57,6 +61,14 @@ class ServeRunner {
       throw std::runtime_error("serve did not start");
     }
     port_ = fut.get();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (wait_subscribed && !subscribed_ && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (wait_subscribed && !subscribed_) {
+      stop_ = true;
+      thread_.join();
+      throw std::runtime_error("serve started but the broker did not acknowledge its subscription in 10 s");
+    }
   }
   ~ServeRunner() {  // never throws: what serve threw is only reported by an explicit stop()
     stop_ = true;
@@ -76,6 +88,7 @@ class ServeRunner {
  private:
   app::ServeRequest request_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> subscribed_{false};
   std::thread thread_;
   app::ServeResult result_;
   std::exception_ptr error_;
