@@ -2,11 +2,7 @@
 // positive definite over a million steps; NEES within the 95 % chi-square bounds on seeded simulated
 // 3-D runs (free INS and stop-and-go with zero-velocity updates).
 //
-// The simulator (seeded, reproducible): truth is the strapdown of perfect increments of a stop-and-go
-// motion (0.5 s still, 0.6 s swing with random sinusoidal acceleration and rotation, like a foot);
-// the IMU adds a random-walk bias and white noise of the ImuNoise densities to each increment
-// (dtheta, dv, so the filter's Q_d = density^2 dt is exact); the initial estimate is the truth plus an
-// error drawn from P0; the ZUPT measurement is the true velocity plus noise of its sigma.
+// The simulator (seeded, reproducible): stop_and_go_sim.hpp.
 #include <gtest/gtest.h>
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -19,6 +15,7 @@
 
 #include "memsnav/nav/eskf.hpp"
 #include "memsnav/core/units.hpp"
+#include "stop_and_go_sim.hpp"
 
 using namespace memsnav;
 using namespace memsnav::nav::ins;
@@ -26,16 +23,8 @@ using namespace memsnav::nav::ins;
 namespace {
 
 using memsnav::units::kStandardGravity;
-using memsnav::units::kPi;
 
-nav::ImuNoise sim_noise() {
-  nav::ImuNoise n;
-  n.accelerometer_noise_density = 2.0e-3;
-  n.accelerometer_random_walk = 2.0e-4;
-  n.gyroscope_noise_density = 2.0e-4;
-  n.gyroscope_random_walk = 2.0e-5;
-  return n;
-}
+nav::ImuNoise sim_noise() { return memsnav::test::stop_and_go_noise(); }
 
 ErrorVector random_normal(std::mt19937_64& rng) {
   std::normal_distribution<double> n01;
@@ -59,83 +48,21 @@ struct NeesRun {
   std::vector<double> nees;  // at each checkpoint
 };
 
-// One seeded run of `seconds` at `rate_hz`; ZUPT at every still sample when zupt is set.
+// One seeded run of `seconds` at `rate_hz` (stop_and_go_sim.hpp); ZUPT at every still sample when zupt
+// is set.
 NeesRun simulate(std::uint64_t seed, double seconds, double rate_hz, bool zupt, double checkpoint_s,
                  const InitialSigmas& s0) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01;
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const nav::ImuNoise noise = sim_noise();
-  const double dt = 1.0 / rate_hz, zupt_sigma = 0.01;
-  const ErrorCov P0 = initial_covariance(s0);
-  // Truth.
-  InsState truth;
-  truth.q_nb = quaternion_from_euler(0.05 * u(rng), 0.05 * u(rng), kPi * u(rng));
-  const Eigen::Matrix<double, kStates, kStates> L = P0.llt().matrixL();
-  const ErrorVector e0 = L * random_normal(rng);
-  truth.b_a = e0.segment<3>(kAccBias);
-  truth.b_g = e0.segment<3>(kGyroBias);
-  // Estimate = truth - error (error = truth - est).
-  InsState est = truth;
-  est.p_nb_n -= e0.segment<3>(kPos);
-  est.v_nb_n -= e0.segment<3>(kVel);
-  est.q_nb = (rotation_vector_to_quaternion(-e0.segment<3>(kAtt)) * truth.q_nb).normalized();
-  est.b_a.setZero();
-  est.b_g.setZero();
-  est.P = P0;
-  Eskf f(noise, kStandardGravity);
-  f.initialize(est);
-  IncrementBuilder truth_inc;
-  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  memsnav::test::StopAndGoSim sim(seed, rate_hz, s0);
+  Eskf f(sim.noise(), kStandardGravity);
+  f.initialize(sim.initial_estimate());
   NeesRun out;
-  Eigen::Vector3d amp_a = zero, amp_w = zero;
-  const double still_s = 0.5, swing_s = 0.6, cycle = still_s + swing_s;
   const auto n = static_cast<int>(seconds * rate_hz);
   const int every = static_cast<int>(checkpoint_s * rate_hz);
-  Eigen::Vector3d dth_prev_true = zero, dv_prev_true = zero;
   for (int k = 0; k <= n; ++k) {
-    const double t = k * dt;
-    const double tau = std::fmod(t, cycle);
-    const bool still = tau < still_s;
-    if (tau < dt) {  // a new swing's amplitudes
-      amp_a = Eigen::Vector3d(3.0 * u(rng), 3.0 * u(rng), 1.0 * u(rng));
-      amp_w = Eigen::Vector3d(2.0 * u(rng), 3.0 * u(rng), 1.0 * u(rng));
-    }
-    const double ph = still ? 0.0 : std::sin(2.0 * kPi * (tau - still_s) / swing_s);
-    const Eigen::Vector3d w_true = amp_w * ph;
-    const Eigen::Vector3d f_true = truth.q_nb.conjugate() * (amp_a * ph - gravity_n(kStandardGravity));
-    nav::ImuSample perfect;
-    perfect.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    perfect.w_ib_b = w_true;
-    perfect.f_ib_b = f_true;
-    const auto inc = truth_inc.push(perfect, zero, zero);
-    nav::ImuSample meas = perfect;
-    if (inc) {
-      // The raw (uncorrected) increments of the truth: trapezoid of the perfect rates.
-      const Eigen::Vector3d dth = 0.5 * (dth_prev_true + w_true) * dt, dv = 0.5 * (dv_prev_true + f_true) * dt;
-      strapdown_step(truth, *inc, kStandardGravity);
-      Eigen::Vector3d na, ng;
-      for (int i = 0; i < 3; ++i) {
-        na[i] = n01(rng);
-        ng[i] = n01(rng);
-      }
-      meas.dtheta_b = dth + truth.b_g * dt + ng * noise.gyroscope_noise_density * std::sqrt(dt);
-      meas.dv_b = dv + truth.b_a * dt + na * noise.accelerometer_noise_density * std::sqrt(dt);
-      for (int i = 0; i < 3; ++i) {
-        truth.b_a[i] += noise.accelerometer_random_walk * std::sqrt(dt) * n01(rng);
-        truth.b_g[i] += noise.gyroscope_random_walk * std::sqrt(dt) * n01(rng);
-      }
-    }
-    dth_prev_true = w_true;
-    dv_prev_true = f_true;
-    f.propagate(meas);
-    if (zupt && still && k > 0) {
-      Update z = zupt_update(f.state(), zupt_sigma);
-      z.r.head<3>() += truth.v_nb_n + zupt_sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
-      f.update(z);
-    }
+    f.propagate(sim.step());
+    if (zupt && sim.still() && k > 0) f.update(sim.zupt(f.state(), 0.01));
     if (k > 0 && k % every == 0) {
-      const ErrorVector e = error_of(truth, f.state());
+      const ErrorVector e = error_of(sim.truth(), f.state());
       out.nees.push_back(e.dot(f.state().P.ldlt().solve(e)));
     }
   }

@@ -71,13 +71,22 @@ struct Track {
   std::size_t fixes_given = 0;
   /// After each fix was applied: |p - fix| horizontal over the fix's sigma_h (a posteriori residuals).
   std::vector<double> post_over_sigma, post_m;
+  /// Each sample's state after its fixes, or the smoothed states (RunOptions::smooth).
+  std::vector<nav::NavState> states;
+};
+
+struct RunOptions {
+  bool every_other_fix = false;  // give only the fixes of even index (the others are withheld)
+  bool smooth = false;           // NavConfig::smoother "rts"; Track::states are the smoothed ones
 };
 
 // Runs `method` over the _sf log; fixes in use (by the schedule) are given to the navigator at the
 // first sample at or after their time. p, p_antenna: each sample's state before its fixes (a priori).
-Track run(const std::string& method, const std::vector<nav::PositionFix>* fixes, const nav::gnss::OutageSchedule& s) {
+Track run(const std::string& method, const std::vector<nav::PositionFix>* fixes, const nav::gnss::OutageSchedule& s,
+          RunOptions opt = {}) {
   auto src = io::open_source("rtkimu:" + (kDir / "imu_1730_sf.csv").string());
   nav::NavConfig cfg;
+  if (opt.smooth) cfg.smoother = "rts";
   const nav::ImuConverter conv(src->layout(), cfg.front_end, "imu_1730_sf.csv");
   auto navr = nav::make_navigator(method, cfg);
   Track tr;
@@ -105,7 +114,8 @@ Track run(const std::string& method, const std::vector<nav::PositionFix>* fixes,
     if (fixes != nullptr) {
       for (; k < fixes->size() && (*fixes)[k].t_ns <= smp.t_ns; ++k) {
         const auto& f = (*fixes)[k];
-        if (!nav::gnss::fix_in_use(s, static_cast<double>(f.t_ns) * 1e-9)) continue;
+        if (!nav::gnss::fix_in_use(s, static_cast<double>(f.t_ns) * 1e-9) || (opt.every_other_fix && k % 2 == 1))
+          continue;
         EXPECT_TRUE(navr->fix(f)) << method << " takes no fixes";
         ++tr.fixes_given;
         // The antenna after the update (the IMU plus the lever arm) against the fix.
@@ -116,7 +126,9 @@ Track run(const std::string& method, const std::vector<nav::PositionFix>* fixes,
         tr.post_over_sigma.push_back(e / std::hypot(f.sigma_m.x(), f.sigma_m.y()));
       }
     }
+    tr.states.push_back(navr->state_without_covariance());
   }
+  if (opt.smooth) tr.states = navr->smoothed_track();
   return tr;
 }
 
@@ -207,33 +219,12 @@ struct HeldOut {
 // "ins" over the _sf log fused with every other fix; the track (forward, or smoothed with
 // NavConfig::smoother "rts") against the fixes withheld, at the antenna.
 HeldOut held_out_fixes(const std::vector<nav::PositionFix>& fixes, bool smooth) {
-  auto src = io::open_source("rtkimu:" + (kDir / "imu_1730_sf.csv").string());
-  nav::NavConfig cfg;
-  if (smooth) cfg.smoother = "rts";
-  const nav::ImuConverter conv(src->layout(), cfg.front_end, "imu_1730_sf.csv");
-  auto navr = nav::make_navigator("ins", cfg);
-  std::vector<nav::NavState> fwd;
-  Frame fr;
-  nav::ImuSample smp;
-  std::size_t k = 0;
-  bool first = true;
-  while (src->next(fr)) {
-    conv.convert(fr, smp);
-    if (first) {
-      nav::NavInit init;
-      init.t_ns = smp.t_ns - 1;
-      navr->reset(init);
-      first = false;
-    }
-    navr->push(smp);
-    for (; k < fixes.size() && fixes[k].t_ns <= smp.t_ns; ++k)
-      if (k % 2 == 0) navr->fix(fixes[k]);
-    fwd.push_back(navr->state_without_covariance());
-  }
-  const std::vector<nav::NavState> track = smooth ? navr->smoothed_track() : fwd;
+  nav::gnss::OutageSchedule none;
+  none.outage_s = 0.0;
+  const Track tr = run("ins", &fixes, none, {true, smooth});
   HeldOut h;
   for (std::size_t i = 1; i < fixes.size(); i += 2) {
-    const auto a = antenna_at(track, fixes[i].t_ns, fixes[i].lever_arm_b);
+    const auto a = antenna_at(tr.states, fixes[i].t_ns, fixes[i].lever_arm_b);
     if (!a) continue;
     const double e = (*a - fixes[i].p_nb_n).head<2>().norm();
     h.err_m.push_back(e);

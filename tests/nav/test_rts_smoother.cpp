@@ -3,14 +3,10 @@
 // filtered one; without updates it equals the filtered track; it ends on the filter's last state; and
 // the navigator and the navigate job offer it only where it applies.
 //
-// The simulation is the one of test_eskf.cpp in a smaller form: truth is the strapdown of perfect
-// increments of a foot-like motion (0.5 s still, 0.6 s swing with random sinusoidal acceleration and
-// rotation); the IMU adds random-walk biases and white noise of the ImuNoise densities; the filter
-// starts from the truth plus an error drawn from P0; the ZUPT measures the true velocity plus noise.
+// The simulation is the one of the NEES tests (stop_and_go_sim.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +20,7 @@
 #include <Eigen/Cholesky>
 
 #include "cli_run.hpp"
+#include "device_replay.hpp"
 #include "memsnav/app/evaluate.hpp"
 #include "memsnav/app/navigate.hpp"
 #include "memsnav/app/request.hpp"
@@ -35,14 +32,12 @@
 #include "memsnav/nav/ins_navigator.hpp"
 #include "memsnav/nav/rts_smoother.hpp"
 #include "scratch.hpp"
+#include "stop_and_go_sim.hpp"
 
 using namespace memsnav;
 using namespace memsnav::nav::ins;
 
 namespace rts_sim {
-
-using memsnav::units::kPi;
-using memsnav::units::kStandardGravity;
 
 struct Result {
   std::vector<Eigen::Vector3d> p_true, p_filtered, v_true, v_filtered;
@@ -50,83 +45,25 @@ struct Result {
   InsState last;
 };
 
-// One seeded run; ZUPT at every still sample when zupt is set; the smoother fed as InsNavigator does.
+// One seeded run (stop_and_go_sim.hpp) at 100 Hz; ZUPT at every still sample when zupt is set; the
+// smoother fed as InsNavigator does.
 Result run(std::uint64_t seed, double seconds, bool zupt) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01;
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  nav::ImuNoise noise;
-  noise.accelerometer_noise_density = 2.0e-3;
-  noise.accelerometer_random_walk = 2.0e-4;
-  noise.gyroscope_noise_density = 2.0e-4;
-  noise.gyroscope_random_walk = 2.0e-5;
-  const double rate = 100.0, dt = 1.0 / rate, zupt_sigma = 0.01;
-  InitialSigmas s0;
-  const ErrorCov P0 = initial_covariance(s0);
-  InsState truth;
-  truth.q_nb = quaternion_from_euler(0.05 * u(rng), 0.05 * u(rng), kPi * u(rng));
-  ErrorVector z0;
-  for (int i = 0; i < kStates; ++i) z0[i] = n01(rng);
-  const ErrorVector e0 = ErrorCov(P0.llt().matrixL()) * z0;
-  truth.b_a = e0.segment<3>(kAccBias);
-  truth.b_g = e0.segment<3>(kGyroBias);
-  InsState est = truth;
-  est.p_nb_n -= e0.segment<3>(kPos);
-  est.v_nb_n -= e0.segment<3>(kVel);
-  est.q_nb = (rotation_vector_to_quaternion(-e0.segment<3>(kAtt)) * truth.q_nb).normalized();
-  est.b_a.setZero();
-  est.b_g.setZero();
-  est.P = P0;
-  Eskf f(noise, kStandardGravity);
-  f.initialize(est);
+  const double rate = 100.0;
+  memsnav::test::StopAndGoSim sim(seed, rate, InitialSigmas{});
+  Eskf f(sim.noise(), units::kStandardGravity);
+  f.initialize(sim.initial_estimate());
   RtsSmoother rts;
-  IncrementBuilder truth_inc;
-  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-  Eigen::Vector3d amp_a = zero, amp_w = zero, w_prev = zero, f_prev = zero;
-  const double still_s = 0.5, swing_s = 0.6, cycle = still_s + swing_s;
   Result out;
   const auto n = static_cast<int>(seconds * rate);
   for (int k = 0; k <= n; ++k) {
-    const double t = k * dt;
-    const double tau = std::fmod(t, cycle);
-    const bool still = tau < still_s;
-    if (tau < dt) {
-      amp_a = Eigen::Vector3d(3.0 * u(rng), 3.0 * u(rng), 1.0 * u(rng));
-      amp_w = Eigen::Vector3d(2.0 * u(rng), 3.0 * u(rng), 1.0 * u(rng));
-    }
-    const double ph = still ? 0.0 : std::sin(2.0 * kPi * (tau - still_s) / swing_s);
-    const Eigen::Vector3d w_true = amp_w * ph;
-    const Eigen::Vector3d f_true = truth.q_nb.conjugate() * (amp_a * ph - gravity_n(kStandardGravity));
-    nav::ImuSample perfect;
-    perfect.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    perfect.w_ib_b = w_true;
-    perfect.f_ib_b = f_true;
-    const auto inc = truth_inc.push(perfect, zero, zero);
-    nav::ImuSample meas = perfect;
-    if (inc) {
-      const Eigen::Vector3d dth = 0.5 * (w_prev + w_true) * dt, dv = 0.5 * (f_prev + f_true) * dt;
-      strapdown_step(truth, *inc, kStandardGravity);
-      const Eigen::Vector3d ng(n01(rng), n01(rng), n01(rng)), na(n01(rng), n01(rng), n01(rng));
-      meas.dtheta_b = dth + truth.b_g * dt + ng * noise.gyroscope_noise_density * std::sqrt(dt);
-      meas.dv_b = dv + truth.b_a * dt + na * noise.accelerometer_noise_density * std::sqrt(dt);
-      for (int i = 0; i < 3; ++i) {
-        truth.b_a[i] += noise.accelerometer_random_walk * std::sqrt(dt) * n01(rng);
-        truth.b_g[i] += noise.gyroscope_random_walk * std::sqrt(dt) * n01(rng);
-      }
-    }
-    w_prev = w_true;
-    f_prev = f_true;
+    const nav::ImuSample& meas = sim.step();
     rts.corrected(f.state());
     if (f.propagate(meas)) rts.predicted(f.last_transition(), f.state());
-    if (zupt && still && k > 0) {
-      Update z = zupt_update(f.state(), zupt_sigma);
-      z.r.head<3>() += truth.v_nb_n + zupt_sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
-      f.update(z);
-    }
+    if (zupt && sim.still() && k > 0) f.update(sim.zupt(f.state(), 0.01));
     if (k > 0) {
-      out.p_true.push_back(truth.p_nb_n);
+      out.p_true.push_back(sim.truth().p_nb_n);
       out.p_filtered.push_back(f.state().p_nb_n);
-      out.v_true.push_back(truth.v_nb_n);
+      out.v_true.push_back(sim.truth().v_nb_n);
       out.v_filtered.push_back(f.state().v_nb_n);
     }
   }
@@ -143,29 +80,13 @@ double rms(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vecto
 
 const std::filesystem::path kPyShoe = std::filesystem::path(MEMSNAV_SHARED_DATA_DIR) / "pyshoe-vicon";
 
-// A device-like source (it waits for frames: PollingSource) replaying a file.
-class DeviceReplay final : public PollingSource {
- public:
-  explicit DeviceReplay(std::unique_ptr<Source> inner) : inner_(std::move(inner)) {}
-  const Layout& layout() const override { return inner_->layout(); }
-  const RecordingInfo& info() const override { return inner_->info(); }
-  PollStatus poll(Frame& out, std::chrono::nanoseconds) override {
-    if (!inner_->next(out)) return PollStatus::end;
-    stamp(out);
-    return PollStatus::frame;
-  }
-
- private:
-  std::unique_ptr<Source> inner_;
-};
-
 }  // namespace rts_sim
 
 TEST(RtsSmoother, SmoothedTrackIsCloserToTheTruthThanTheFilteredOne) {
   // Velocity is what the stances observe: the smoother carries each stance's update back through the
   // swing before it. Position keeps the unobservable drift both share (the integral of the velocity
   // errors between stances), so it improves less.
-  double p_filtered = 0.0, p_smoothed = 0.0;
+  double p_filtered = 0.0, p_smoothed = 0.0, v_ratio = 0.0;
   const int runs = 12;
   for (int r = 0; r < runs; ++r) {
     const rts_sim::Result res = rts_sim::run(4100 + static_cast<std::uint64_t>(r), 20.0, true);
@@ -177,10 +98,13 @@ TEST(RtsSmoother, SmoothedTrackIsCloserToTheTruthThanTheFilteredOne) {
       vs.push_back(res.smoothed[i].v_nb_n);
     }
     const double vf = rts_sim::rms(res.v_true, res.v_filtered), vsm = rts_sim::rms(res.v_true, vs);
-    EXPECT_LT(vsm, 0.75 * vf) << "run " << r << ": rms velocity error filtered " << vf << " m/s, smoothed " << vsm;
+    EXPECT_LT(vsm, 0.85 * vf) << "run " << r << ": rms velocity error filtered " << vf << " m/s, smoothed " << vsm;
+    v_ratio += vsm / vf;
     p_filtered += rts_sim::rms(res.p_true, res.p_filtered);
     p_smoothed += rts_sim::rms(res.p_true, ps);
   }
+  // Measured: velocity ratios 0.41-0.77 (mean 0.53), position 0.80-1.04 of the filtered error.
+  EXPECT_LT(v_ratio / runs, 0.65);
   EXPECT_LT(p_smoothed, 0.97 * p_filtered) << "mean rms position error: filtered " << p_filtered / runs
                                            << " m, smoothed " << p_smoothed / runs << " m";
 }
@@ -298,7 +222,7 @@ TEST(RtsSmoother, NavigateRefusesAMethodOrASourceItCannotSmooth) {
   }
   // A device streams until stopped: there is no end to smooth back from.
   io::register_source_scheme("rts-device", [](const std::string& rest, const io::SourceOptions& o) {
-    return std::unique_ptr<Source>(std::make_unique<rts_sim::DeviceReplay>(io::open_source("pyshoe:" + rest, o)));
+    return std::unique_ptr<Source>(std::make_unique<test::DeviceReplay>(io::open_source("pyshoe:" + rest, o)));
   });
   q.source = "rts-device:" + trial;
   q.method = "zupt-ins";

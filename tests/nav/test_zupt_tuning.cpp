@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "device_replay.hpp"
 #include "memsnav/app/evaluate.hpp"
 #include "memsnav/app/navigate.hpp"
 #include "memsnav/app/request.hpp"
@@ -45,22 +46,6 @@ double tuning_mean(const std::vector<double>& v, std::size_t first, std::size_t 
   for (std::size_t i = first; i < v.size(); i += step, ++n) s += v[i];
   return s / static_cast<double>(n);
 }
-
-// A device-like source (it waits for frames: PollingSource) replaying a file.
-class TuningDeviceSource final : public PollingSource {
- public:
-  explicit TuningDeviceSource(std::unique_ptr<Source> inner) : inner_(std::move(inner)) {}
-  const Layout& layout() const override { return inner_->layout(); }
-  const RecordingInfo& info() const override { return inner_->info(); }
-  PollStatus poll(Frame& out, std::chrono::nanoseconds) override {
-    if (!inner_->next(out)) return PollStatus::end;
-    stamp(out);
-    return PollStatus::frame;
-  }
-
- private:
-  std::unique_ptr<Source> inner_;
-};
 
 }  // namespace
 
@@ -169,7 +154,7 @@ TEST(ZuptTuning, NavigateReportsTheChoiceAndRefusesOtherMethods) {
 TEST(ZuptTuning, AutoRefusesADeviceThatStreamsUntilStopped) {
   // Reading "the whole recording" of a device would never end and hold every frame: refused up front.
   io::register_source_scheme("zupt-auto-device", [](const std::string& rest, const io::SourceOptions& o) {
-    return std::unique_ptr<Source>(std::make_unique<TuningDeviceSource>(io::open_source("pyshoe:" + rest, o)));
+    return std::unique_ptr<Source>(std::make_unique<test::DeviceReplay>(io::open_source("pyshoe:" + rest, o)));
   });
   app::NavigateRequest q;
   q.source = "zupt-auto-device:" + (kTuningPyShoe / "2017-11-22-11-22-03.mat").string();
