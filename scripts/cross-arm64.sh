@@ -25,9 +25,12 @@
 #   emulator_slow test, default 1800; every other test has the 600 s its discovery sets)
 # Not part of CI (it installs ~200 packages and runs every test under an emulator).
 set -euo pipefail
+caller=$(pwd)
 src=$(cd "$(dirname "$0")/.." && pwd)
 cd "$src"
 build=${MEMSNAV_ARM64_BUILD:-$src/build/arm64}
+# A relative folder is the caller's (the steps below run in other folders and write logs into it).
+case $build in /*) ;; *) build=$caller/$build ;; esac
 unpacked=$build-unpacked
 JOBS=${JOBS:-2}
 CTEST_SLOW_TIMEOUT=${CTEST_SLOW_TIMEOUT:-1800}
