@@ -79,10 +79,15 @@ TEST(RunPublish, StatesAndEventsReachTheCommandPost) {
   EXPECT_NEAR(rows.back()[3].get<double>(), std::stod(fp[1]), 5e-5) << "the last state is the final position";
   EXPECT_NEAR(rows.back()[4].get<double>(), std::stod(fp[2]), 5e-5);
 
-  const auto alarms = get_json(port, "/api/alarms", cookie);
+  json alarms;
   std::vector<std::string> kinds;
-  for (const auto& e : alarms["events"])
-    if (e["unit"] == "E1") kinds.push_back(e["kind"].get<std::string>());
+  EXPECT_TRUE(wait_for([&] {  // the stop event may come a store transaction after the last state
+    alarms = get_json(port, "/api/alarms", cookie);
+    kinds.clear();
+    for (const auto& e : alarms["events"])
+      if (e["unit"] == "E1") kinds.push_back(e["kind"].get<std::string>());
+    return kinds.size() == 2;
+  }, 5s));
   ASSERT_EQ(kinds.size(), 2U) << alarms.dump();
   EXPECT_EQ(kinds.front(), "start");
   EXPECT_EQ(kinds.back(), "stop");
