@@ -147,10 +147,10 @@ struct Run {
     record(navigator->state_without_covariance(), s.t_ns);
     if (smoothing && st.n * nav::ins::RtsSmoother::kBytesPerNode > q.smoother_max_bytes)
       throw InputError(src->position().file, src->position_line(), "",
-                       fmt::format("the smoother 'rts' keeps {} bytes per sample: {} samples exceed its {:.3g} GB "
+                       fmt::format("the smoother 'rts' keeps {} bytes per sample: {} samples exceed its {:.3g} GiB "
                                    "limit; split the recording, or use smoother: none",
                                    nav::ins::RtsSmoother::kBytesPerNode, st.n,
-                                   static_cast<double>(q.smoother_max_bytes) * 1e-9));
+                                   static_cast<double>(q.smoother_max_bytes) / static_cast<double>(1U << 30)));
     if (q.progress && st.n % kProgressEvery == 0)
       q.progress("navigate " + q.source, st.n, q.source_options.frames_hint);
     if (!rate_checked && q.rate_hz) {
